@@ -1,0 +1,96 @@
+"""Forward kinematics and Jacobians of the planar 2-link arm (SPEC §1).
+
+Frame: the motion plane with joint 1 at the origin, first axis ``x``
+(horizontal), second axis ``z`` (up, against gravity). ``q1`` is measured from
+the x-axis, ``q2`` relative to link 1, both in rad, counter-clockwise positive.
+Positions in m, velocities in m/s. Code written with plain floats: for 2×2
+algebra they are several times faster than small numpy arrays (SPEC §6).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from constrained_envs.model.params import ArmParams
+
+
+def tool_position(params: ArmParams, q: np.ndarray) -> np.ndarray:
+    """Tool-centre position ``p = (x, z)`` (m) in the motion plane."""
+    q1, q2 = float(q[0]), float(q[1])
+    q12 = q1 + q2
+    return np.array(
+        [
+            params.l1 * math.cos(q1) + params.l2 * math.cos(q12),
+            params.l1 * math.sin(q1) + params.l2 * math.sin(q12),
+        ]
+    )
+
+
+def jacobian(params: ArmParams, q: np.ndarray) -> np.ndarray:
+    """Tool Jacobian ``J_x = ∂p/∂q`` (2×2, m/rad)."""
+    q1, q2 = float(q[0]), float(q[1])
+    s1, c1 = math.sin(q1), math.cos(q1)
+    s12, c12 = math.sin(q1 + q2), math.cos(q1 + q2)
+    l1, l2 = params.l1, params.l2
+    return np.array([[-l1 * s1 - l2 * s12, -l2 * s12], [l1 * c1 + l2 * c12, l2 * c12]])
+
+
+def jacobian_dot(params: ArmParams, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+    """Time derivative ``dJ_x/dt`` (2×2, m/(rad s)) along the motion ``dq``."""
+    q1, q2 = float(q[0]), float(q[1])
+    w1, w12 = float(dq[0]), float(dq[0] + dq[1])
+    s1, c1 = math.sin(q1), math.cos(q1)
+    s12, c12 = math.sin(q1 + q2), math.cos(q1 + q2)
+    l1, l2 = params.l1, params.l2
+    return np.array(
+        [
+            [-l1 * c1 * w1 - l2 * c12 * w12, -l2 * c12 * w12],
+            [-l1 * s1 * w1 - l2 * s12 * w12, -l2 * s12 * w12],
+        ]
+    )
+
+
+def tool_velocity(params: ArmParams, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+    """Tool-centre velocity ``dp = J_x dq`` (m/s)."""
+    return jacobian(params, q) @ np.asarray(dq, dtype=float)
+
+
+def inverse_kinematics(params: ArmParams, p: np.ndarray, elbow: int = 1) -> np.ndarray:
+    """Joint angles (rad) that put the tool centre at ``p``.
+
+    ``elbow=+1`` picks ``q2 > 0`` (elbow on the counter-clockwise side),
+    ``-1`` picks ``q2 < 0``. Raises ``ValueError`` outside the reachable annulus.
+    """
+    if elbow not in (1, -1):
+        raise ValueError(f"elbow must be +1 or -1, got {elbow}")
+    x, z = float(p[0]), float(p[1])
+    l1, l2 = params.l1, params.l2
+    c2 = (x * x + z * z - l1 * l1 - l2 * l2) / (2.0 * l1 * l2)
+    if not -1.0 <= c2 <= 1.0:
+        r_in, r_out = params.reach
+        raise ValueError(
+            f"point {p} at radius {math.hypot(x, z):.4f} m is outside the workspace "
+            f"[{r_in:.4f}, {r_out:.4f}] m"
+        )
+    q2 = elbow * math.acos(c2)
+    q1 = math.atan2(z, x) - math.atan2(l2 * math.sin(q2), l1 + l2 * math.cos(q2))
+    return np.array([q1, q2])
+
+
+def joint_reference(
+    params: ArmParams, p: np.ndarray, dp: np.ndarray, ddp: np.ndarray, elbow: int = 1
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Joint reference ``(q, dq, ddq)`` of a task-space reference ``(p, dp, ddp)``.
+
+    ``dq = J⁻¹ dp`` and ``ddq = J⁻¹ (ddp − dJ dq)``; raises ``ValueError`` at a
+    singular configuration.
+    """
+    q = inverse_kinematics(params, p, elbow)
+    J = jacobian(params, q)
+    if abs(np.linalg.det(J)) < 1e-9:
+        raise ValueError(f"task-space point {p} is at a kinematic singularity")
+    dq = np.linalg.solve(J, dp)
+    ddq = np.linalg.solve(J, ddp - jacobian_dot(params, q, dq) @ dq)
+    return q, dq, ddq
