@@ -45,6 +45,10 @@ class Constraint(ABC):
     def surface_value(self, p: np.ndarray) -> float:
         """φ(p) of the real surface (m), negative on the robot's side."""
 
+    def surface_values(self, points: np.ndarray) -> np.ndarray:
+        """φ of the real surface at each row of ``points`` (N×2), vectorised."""
+        return np.array([self.surface_value(p) for p in points])
+
     @abstractmethod
     def gradient(self, p: np.ndarray) -> np.ndarray:
         """Unit gradient ∇φ(p) (2,): the outward normal pointing from the robot into the surface."""
@@ -58,9 +62,13 @@ class Constraint(ABC):
         """Constraint value φ'(q) = φ(p(q)) + δ (m)."""
         return self.surface_value(tool_position(params, q)) + self.offset
 
-    def clearance(self, params: ArmParams, q: np.ndarray, tool_radius: float = 0.0) -> float:
-        """Distance (m) from the tool surface to the *real* surface (negative: penetration)."""
-        return -self.surface_value(tool_position(params, q)) - tool_radius
+    def clearance(self, params: ArmParams, q: np.ndarray) -> float:
+        """Gap (m) between the tool and the *real* surface, ``−φ`` (negative: penetration).
+
+        φ is written for the tool centre and the physical surface lies one tool
+        radius beyond it, so ``−φ`` is the distance between the two surfaces.
+        """
+        return -self.surface_value(tool_position(params, q))
 
     def J_phi(self, params: ArmParams, q: np.ndarray) -> np.ndarray:
         """Constraint Jacobian ``J_φ = ∇φᵀ J_x`` (2,), m/rad."""
@@ -138,6 +146,9 @@ class PlaneConstraint(Constraint):
     def surface_value(self, p: np.ndarray) -> float:
         return self.normal[0] * float(p[0]) + self.normal[1] * float(p[1]) - self.distance
 
+    def surface_values(self, points: np.ndarray) -> np.ndarray:
+        return points @ np.asarray(self.normal, dtype=float) - self.distance
+
     def gradient(self, p: np.ndarray) -> np.ndarray:
         return np.array(self.normal, dtype=float)
 
@@ -161,6 +172,9 @@ class CircleConstraint(Constraint):
 
     def surface_value(self, p: np.ndarray) -> float:
         return self.radius - math.hypot(float(p[0]), float(p[1]))
+
+    def surface_values(self, points: np.ndarray) -> np.ndarray:
+        return self.radius - np.hypot(points[:, 0], points[:, 1])
 
     def gradient(self, p: np.ndarray) -> np.ndarray:
         rho = math.hypot(float(p[0]), float(p[1]))

@@ -94,3 +94,63 @@ def joint_reference(
     dq = np.linalg.solve(J, dp)
     ddq = np.linalg.solve(J, ddp - jacobian_dot(params, q, dq) @ dq)
     return q, dq, ddq
+
+
+def joint_reference_batch(
+    params: ArmParams, p: np.ndarray, dp: np.ndarray, ddp: np.ndarray, elbow: int = 1
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Vectorised :func:`joint_reference` over rows of ``p, dp, ddp`` (N×2 each).
+
+    Raises ``ValueError`` if any point is unreachable or singular
+    (``|sin q2| < 1e-3``).
+    """
+    x, z = p[:, 0], p[:, 1]
+    l1, l2 = params.l1, params.l2
+    c2 = (x * x + z * z - l1 * l1 - l2 * l2) / (2.0 * l1 * l2)
+    if np.any(np.abs(c2) > 1.0):
+        k = int(np.argmax(np.abs(c2)))
+        inverse_kinematics(params, p[k], elbow)  # raises with the radius in the message
+    q2 = elbow * np.arccos(np.clip(c2, -1.0, 1.0))
+    s2 = np.sin(q2)
+    if np.any(np.abs(s2) < 1e-3):
+        k = int(np.argmin(np.abs(s2)))
+        raise ValueError(f"task-space point {p[k]} is at a kinematic singularity (sin q2 = {s2[k]:.2g})")
+    q1 = np.arctan2(z, x) - np.arctan2(l2 * s2, l1 + l2 * np.cos(q2))
+    q = np.stack([q1, q2], axis=1)
+    s1, c1 = np.sin(q1), np.cos(q1)
+    s12, c12 = np.sin(q1 + q2), np.cos(q1 + q2)
+    J = np.empty((len(q1), 2, 2))
+    J[:, 0, 0] = -l1 * s1 - l2 * s12
+    J[:, 0, 1] = -l2 * s12
+    J[:, 1, 0] = l1 * c1 + l2 * c12
+    J[:, 1, 1] = l2 * c12
+    dq = np.linalg.solve(J, dp[..., None])[..., 0]
+    w1, w12 = dq[:, 0], dq[:, 0] + dq[:, 1]
+    dJ = np.empty_like(J)
+    dJ[:, 0, 0] = -l1 * c1 * w1 - l2 * c12 * w12
+    dJ[:, 0, 1] = -l2 * c12 * w12
+    dJ[:, 1, 0] = -l1 * s1 * w1 - l2 * s12 * w12
+    dJ[:, 1, 1] = -l2 * s12 * w12
+    ddq = np.linalg.solve(J, (ddp - np.einsum("nij,nj->ni", dJ, dq))[..., None])[..., 0]
+    return q, dq, ddq
+
+
+def forward_kinematics_batch(
+    params: ArmParams, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Tool position, velocity and acceleration (N×2 each) for rows of joint motion."""
+    q1, q12 = q[:, 0], q[:, 0] + q[:, 1]
+    w1, w12 = dq[:, 0], dq[:, 0] + dq[:, 1]
+    a1, a12 = ddq[:, 0], ddq[:, 0] + ddq[:, 1]
+    l1, l2 = params.l1, params.l2
+    c1, s1, c12, s12 = np.cos(q1), np.sin(q1), np.cos(q12), np.sin(q12)
+    p = np.stack([l1 * c1 + l2 * c12, l1 * s1 + l2 * s12], axis=1)
+    dp = np.stack([-l1 * s1 * w1 - l2 * s12 * w12, l1 * c1 * w1 + l2 * c12 * w12], axis=1)
+    ddp = np.stack(
+        [
+            -l1 * (c1 * w1**2 + s1 * a1) - l2 * (c12 * w12**2 + s12 * a12),
+            l1 * (-s1 * w1**2 + c1 * a1) + l2 * (-s12 * w12**2 + c12 * a12),
+        ],
+        axis=1,
+    )
+    return p, dp, ddp

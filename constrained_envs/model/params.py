@@ -21,7 +21,7 @@ import numpy as np
 THETA_NAMES = ("theta1", "theta2", "theta3", "theta4", "theta5", "b1", "b2")
 
 #: Names of the physical parameters a controller's model error can scale.
-ERROR_FIELDS = ("m1", "m2", "I1", "I2", "b1", "b2")
+ERROR_FIELDS = ("m1", "m2", "lc1", "lc2", "I1", "I2", "b1", "b2")
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,343 @@
+"""Parra-Vega & Arimoto orthogonalised adaptive sliding-mode position-force control.
+
+Seed 001 eqs. (10)–(19), (37), (43), written in the unit-gradient convention of
+SPEC §2/§3.4 (φ negative on the robot's side, ``f_n ≥ 0`` the normal force,
+``τ_contact = −J_φᵀ f_n``; every force term of the paper changes sign).
+
+Coordinates: joint space (rad, rad/s), the *independent* joint ``i`` of the
+context's constraint (``constraint.independent_joint``) carries the position
+task, the normal direction ``J_φ`` the force task. ``Q``/``dQ`` (motion
+directions), ``J_φ⁺ᵀ = J_φᵀ/‖J_φ‖²`` and its derivative come from
+:mod:`constrained_envs.model.constraints`, evaluated with the controller's
+estimated arm (only its lengths matter there). Forces in N, force integrals in
+N s, torques in N m.
+
+Errors (SPEC §3.4)::
+
+    S_p  = Δdq_i + α Δq_i,  S_dp = S_p(t0) e^{−κ(t−t0)},  S_qp = S_p − S_dp
+    Δλ   = f_n − f_d,  ΔF = ∫Δλ dt,  S_dF = ΔF(t0) e^{−η(t−t0)} (≡ 0: ΔF(t0) = 0),
+    S_qF = ΔF − S_dF,  S_vp = S_qp + γ1 ∫sat(S_qp),  S_vF = S_qF + γ2 ∫sat(S_qF)
+    v_p  = dq_d,i − α Δq_i + S_dp − γ1 ∫sat(S_qp),   v_F = ΔF − S_dF + γ2 ∫sat(S_qF)
+    dq_r = Q v_p − β J_φ⁺ᵀ v_F                                         (eq. 10)
+    ddq_r = dQ v_p + Q (ddq_d,i − α Δdq_i − κ S_dp − γ1 sat(S_qp))
+            − β [d(J_φ⁺ᵀ)/dt v_F + J_φ⁺ᵀ (Δλ + η S_dF + γ2 sat(S_qF))]
+    S    = dq − dq_r = Q S_vp + β J_φ⁺ᵀ S_vF                             (eq. 11)
+    u    = Y_r θ̂ − K_d S + J_φᵀ (f_d − η ΔF − γ2 sat(S_qF) − η γ2 ∫sat(S_qF))   (eq. 18)
+
+Estimators (``estimator`` option), with ``Y_r = Y(q, dq, dq_r, ddq_r)``:
+
+* ``"gradient"`` (eq. 19): ``dθ̂/dt = −Γ Y_rᵀ S``.
+* ``"robust"`` (eq. 37): ``dθ̂/dt = −Γ Y_rᵀ S + Γ Y_wᵀ Γ_w E``.
+* ``"vss"`` (eq. 43): ``dθ̂/dt = −Γ Y_rᵀ S + Γ Y_wᵀ Γ_w sat_w(E)``.
+
+Our reading of eqs. (34)–(37) (the OCR of eq. 34 is lost): on the ideal
+sliding mode (``S_qp = dS_qp = S_qF = dS_qF = 0``) the derivative of ``S`` is
+known without accelerations or force derivatives,
+``dS* = dQ S_vp + γ1 Q sat(S_qp) + β [d(J_φ⁺ᵀ)/dt S_vF + γ2 J_φ⁺ᵀ sat(S_qF)]``,
+so ``H dS + (B0 + C) S = Y_c θ`` with ``Y_c = Y(q, dq, S, dS*)`` *without*
+the gravity columns (eq. 35). Adding ``Y_c θ`` to the closed loop
+``H dS + (B0 + C + K_d) S = −Y_r Δθ − J_φᵀ (dS_vF + η S_vF)`` (Δθ = θ − θ̂)
+gives eq. (36) in this convention::
+
+    Y_w Δθ = E := −K_d S − J_φᵀ (Δλ + η ΔF + γ2 sat(S_qF) + η γ2 ∫sat(S_qF)) − Y_c θ̂,
+    Y_w = Y_r + Y_c,
+
+(``dS_vF + η S_vF`` equals the bracket, since ``dS_dF = −η S_dF``), so the
+extra term ``Γ Y_wᵀ Γ_w E = Γ Y_wᵀ Γ_w Y_w Δθ`` pulls θ̂ toward θ (eq. 41).
+``Γ_w`` is the paper's n×n positive definite matrix (diagonal here). For eq.
+(43) the paper's ``sgn`` is replaced by the smooth ``sat_w(E) = E/(|E| + δ_w)``
+(elementwise, δ_w in N m), and we place ``Γ_w`` in front of it as in the
+paper's eq. (44)–(45) (``Ψ = γ γ_w`` with ``Γ = γ I``, ``Γ_w = γ_w I``).
+
+Discretisation: called once per physics step ``dt``; the signals at step k
+use the integrals up to ``t_k`` (explicit Euler, left rectangle); after the
+torque is computed, ``∫sat(S_qp)``, ``∫sat(S_qF)``, ``ΔF`` and θ̂ advance by
+``dt``. The torque is therefore *affine* in the measured ``f_n`` of the same
+step (through ``Δλ`` in ``ddq_r`` only), which the ideal simulation uses to
+solve the algebraic force loop exactly (see :mod:`baselines.ideal_sim`).
+``t0`` is the time of the first call after :meth:`reset`.
+
+Measured limit (SPEC §3.4): the ``J_φ⁺ᵀ Δλ`` feed-through closes an algebraic
+force loop of gain ≈ β m_n Ĥ/H (≈ 38 at β = 5): it converges only when the
+force is solved together with the torque; with a force one step old β must be
+≤ 0.05, or ≤ 0.2 with ``force_feedthrough=False`` (drops ``Δλ`` from ddq_r).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from baselines.base import BaseController, register
+from baselines.classic import bool_gain, choice_gain, scalar_gain, vector_gain
+from constrained_envs.interfaces import ControllerContext, Measurement, Reference
+from constrained_envs.model.constraints import pinv_T, pinv_T_dot
+from constrained_envs.model.params import THETA_NAMES
+
+GainValue = float | Sequence[float]
+ESTIMATORS = ("gradient", "robust", "vss")
+#: Keys of the estimated parameters in :meth:`signals` (``theta1_hat`` … ``b2_hat``).
+THETA_HAT_KEYS = tuple(f"{name}_hat" for name in THETA_NAMES)
+
+
+def sat(s: float, delta: float) -> float:
+    """Smooth signum ``s / (|s| + δ)`` (SPEC notation line)."""
+    return s / (abs(s) + delta)
+
+
+def regressor_entries(
+    c2: float, s2: float, dq1: float, dq2: float, v1: float, v2: float, a1: float, a2: float
+) -> tuple[float, float, float]:
+    """``(a1 + a2, Y13, Y23)``: the entries of ``Y(q, dq, v, a)`` (SPEC §1) that mix v and a.
+
+    Full regressor (columns THETA_NAMES)::
+
+        [[a1, a1+a2, Y13, g c1, g c12, v1, 0 ],
+         [0,  a1+a2, Y23, 0,    g c12, 0,  v2]]
+    """
+    a12 = a1 + a2
+    return (
+        a12,
+        c2 * (a1 + a12) - s2 * (dq2 * v1 + (dq1 + dq2) * v2),
+        c2 * a1 + s2 * dq1 * v1,
+    )
+
+
+def regressor_T_times(
+    y: tuple[float, float, float],
+    gc1: float,
+    gc12: float,
+    v1: float,
+    v2: float,
+    a1: float,
+    w1: float,
+    w2: float,
+) -> tuple[float, float, float, float, float, float, float]:
+    """``Yᵀ w`` (7,) for the regressor with entries ``y = regressor_entries(...)``."""
+    a12, y13, y23 = y
+    w12 = w1 + w2
+    return (a1 * w1, a12 * w12, y13 * w1 + y23 * w2, gc1 * w1, gc12 * w12, v1 * w1, v2 * w2)
+
+
+def regressor_times(
+    y: tuple[float, float, float],
+    gc1: float,
+    gc12: float,
+    v1: float,
+    v2: float,
+    a1: float,
+    th: Sequence[float],
+) -> tuple[float, float]:
+    """``Y θ`` (2,) for the regressor with entries ``y = regressor_entries(...)``."""
+    a12, y13, y23 = y
+    return (
+        th[0] * a1 + th[1] * a12 + th[2] * y13 + th[3] * gc1 + th[4] * gc12 + th[5] * v1,
+        th[1] * a12 + th[2] * y23 + th[4] * gc12 + th[6] * v2,
+    )
+
+
+def adaptation_gain(gains: object, field: str) -> tuple[float, ...]:
+    """Γ as 7 diagonal entries (scalar broadcasts), each ≥ 0 and at least one > 0.
+
+    A zero entry freezes that base parameter (e.g. the friction b1, b2 of an
+    arm without joint friction). Raises ``ValueError`` naming ``field``.
+    """
+    out = vector_gain(gains, field, n=len(THETA_NAMES), allow_zero=True)
+    if not any(out):
+        raise ValueError(f"gain {field!r} must have at least one entry > 0, got {out}")
+    return out
+
+
+@dataclass(frozen=True)
+class ParraVegaForceGains:
+    """Gains of :class:`ParraVegaForce` (seed 001 §6 values as defaults).
+
+    * ``gamma1`` (rad/s², per unit sat) / ``gamma2`` (N): sliding-mode gains of
+      the position and force surfaces (paper 10, 10).
+    * ``K_d`` (N m s/rad): damping on S, diagonal, scalar or 2 entries (paper 10).
+    * ``beta`` (1/kg): weight of the force surface in ``S`` (paper 5; see
+      module docstring for the sampled-force limit).
+    * ``Gamma``: adaptation gain, scalar or 7 diagonal entries ≥ 0 (paper 12).
+    * ``alpha``, ``kappa``, ``eta`` (1/s): position slope, decay of ``S_dp`` and
+      of ``S_dF``/force-integral gain (paper α = η = 2; κ not given, 2).
+    * ``delta``: boundary layer of ``sat`` for both surfaces (paper 0.01).
+    * ``estimator``: ``"gradient"`` (eq. 19), ``"robust"`` (eq. 37), ``"vss"`` (eq. 43).
+    * ``Gamma_w``: n×n diagonal weight of eqs. (37)/(43) (N m)⁻² resp.
+      (N m)⁻¹-free for vss; unused by ``"gradient"``.
+    * ``delta_w`` (N m): boundary layer of the vss estimator's sat.
+    * ``force_feedthrough``: keep ``J_φ⁺ᵀ Δλ`` in ``ddq_r`` (seed 001 eq. 10
+      differentiated); ``False`` drops it (SPEC §3.4: then β ≤ 0.2 converges
+      with a sampled force).
+    """
+
+    gamma1: float = 10.0
+    gamma2: float = 10.0
+    K_d: GainValue = 10.0
+    beta: float = 5.0
+    Gamma: GainValue = 12.0
+    alpha: float = 2.0
+    kappa: float = 2.0
+    eta: float = 2.0
+    delta: float = 0.01
+    estimator: str = "gradient"
+    Gamma_w: GainValue = 0.01
+    delta_w: float = 1.0
+    force_feedthrough: bool = True
+
+    def __post_init__(self) -> None:
+        for name in ("gamma1", "gamma2", "beta", "alpha", "kappa", "eta", "delta", "delta_w"):
+            scalar_gain(self, name)
+        vector_gain(self, "K_d")
+        vector_gain(self, "Gamma_w")
+        adaptation_gain(self, "Gamma")
+        choice_gain(self, "estimator", ESTIMATORS)
+        bool_gain(self, "force_feedthrough")
+
+
+@register
+class ParraVegaForce(BaseController):
+    """Orthogonalised adaptive sliding-mode position-force controller (seed 001, SPEC §3.4).
+
+    Needs a constraint (``ValueError`` at reset otherwise). θ̂ starts at the
+    estimated model's ``context.model.theta()``.
+    """
+
+    name = "parra_vega_force"
+    Gains = ParraVegaForceGains
+    needs_constraint = True
+
+    def _reset(self, context: ControllerContext) -> None:
+        g = self.gains
+        self._model = context.model
+        self._surface = context.constraint
+        self._i = context.constraint.independent_joint
+        self._g = float(context.model.g)
+        self._dt = float(context.dt)
+        self._kd = g.K_d
+        self._gw = g.Gamma_w
+        self._th = [float(x) for x in context.model.theta()]  # θ̂(t0)
+        self._int_sat_p = 0.0  # ∫ sat(S_qp) dt (rad/s · s)
+        self._int_sat_F = 0.0  # ∫ sat(S_qF) dt (s)
+        self._dF = 0.0  # ΔF = ∫ (f_n − f_d) dt (N s)
+        self._t0: float | None = None
+        self._Sp0 = 0.0
+        self._dF0 = 0.0  # ΔF(t0) = 0 by definition of ΔF
+        self._last: tuple[float, ...] | None = None
+
+    def torque(self, measurement: Measurement, reference: Reference) -> np.ndarray:
+        g = self.gains
+        model, surf, i = self._model, self._surface, self._i
+        q, dq = measurement.q, measurement.dq
+        q1, q2, dq1, dq2 = float(q[0]), float(q[1]), float(dq[0]), float(dq[1])
+        t = float(measurement.t)
+        if self._t0 is None:
+            self._t0 = t
+
+        # constraint geometry (SPEC §2)
+        J = surf.J_phi(model, q)
+        dJ = surf.dJ_phi(model, q, dq)
+        Q = surf.Q(model, q)
+        dQ = surf.dQ(model, q, dq)
+        Jp = pinv_T(J)
+        dJp = pinv_T_dot(J, dJ)
+        Q1, Q2, dQ1, dQ2 = float(Q[0, 0]), float(Q[1, 0]), float(dQ[0, 0]), float(dQ[1, 0])
+        J1, J2, Jp1, Jp2 = float(J[0]), float(J[1]), float(Jp[0]), float(Jp[1])
+        dJp1, dJp2 = float(dJp[0]), float(dJp[1])
+
+        # position errors of the independent joint, seed 001 eq. (14)
+        e = float(q[i]) - float(reference.q[i])
+        de = float(dq[i]) - float(reference.dq[i])
+        Sp = de + g.alpha * e
+        if t == self._t0:
+            self._Sp0 = Sp
+        decay_p = math.exp(-g.kappa * (t - self._t0))
+        Sdp = self._Sp0 * decay_p
+        Sqp = Sp - Sdp
+        sat_p = sat(Sqp, g.delta)
+
+        # force errors, seed 001 eq. (15)
+        f_d = float(reference.f_d)
+        dlam = float(measurement.normal_force) - f_d
+        SdF = self._dF0 * math.exp(-g.eta * (t - self._t0))
+        SqF = self._dF - SdF
+        sat_F = sat(SqF, g.delta)
+
+        # nominal reference, seed 001 eq. (10) and its derivative (SPEC §3.4)
+        vp = float(reference.dq[i]) - g.alpha * e + Sdp - g.gamma1 * self._int_sat_p
+        vF = self._dF - SdF + g.gamma2 * self._int_sat_F
+        ap = float(reference.ddq[i]) - g.alpha * de - g.kappa * Sdp - g.gamma1 * sat_p
+        aF = (dlam if g.force_feedthrough else 0.0) + g.eta * SdF + g.gamma2 * sat_F
+        b = g.beta
+        vr1 = Q1 * vp - b * Jp1 * vF
+        vr2 = Q2 * vp - b * Jp2 * vF
+        ar1 = dQ1 * vp + Q1 * ap - b * (dJp1 * vF + Jp1 * aF)
+        ar2 = dQ2 * vp + Q2 * ap - b * (dJp2 * vF + Jp2 * aF)
+        S1, S2 = dq1 - vr1, dq2 - vr2  # eq. (11)
+
+        # control, seed 001 eq. (18) in the SPEC §3.4 sign convention
+        c2, s2 = math.cos(q2), math.sin(q2)
+        gc1, gc12 = self._g * math.cos(q1), self._g * math.cos(q1 + q2)
+        yr = regressor_entries(c2, s2, dq1, dq2, vr1, vr2, ar1, ar2)
+        th = self._th
+        yth1, yth2 = regressor_times(yr, gc1, gc12, vr1, vr2, ar1, th)
+        w_force = g.eta * self._dF + g.gamma2 * sat_F + g.eta * g.gamma2 * self._int_sat_F
+        lam_c = f_d - w_force
+        kd1, kd2 = self._kd
+        u1 = yth1 - kd1 * S1 + J1 * lam_c
+        u2 = yth2 - kd2 * S2 + J2 * lam_c
+
+        # estimator, eqs. (19), (37), (43)
+        grad = regressor_T_times(yr, gc1, gc12, vr1, vr2, ar1, S1, S2)
+        Gam = g.Gamma
+        Svp = Sqp + g.gamma1 * self._int_sat_p
+        SvF = SqF + g.gamma2 * self._int_sat_F
+        if g.estimator == "gradient":
+            dth = [-Gam[k] * grad[k] for k in range(7)]
+        else:
+            # dS on the ideal sliding mode (our reading of eq. 34)
+            as1 = dQ1 * Svp + g.gamma1 * Q1 * sat_p + b * (dJp1 * SvF + g.gamma2 * Jp1 * sat_F)
+            as2 = dQ2 * Svp + g.gamma1 * Q2 * sat_p + b * (dJp2 * SvF + g.gamma2 * Jp2 * sat_F)
+            yc = regressor_entries(c2, s2, dq1, dq2, S1, S2, as1, as2)  # eq. (35), no gravity
+            yc1, yc2 = regressor_times(yc, 0.0, 0.0, S1, S2, as1, th)
+            W = dlam + w_force  # dS_vF + η S_vF
+            E1 = -kd1 * S1 - J1 * W - yc1  # eq. (36): E = Y_w Δθ
+            E2 = -kd2 * S2 - J2 * W - yc2
+            if g.estimator == "vss":
+                E1, E2 = sat(E1, g.delta_w), sat(E2, g.delta_w)
+            w1, w2 = self._gw[0] * E1, self._gw[1] * E2
+            yw = (yr[0] + yc[0], yr[1] + yc[1], yr[2] + yc[2])  # Y_w = Y_r + Y_c
+            rob = regressor_T_times(yw, gc1, gc12, vr1 + S1, vr2 + S2, ar1 + as1, w1, w2)
+            dth = [Gam[k] * (rob[k] - grad[k]) for k in range(7)]
+
+        # advance the integrators by one physics step (explicit Euler)
+        dt = self._dt
+        self._th = [th[k] + dt * dth[k] for k in range(7)]
+        self._int_sat_p += dt * sat_p
+        self._int_sat_F += dt * sat_F
+        self._dF += dt * dlam
+        self._last = (Sp, Sqp, Sdp, SqF, Svp, SvF, S1, S2, dlam, lam_c, e, *th)
+        return np.array((u1, u2))
+
+    def signals(self) -> dict[str, float]:
+        """Signals of the last call: sliding surfaces (rad/s, N s), S (rad/s), Δλ (N), θ̂."""
+        if self._last is None:
+            return {}
+        Sp, Sqp, Sdp, SqF, Svp, SvF, S1, S2, dlam, lam_c, e, *th = self._last
+        out = {
+            "S_p": Sp,
+            "S_dp": Sdp,
+            "S_qp": Sqp,
+            "S_qF": SqF,
+            "S_vp": Svp,
+            "S_vF": SvF,
+            "S1": S1,
+            "S2": S2,
+            "force_error": dlam,
+            "lambda_c": lam_c,
+            "delta_q_ind": e,
+        }
+        out.update(zip(THETA_HAT_KEYS, th, strict=True))
+        return out

@@ -1,0 +1,17 @@
+# FineMotion — seed 000 §6 (SPEC §4.3). SI units.
+arm:  # the link values of SPEC §4.1
+  {l1: 1.0, l2: 0.8, lc1: 0.42, lc2: 0.57, m1: 10.0, m2: 7.0, I1: 0.2, I2: 0.1, b1: 0.0, b2: 0.0, g: 9.81}
+model_error: {m1: -0.1, m2: -0.1, I1: -0.1, I2: -0.1}  # "-10 % error on masses and inertias"
+duration: 2.0            # s
+mirror_x: 1.2            # m, tool-centre plane of the mirror face
+growth_offset: 0.001     # m, δ: the growth surface lies 1 mm in front of the mirror
+path_start_z: -0.35      # m
+path_speed: 0.16         # m/s
+start_offset_z: -0.1     # m, start on the growth surface with ΔZ = -0.1 m
+dependent_joint: 1
+elbow: 1
+terminate_on_collision: true
+torque_limit: [300.0, 150.0]
+force_limit: 200.0
+transient_time: 0.5
+contact: {friction: 0.0, stiffness: null, damping: null}

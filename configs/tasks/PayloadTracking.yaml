@@ -1,0 +1,15 @@
+# PayloadTracking — seed 004 §4 (SPEC §4.4). SI units, joint angles in degrees.
+arm:  # link 2 carries the load; no gravity in the horizontal motion plane
+  {l1: 1.0, l2: 1.0, lc1: 0.5, lc2: 1.0, m1: 0.9, m2: 3.0, I1: 0.075, I2: 0.4, b1: 0.0, b2: 0.0, g: 0.0}
+# estimate m2 = 1.9 kg, lc2 = 0.895 m, I2 = 0.378 kg m² gives the paper's (4.1, 1.9, 1.7) (SPEC §4.4)
+model_error: {m2: -0.36666666666666664, lc2: -0.10499999999999998, I2: -0.05500000000000005}
+duration: 2.0            # s: move 1 s, hold 1 s
+reference: point_to_point  # point_to_point | sum_of_sines | line
+q_start_deg: [0.0, 0.0]
+q_goal_deg: [60.0, 90.0]
+move_time: 1.0
+line_start: [1.6, 0.4]   # m, Example 4 (our A)
+line_goal: [0.4, 1.6]    # m (our B)
+torque_limit: [150.0, 80.0]
+force_limit: 200.0
+transient_time: 1.0      # s: post-transient = the hold phase

@@ -1,0 +1,18 @@
+# WallPolish — seed 001 §6 (SPEC §4.1). SI units.
+arm:  # link values of seed 000 (m2 = 7 is OCR-ambiguous); tool folded into link 2
+  {l1: 1.0, l2: 0.8, lc1: 0.42, lc2: 0.57, m1: 10.0, m2: 7.0, I1: 0.2, I2: 0.1, b1: 0.0, b2: 0.0, g: 9.81}
+model_error: {m1: 0.25, m2: 0.25, I1: 0.25, I2: 0.25}  # "25 % parameter error" on masses and inertias
+duration: 6.0            # s (the paper shows 6-8 s)
+wall_x: 1.2              # m, tool-centre plane of the wall (SPEC §4.1 reference geometry)
+path_start_z: -0.35      # m, z_d(0)
+path_speed: 0.25         # m/s, "polishes the wall in the Z direction at 0.25 m/s"
+start_offset_z: -0.2     # m, start in contact with ΔZ = -0.2 m
+force_mean: 20.0         # N, λ_d = 20 + 5 sin t
+force_amplitude: 5.0     # N
+force_frequency: 1.0     # rad/s
+dependent_joint: 1       # q2 dependent: |J_dep| = 0.8|s12| >= 0.33 on the path (SPEC §2)
+elbow: 1                 # q2 > 0
+torque_limit: [300.0, 150.0]  # N m; gravity alone needs ~130 N m at joint 1 (SPEC §7)
+force_limit: 200.0       # N, judged on the env-step-averaged normal force (SPEC §7)
+transient_time: 3.0      # s, α = κ = 2 give e^{-2t} convergence from 0.2 m
+contact: {friction: 0.0, stiffness: null, damping: null}  # hard contact, μ = 0

@@ -1,0 +1,411 @@
+"""One Gymnasium environment class for every constrained-motion task."""
+
+from __future__ import annotations
+
+import importlib
+import math
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from constrained_envs.interfaces import Controller, Measurement
+from constrained_envs.metrics import Trace, episode_metrics
+from constrained_envs.model.kinematics import forward_kinematics_batch, jacobian
+from constrained_envs.sim import ArmSimulation, ContactModel
+from constrained_envs.tasks import Task, make_task
+
+#: Observation slices (see the class docstring), without and with a prior.
+OBS_SLICES = {
+    "cos_sin_q": slice(0, 4),
+    "dq": slice(4, 6),
+    "task_error": slice(6, 8),
+    "task_error_rate": slice(8, 10),
+    "force": slice(10, 12),
+    "desired_force": slice(12, 13),
+    "force_error": slice(13, 14),
+    "force_error_integral": slice(14, 15),
+    "constraint_value": slice(15, 16),
+    "phase": slice(16, 19),
+}
+OBS_DIM = 19
+PRIOR_SLICE = slice(19, 21)
+
+#: Observation scales: joint velocity (rad/s), position error (m), error rate
+#: (m/s), force (N), force integral (N s), constraint value (m).
+VELOCITY_SCALE, POSITION_SCALE, RATE_SCALE = 5.0, 0.1, 0.5
+FORCE_SCALE, FORCE_INTEGRAL_SCALE, PHI_SCALE = 50.0, 10.0, 0.01
+
+TERMINATIONS = ("collision", "force_limit", "unstable", "workspace")
+
+
+class ConstrainedArmEnv(gym.Env):
+    """Planar two-link arm under joint-torque control in constrained motion (PyBullet).
+
+    ## Description
+    A 2-link planar arm (SPEC §1) moves in the motion plane ``(x, z)`` with
+    joint 1 at the origin. The task (``WallPolish``, ``CircleConstraint``,
+    ``FineMotion``, ``FreeMotion`` or ``PayloadTracking``; SPEC §4) gives a
+    surface, a reference trajectory with two derivatives and a desired normal
+    force. PyBullet integrates at ``sim_hz``; one :meth:`step` holds the
+    action for ``sim_hz / control_hz`` physics steps.
+
+    ## Action Space
+    ``Box(-1, 1, (2,), float32)``: joint torques as fractions of the task's
+    ``torque_limit`` (N m). Finite out-of-range actions are clipped; NaN or
+    infinite actions raise ``ValueError``. With a ``prior`` controller the
+    applied torque at every physics step is
+    ``clip(prior(measurement, reference) + residual_scale · limit · action, ±limit)``,
+    so action 0 reproduces the prior exactly.
+
+    ## Observation Space
+    Flat ``float32`` vector, each slice O(1)-scaled (names in ``OBS_SLICES``):
+
+    ====  ======================  =============================================
+    idx   name                    value
+    ====  ======================  =============================================
+    0-3   cos_sin_q               cos q1, sin q1, cos q2, sin q2
+    4-5   dq                      joint velocities / 5 rad/s
+    6-7   task_error              (x − x_d) / 0.1 m, tool centre
+    8-9   task_error_rate         (dx − dx_d) / 0.5 m/s
+    10-11 force                   sensed force on the tool (env-step mean) / 50 N
+    12    desired_force           f_d / 50 N
+    13    force_error             (f_n − f_d) / 50 N (env-step mean)
+    14    force_error_integral    ∫(f_n − f_d) dt / 10 N s
+    15    constraint_value        φ' (controller's surface) / 0.01 m, 0 without one
+    16-18 phase                   sin, cos of 2π t/T and t/T (T = duration)
+    19-20 prior_torque            prior's torque / limit (only with a prior)
+    ====  ======================  =============================================
+
+    ## Rewards
+    ``r = −(w_p · min(|x − x_d| / σ_p, c) + w_f · min(|f_n − f_d| / σ_f, c)) / c
+    − w_u · mean |τ / limit|² − w_c · collision``, with the task's
+    ``reward`` weights (defaults σ_p = 1 cm, σ_f = 2 N, c = 10; the force term
+    only when contact is desired). A termination adds
+    ``−(w_p + w_f + w_u + w_c) / (1 − 0.99)``, the worst per-step cost over a
+    γ = 0.99 horizon, so ending an episode early never pays (SPEC §7). Each
+    term is in ``info["reward_terms"]``.
+
+    ## Starting State
+    The task's start (e.g. WallPolish: in contact, 0.2 m behind the reference
+    in z), 1e-5 m inside a surface the tool should press on. Deterministic.
+
+    ## Episode End
+    Truncation at the task duration. Termination, with the reason in
+    ``info["termination"]``: ``collision`` (FineMotion: the tool touches the
+    mirror, unless ``terminate_on_collision=False``), ``force_limit`` (the
+    normal force averaged over the env step exceeds ``force_limit``),
+    ``unstable`` (non-finite state or a joint speed above
+    ``max_joint_velocity``), ``workspace`` (tool farther than
+    ``max_tracking_error`` from the reference). The last ``info`` of an
+    episode holds ``episode_metrics`` (:mod:`constrained_envs.metrics`).
+
+    ## Arguments
+    ``task`` (name or :class:`~constrained_envs.tasks.Task`), ``sim_hz``
+    (1000), ``control_hz`` (100; must divide ``sim_hz``), ``prior``
+    (controller name or instance), ``residual_scale`` (fraction of the torque
+    limit, default 0.2 with a prior), ``render_mode`` (``"rgb_array"`` or
+    ``"human"``), ``record_trace`` (keep the physics-rate trace in the last
+    ``info["trace"]``), and any task field of ``configs/tasks/<task>.yaml``
+    (``duration``, ``model_error``, ``arm``, ``contact``, ``reward``, …).
+    When changing ``duration`` or ``control_hz`` through ``gym.make``, pass the
+    matching ``max_episode_steps`` too (the env checks and says so).
+
+    ## Version History
+    * v0: initial release.
+    """
+
+    metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 25}
+
+    def __init__(
+        self,
+        task: str | Task = "WallPolish",
+        *,
+        sim_hz: int = 1000,
+        control_hz: int = 100,
+        prior: str | Controller | None = None,
+        residual_scale: float | None = None,
+        render_mode: str | None = None,
+        record_trace: bool = False,
+        **task_overrides: Any,
+    ) -> None:
+        self.task = task if isinstance(task, Task) else make_task(task, **task_overrides)
+        if isinstance(task, Task) and task_overrides:
+            raise ValueError(f"task overrides {sorted(task_overrides)} need a task name, not a Task object")
+        self.sim_hz, self.control_hz = _check_rates(sim_hz, control_hz)
+        self.substeps = self.sim_hz // self.control_hz
+        self.dt = 1.0 / self.sim_hz
+        if render_mode not in (None, *self.metadata["render_modes"]):
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
+        self.render_mode = render_mode
+        self.record_trace = bool(record_trace)
+        self.prior = _resolve_prior(prior, self.task.name)
+        self.residual_scale = _check_residual_scale(residual_scale, self.prior)
+        self.max_steps = int(round(self.task.config.duration * self.control_hz))
+
+        self.action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
+        dim = OBS_DIM + (2 if self.prior is not None else 0)
+        self.observation_space = spaces.Box(-np.inf, np.inf, (dim,), np.float32)
+
+        contact = ContactModel(**self.task.config.contact)
+        self.sim = ArmSimulation(self.task.arm, self.task.surface, dt=self.dt,
+                                 tool_radius=self.task.config.tool_radius, contact=contact,
+                                 gui=render_mode == "human")
+        n_phys = self.max_steps * self.substeps
+        self.reference = self.task.reference_table(np.arange(n_phys + 1) * self.dt)
+        self._trace = Trace(n_phys + 1)
+        self._limit = self.task.torque_limit
+        self._closed = False
+        self._reset_state()
+        self._done = True  # until reset()
+
+    # --- gymnasium API ------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        self._check_time_limit()
+        q0, dq0 = self.task.initial_state()
+        self.sim.reset(q0, dq0)
+        self._reset_state()
+        self._done = False
+        if self.prior is not None:
+            self.prior.reset(self.task.context(self.dt))
+        self._measurement = self._measure(0.0)
+        self._trace.append(0.0, self.sim.q, self.sim.dq, self._measurement.force,
+                           self._measurement.normal_force, np.zeros(2), False)
+        self._prior_tau = self._prior_torque(0) if self.prior is not None else np.zeros(2)
+        obs_force = self._measurement.force
+        return self._observation(obs_force, self._measurement.normal_force), self._info({})
+
+    def step(self, action):
+        if self._done:
+            raise RuntimeError("the episode has ended (or never started): call reset() before step()")
+        a = _check_action(action)
+        limit = self._limit
+        scale = self.residual_scale * limit if self.prior is not None else limit
+        force_sum = np.zeros(2)
+        fn_sum = contact_sum = effort_sum = 0.0
+        unstable = False
+        for _ in range(self.substeps):
+            k = self._k
+            if self.prior is not None:
+                command = (self._prior_tau if k == self._prior_k else self._prior_torque(k)) + scale * a
+            else:
+                command = scale * a
+            tau = np.clip(command, -limit, limit)
+            self.sim.step(tau)
+            self._k = k = k + 1
+            t = k * self.dt
+            m = self._measure(t)
+            self._measurement = m
+            self._trace.append(t, m.q, m.dq, m.force, m.normal_force, tau, bool(np.any(tau != command)))
+            force_sum += m.force
+            fn_sum += m.normal_force
+            contact_sum += self.sim.contact_normal_force()
+            effort_sum += float(np.sum((tau / limit) ** 2))
+            if not (np.all(np.isfinite(m.q)) and np.all(np.isfinite(m.dq))):
+                unstable = True
+                break
+        n = self._k - self._step_start
+        force, f_n = force_sum / n, fn_sum / n
+        self._step_start = self._k
+        self._steps += 1
+        if self.prior is not None and not unstable:
+            self._prior_tau = self._prior_torque(self._k)
+        reason = "unstable" if unstable else self._termination(f_n)
+        terms = self._reward_terms(f_n, effort_sum / n, reason)
+        reward = float(sum(terms.values()))
+        terminated = reason is not None
+        truncated = not terminated and self._steps >= self.max_steps
+        info = self._info({"reward_terms": terms, "contact_normal_force": contact_sum / n,
+                           "normal_force_step_mean": f_n})
+        info["termination"] = reason
+        self._return += reward
+        if terminated or truncated:
+            info["episode_metrics"] = self._episode_metrics(reason)
+            if self.record_trace:
+                info["trace"] = {k: v.copy() for k, v in self._trace.arrays().items()}
+            self._done = True
+        obs = self._observation(force, f_n) if not unstable else np.zeros(self.observation_space.shape, np.float32)
+        return obs, reward, terminated, truncated, info
+
+    def render(self):
+        if self.render_mode == "rgb_array":
+            k = min(self._k, len(self.reference.t) - 1)
+            return self.sim.render(markers={"target": self.reference.x[k]})
+        return None
+
+    def close(self) -> None:
+        if not self._closed:
+            self.sim.close()
+            self._closed = True
+
+    # --- per-step pieces -----------------------------------------------------------------
+    def _reset_state(self) -> None:
+        self._k = 0
+        self._step_start = 0
+        self._steps = 0
+        self._return = 0.0
+        self._force_error_integral = 0.0
+        self._prior_k = 0
+        self._collisions = 0
+        self._trace.length = 0
+
+    def _measure(self, t: float) -> Measurement:
+        """Sensor readings after the last physics step (normal force along −∇φ)."""
+        force = self.sim.tool_force()
+        q, dq = self.sim.q, self.sim.dq
+        surface = self.task.surface
+        if surface is None:
+            return Measurement(t, q, dq, force, 0.0)
+        p = self._tool_position(q)
+        return Measurement(t, q, dq, force, -float(surface.gradient(p) @ force))
+
+    def _prior_torque(self, k: int) -> np.ndarray:
+        self._prior_k = k
+        return np.asarray(self.prior.torque(self._measurement, self.reference.at(k)), dtype=float)
+
+    def _tool_position(self, q: np.ndarray) -> np.ndarray:
+        a = self.task.arm
+        q1, q12 = float(q[0]), float(q[0] + q[1])
+        return np.array([a.l1 * math.cos(q1) + a.l2 * math.cos(q12), a.l1 * math.sin(q1) + a.l2 * math.sin(q12)])
+
+    def _termination(self, f_n: float) -> str | None:
+        """Reason to end the episode after this env step, or ``None``."""
+        cfg, k0 = self.task.config, self._k - self.substeps
+        rows = slice(max(k0, 0) + 1, self._k + 1)
+        q = self._trace.q[rows]
+        if np.any(np.abs(self._trace.dq[rows]) > cfg.max_joint_velocity):
+            return "unstable"
+        x, _, _ = forward_kinematics_batch(self.task.arm, q, q * 0, q * 0)
+        surface = self.task.surface
+        self._collisions = 0
+        if surface is not None and not self.task.contact_desired:
+            clearance = -surface.surface_values(x)
+            self._collisions = int(np.sum(clearance <= 0.0))
+            if self._collisions and getattr(cfg, "terminate_on_collision", True):
+                return "collision"
+        if f_n > cfg.force_limit:
+            return "force_limit"
+        if np.linalg.norm(x[-1] - self.reference.x[self._k]) > cfg.max_tracking_error:
+            return "workspace"
+        return None
+
+    def _reward_terms(self, f_n: float, effort: float, reason: str | None) -> dict[str, float]:
+        w = self.task.config.reward
+        k = self._k
+        p = self._tool_position(self._measurement.q)
+        pos = min(float(np.linalg.norm(p - self.reference.x[k])) / w.position_scale, w.clip) / w.clip
+        terms = {"position": -w.position * pos, "effort": -w.effort * effort}
+        if self.task.contact_desired:
+            terms["force"] = -w.force * min(abs(f_n - self.reference.f_d[k]) / w.force_scale, w.clip) / w.clip
+        terms["collision"] = -w.collision * self._collisions / self.substeps
+        worst = w.position + w.force + w.effort + w.collision
+        terms["termination"] = -worst / (1.0 - 0.99) if reason is not None else 0.0
+        return terms
+
+    def _observation(self, force: np.ndarray, f_n: float) -> np.ndarray:
+        k = self._k
+        m = self._measurement
+        ref = self.reference
+        p = self._tool_position(m.q)
+        dp = jacobian(self.task.arm, m.q) @ m.dq
+        f_d = float(ref.f_d[k])
+        if k > 0:
+            self._force_error_integral += (f_n - f_d) * self.substeps * self.dt
+        constraint = self.task.controller_constraint
+        phi = constraint.phi(self.task.arm, m.q) if constraint is not None else 0.0
+        t, T = k * self.dt, self.task.config.duration
+        obs = np.concatenate([
+            [math.cos(m.q[0]), math.sin(m.q[0]), math.cos(m.q[1]), math.sin(m.q[1])],
+            m.dq / VELOCITY_SCALE,
+            (p - ref.x[k]) / POSITION_SCALE,
+            (dp - ref.dx[k]) / RATE_SCALE,
+            force / FORCE_SCALE,
+            [f_d / FORCE_SCALE, (f_n - f_d) / FORCE_SCALE,
+             self._force_error_integral / FORCE_INTEGRAL_SCALE, phi / PHI_SCALE,
+             math.sin(2 * math.pi * t / T), math.cos(2 * math.pi * t / T), t / T],
+        ])
+        if self.prior is not None:
+            obs = np.concatenate([obs, self._prior_tau / self._limit])
+        return obs.astype(np.float32)
+
+    def _info(self, extra: dict[str, Any]) -> dict[str, Any]:
+        """Privileged state for controllers' logs and metrics (SI units, motion-plane frame)."""
+        k = self._k
+        m = self._measurement
+        ref = self.reference
+        p = self._tool_position(m.q)
+        constraint = self.task.controller_constraint
+        info = {
+            "time": k * self.dt, "q": m.q.copy(), "dq": m.dq.copy(),
+            "tool_position": p, "tool_velocity": jacobian(self.task.arm, m.q) @ m.dq,
+            "force": m.force.copy(), "normal_force": m.normal_force,
+            "q_d": ref.q[k].copy(), "dq_d": ref.dq[k].copy(), "ddq_d": ref.ddq[k].copy(),
+            "x_d": ref.x[k].copy(), "dx_d": ref.dx[k].copy(), "ddx_d": ref.ddx[k].copy(),
+            "f_d": float(ref.f_d[k]), "f_d_integral": float(ref.f_d_integral[k]),
+            "phi": constraint.phi(self.task.arm, m.q) if constraint is not None else float("nan"),
+            "clearance": -self.task.surface.surface_value(p) if self.task.surface is not None else float("nan"),
+            "torque": self._trace.tau[max(self._trace.length - 1, 0)].copy(),
+            "termination": None,
+        }
+        if self.prior is not None:
+            info["prior_signals"] = self.prior.signals()
+        info.update(extra)
+        return info
+
+    def _episode_metrics(self, reason: str | None) -> dict[str, Any]:
+        metrics = episode_metrics(self.task, self._trace.arrays())
+        metrics.update({"steps": self._steps, "return": self._return + 0.0,
+                        "termination": reason or "time_limit"})
+        return metrics
+
+    def _check_time_limit(self) -> None:
+        spec_steps = getattr(self.spec, "max_episode_steps", None) if self.spec is not None else None
+        if spec_steps is not None and spec_steps < self.max_steps:
+            raise ValueError(
+                f"max_episode_steps={spec_steps} of the registered spec ends the episode before the task "
+                f"duration ({self.task.config.duration} s at control_hz={self.control_hz} is "
+                f"{self.max_steps} steps): pass max_episode_steps={self.max_steps} to gym.make"
+            )
+
+
+def _check_rates(sim_hz: int, control_hz: int) -> tuple[int, int]:
+    for name, v in (("sim_hz", sim_hz), ("control_hz", control_hz)):
+        if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or v <= 0:
+            raise ValueError(f"{name} must be a positive integer, got {v!r}")
+    if sim_hz % control_hz:
+        raise ValueError(f"sim_hz ({sim_hz}) must be a multiple of control_hz ({control_hz})")
+    return int(sim_hz), int(control_hz)
+
+
+def _check_action(action: Any) -> np.ndarray:
+    a = np.asarray(action, dtype=float).reshape(-1)
+    if a.shape != (2,):
+        raise ValueError(f"action must have shape (2,), got {np.shape(action)}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"action must be finite, got {action!r}")
+    return np.clip(a, -1.0, 1.0)
+
+
+def _resolve_prior(prior: str | Controller | None, task_name: str) -> Controller | None:
+    """A controller instance from a registry name (lazy import of ``baselines``) or as given."""
+    if prior is None:
+        return None
+    if isinstance(prior, str):
+        baselines = importlib.import_module("baselines")
+        return baselines.make_controller(prior, task=task_name)
+    if not isinstance(prior, Controller):
+        raise ValueError(f"prior must be a controller name or a Controller, got {type(prior).__name__}")
+    return prior
+
+
+def _check_residual_scale(scale: float | None, prior: Controller | None) -> float:
+    if prior is None:
+        if scale is not None:
+            raise ValueError("residual_scale needs a prior controller")
+        return 1.0
+    scale = 0.2 if scale is None else float(scale)
+    if not math.isfinite(scale) or scale < 0:
+        raise ValueError(f"residual_scale must be a finite number >= 0, got {scale!r}")
+    return scale

@@ -1,0 +1,14 @@
+"""PyBullet simulation of the planar arm: the only package that imports pybullet.
+
+:class:`ArmSimulation` loads a URDF generated from the model's
+:class:`~constrained_envs.model.params.ArmParams` (:func:`arm_urdf`), so that
+simulator and numpy model agree by construction, and adds the task's physical
+surface (a static box for a :class:`PlaneConstraint`, a static sphere for a
+:class:`CircleConstraint`).
+"""
+
+from constrained_envs.sim.arm_sim import ArmSimulation
+from constrained_envs.sim.contact import ContactModel
+from constrained_envs.sim.urdf import Link2Split, arm_urdf, split_link2
+
+__all__ = ["ArmSimulation", "ContactModel", "Link2Split", "arm_urdf", "split_link2"]

@@ -1,0 +1,340 @@
+"""PyBullet simulation of the planar 2-link arm against an optional surface.
+
+One raw ``pybullet`` client per instance (``physicsClientId=``; the
+``BulletClient`` wrapper costs ~22 % per call, SPEC §6). Every setting of SPEC §6
+is applied: ``URDF_USE_INERTIA_FROM_FILE``, a fixed base, zero link/joint
+damping, default velocity motors disabled once, a joint torque sent every
+physics step, ``setTimeStep(dt)`` and a force/torque sensor on the fixed tool
+joint. Viscous joint friction ``B0 = diag(b1, b2)`` of the model is applied as
+``-B0 dq`` with the joint velocity read at the start of the step (PyBullet's
+own joint damping stays 0). Frames: see :mod:`constrained_envs.sim.urdf`.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+import weakref
+
+import numpy as np
+import pybullet
+
+from constrained_envs.model.constraints import Constraint
+from constrained_envs.model.dynamics import mass_matrix
+from constrained_envs.model.params import ArmParams
+from constrained_envs.sim.contact import ContactModel
+from constrained_envs.sim.scene import MARKER_Y, create_marker, create_surface, marker_colour
+from constrained_envs.sim.urdf import arm_urdf
+
+# Hot-path functions bound once (attribute look-ups on the module cost ~50 ns each).
+_set_motors = pybullet.setJointMotorControlArray
+_step_simulation = pybullet.stepSimulation
+_get_joint_states = pybullet.getJointStates
+_get_contact_points = pybullet.getContactPoints
+_TORQUE_CONTROL = pybullet.TORQUE_CONTROL
+
+_ARM_JOINTS = (0, 1)
+_ALL_JOINTS = (0, 1, 2)
+TOOL_JOINT = 2
+#: Index of ``normalForce`` in a ``getContactPoints`` entry.
+_NORMAL_FORCE = 9
+
+
+def _disconnect(cid: int) -> None:
+    if pybullet.isConnected(physicsClientId=cid):
+        pybullet.disconnect(physicsClientId=cid)
+
+
+class ArmSimulation:
+    """PyBullet arm with the tool as its only collision shape.
+
+    ``surface`` is the *real* surface (a ``PlaneConstraint`` becomes a static
+    box, a ``CircleConstraint`` a static sphere centred on joint 1's axis,
+    ``None`` nothing); its growth ``offset`` is ignored. ``tool_mass`` (kg,
+    default 0: PyBullet accepts a massless tool) is split off the model's link 2
+    exactly; with a massive tool :meth:`tool_force` removes the tool weight
+    but not the tool's inertial force ``m_t a``.
+    """
+
+    def __init__(
+        self,
+        params: ArmParams,
+        surface: Constraint | None,
+        *,
+        dt: float = 1e-3,
+        tool_radius: float = 0.01,
+        contact: ContactModel = ContactModel(),
+        gui: bool = False,
+        tool_mass: float = 0.0,
+    ) -> None:
+        if not math.isfinite(dt) or dt <= 0:
+            raise ValueError(f"dt must be finite and > 0, got {dt}")
+        if not isinstance(contact, ContactModel):
+            raise TypeError(f"contact must be a ContactModel, got {type(contact).__name__}")
+        self.params = params
+        self.surface = surface
+        self.dt = float(dt)
+        self.tool_radius = float(tool_radius)
+        self.contact = contact
+        self.tool_mass = float(tool_mass)
+        urdf = arm_urdf(params, tool_radius=self.tool_radius, tool_mass=self.tool_mass)
+
+        self._cid = pybullet.connect(pybullet.GUI if gui else pybullet.DIRECT)
+        if self._cid < 0:
+            raise RuntimeError("could not connect to PyBullet" + (" (GUI)" if gui else ""))
+        self._finalizer = weakref.finalize(self, _disconnect, self._cid)
+        try:
+            self._build(urdf)
+        except BaseException:
+            self.close()
+            raise
+        self._kw = {"physicsClientId": self._cid}
+        self._b = (params.b1, params.b2)
+        self._markers: dict[str, int] = {}
+        self._view: tuple | None = None
+        self._applied_damping: float | None = None
+        self.reset(np.zeros(2), np.zeros(2))
+
+    # ------------------------------------------------------------------ setup
+    def _build(self, urdf: str) -> None:
+        cid = self._cid
+        kw = {"physicsClientId": cid}
+        # The URDF file is only needed while loading: write it into a private
+        # temporary directory and delete it right away.
+        with tempfile.TemporaryDirectory(prefix="constrained_arm_") as tmp:
+            path = os.path.join(tmp, "arm.urdf")
+            with open(path, "w", encoding="utf-8") as fh:
+                fh.write(urdf)
+            self._body = pybullet.loadURDF(
+                path, useFixedBase=True, flags=pybullet.URDF_USE_INERTIA_FROM_FILE, **kw
+            )
+        pybullet.setGravity(0.0, 0.0, -self.params.g, **kw)
+        pybullet.setTimeStep(self.dt, **kw)
+        if pybullet.getConnectionInfo(**kw)["connectionMethod"] == pybullet.GUI:
+            pybullet.configureDebugVisualizer(pybullet.COV_ENABLE_GUI, 0, **kw)
+            reach = self.params.l1 + self.params.l2
+            pybullet.resetDebugVisualizerCamera(2.2 * reach, 0.0, 0.0, (0.0, 0.0, 0.0), **kw)
+        for link in (-1, *_ALL_JOINTS):
+            pybullet.changeDynamics(
+                self._body, link, linearDamping=0.0, angularDamping=0.0, jointDamping=0.0, **kw
+            )
+        pybullet.setJointMotorControlArray(
+            self._body, _ARM_JOINTS, pybullet.VELOCITY_CONTROL, forces=(0.0, 0.0), **kw
+        )
+        pybullet.enableJointForceTorqueSensor(self._body, TOOL_JOINT, True, **kw)
+
+        self._surface_id = -1
+        if self.surface is not None:
+            half_height = 2.0 * (self.params.l1 + self.params.l2) + 1.0
+            self._surface_id = create_surface(cid, self.surface, self.tool_radius, half_height)
+            pybullet.changeDynamics(
+                self._surface_id, -1, lateralFriction=1.0, rollingFriction=0.0,
+                spinningFriction=0.0, restitution=0.0, **kw,
+            )
+        pybullet.changeDynamics(
+            self._body, TOOL_JOINT, lateralFriction=self.contact.friction, rollingFriction=0.0,
+            spinningFriction=0.0, restitution=0.0, **kw,
+        )
+
+    def _set_contact_damping(self, q: np.ndarray) -> None:
+        """Apply the compliant contact's stiffness/damping (hard contact: nothing to do)."""
+        c = self.contact
+        if c.stiffness is None or self._surface_id < 0:
+            return
+        m_eff = 1.0
+        if c.damping is None and c.effective_mass is None:
+            m_eff = self.normal_effective_mass(q)
+        d = c.resolved_damping(m_eff)
+        if d == self._applied_damping:
+            return
+        self._applied_damping = d
+        # Bullet combines stiffnesses in series and adds dampings (btManifoldResult), and
+        # the default of an unset body is k = 1e18, d = 0.1: give both bodies 2k and d/2
+        # so that the pair gets exactly (k, d).
+        for body, link in ((self._body, TOOL_JOINT), (self._surface_id, -1)):
+            pybullet.changeDynamics(
+                body, link, contactStiffness=2.0 * c.stiffness, contactDamping=0.5 * d, **self._kw
+            )
+
+    def normal_effective_mass(self, q) -> float:
+        """The arm's effective mass (kg) along the surface normal at ``q``,
+        ``(J_φ H⁻¹ J_φᵀ)⁻¹`` from the model; ``m1 + m2`` where the tool cannot move
+        along the normal (``J_φ H⁻¹ J_φᵀ`` < 1e-9), and 0 without a surface."""
+        if self.surface is None:
+            return 0.0
+        q = np.asarray(q, dtype=float)
+        J = self.surface.J_phi(self.params, q)
+        inv = float(J @ np.linalg.solve(mass_matrix(self.params, q), J))
+        if not inv > 1e-9:
+            return self.params.m1 + self.params.m2
+        return 1.0 / inv
+
+    # ------------------------------------------------------------------ state
+    def reset(self, q, dq) -> None:
+        """Put the arm at ``(q, dq)`` (rad, rad/s) and refresh the contacts.
+
+        The measured forces read 0 until the first :meth:`step`.
+        """
+        q1, q2 = float(q[0]), float(q[1])
+        dq1, dq2 = float(dq[0]), float(dq[1])
+        if not all(map(math.isfinite, (q1, q2, dq1, dq2))):
+            raise ValueError(f"reset state must be finite, got q={q}, dq={dq}")
+        kw = self._kw
+        pybullet.resetJointState(self._body, 0, q1, dq1, **kw)
+        pybullet.resetJointState(self._body, 1, q2, dq2, **kw)
+        self._set_contact_damping(np.array((q1, q2)))
+        # Contacts are empty until the next step otherwise (SPEC §6).
+        pybullet.performCollisionDetection(**kw)
+        self._dq1, self._dq2 = dq1, dq2
+        self._q = np.array((q1, q2))
+        self._dq = np.array((dq1, dq2))
+        self._reaction = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        self._fn = 0.0
+
+    def step(self, tau) -> None:
+        """Advance one physics step of ``dt`` under the joint torques ``tau`` (N m).
+
+        The applied torque is ``tau - B0 dq`` with ``dq`` read at the start of the
+        step (the model's viscous friction).
+        """
+        b1, b2 = self._b
+        cid = self._cid
+        body = self._body
+        _set_motors(
+            body, _ARM_JOINTS, _TORQUE_CONTROL,
+            forces=(float(tau[0]) - b1 * self._dq1, float(tau[1]) - b2 * self._dq2),
+            physicsClientId=cid,
+        )
+        _step_simulation(physicsClientId=cid)
+        s1, s2, st = _get_joint_states(body, _ALL_JOINTS, physicsClientId=cid)
+        self._dq1 = s1[1]
+        self._dq2 = s2[1]
+        self._q = np.array((s1[0], s2[0]))
+        self._dq = np.array((s1[1], s2[1]))
+        self._reaction = st[2]
+        if self._surface_id >= 0:
+            fn = 0.0
+            for c in _get_contact_points(body, self._surface_id, physicsClientId=cid):
+                fn += c[_NORMAL_FORCE]
+            self._fn = fn
+
+    @property
+    def q(self) -> np.ndarray:
+        """Joint positions (rad), as of the last :meth:`reset` / :meth:`step`."""
+        return self._q
+
+    @property
+    def dq(self) -> np.ndarray:
+        """Joint velocities (rad/s), as of the last :meth:`reset` / :meth:`step`."""
+        return self._dq
+
+    def tool_force(self) -> np.ndarray:
+        """Force (N, motion-plane ``(x, z)``) the environment exerts on the tool.
+
+        From the force/torque sensor of the fixed tool joint: PyBullet reports the
+        force of link 2 on the tool in the tool frame (x along link 2, z in the
+        plane); rotated to the plane, negated, and corrected by the tool weight.
+        """
+        fx, _, fz = self._reaction[:3]
+        a = float(self._q[0] + self._q[1])
+        c, s = math.cos(a), math.sin(a)
+        # Tool frame -> world: x_t = (c, 0, s), z_t = (-s, 0, c) (rotation about -y).
+        return np.array(
+            (-(c * fx - s * fz), -(s * fx + c * fz) + self.tool_mass * self.params.g)
+        )
+
+    def contact_normal_force(self) -> float:
+        """Sum of ``normalForce`` (N) over the tool-surface contact points (0 without a surface)."""
+        return self._fn
+
+    # ------------------------------------------------------------ model checks
+    def mass_matrix(self, q) -> np.ndarray:
+        """PyBullet's ``calculateMassMatrix`` at ``q`` (2×2)."""
+        return np.array(
+            pybullet.calculateMassMatrix(self._body, [float(q[0]), float(q[1])], **self._kw)
+        )
+
+    def inverse_dynamics(self, q, dq, ddq) -> np.ndarray:
+        """PyBullet's ``calculateInverseDynamics`` (``H ddq + C dq + G``, no ``B0``) (2,)."""
+        return np.array(
+            pybullet.calculateInverseDynamics(
+                self._body, [float(x) for x in q], [float(x) for x in dq],
+                [float(x) for x in ddq], **self._kw,
+            )
+        )
+
+    # -------------------------------------------------------------- rendering
+    def render(
+        self, width: int = 320, height: int = 240, markers: dict[str, np.ndarray] | None = None
+    ) -> np.ndarray:
+        """RGB image (``height``, ``width``, 3) uint8 of the motion plane seen along world +y.
+
+        ``markers`` maps names to motion-plane points ``(x, z)`` drawn as small
+        visual-only spheres (created on first use, moved afterwards; markers not
+        named in a call are hidden).
+        """
+        width, height = int(width), int(height)
+        if width <= 0 or height <= 0:
+            raise ValueError(f"width and height must be > 0, got {width}x{height}")
+        kw = self._kw
+        markers = markers or {}
+        for name, point in markers.items():
+            if name not in self._markers:
+                self._markers[name] = create_marker(self._cid, marker_colour(len(self._markers)))
+            pos = (float(point[0]), MARKER_Y, float(point[1]))
+            pybullet.resetBasePositionAndOrientation(self._markers[name], pos, (0, 0, 0, 1), **kw)
+        for name, body in self._markers.items():
+            if name not in markers:
+                pybullet.resetBasePositionAndOrientation(body, (0, 100, 0), (0, 0, 0, 1), **kw)
+        if self._view is None or self._view[0] != (width, height):
+            reach = self.params.l1 + self.params.l2
+            distance = 6.0 * reach
+            half = 1.15 * reach  # half of the visible height/width at the plane
+            aspect = width / height
+            fov = math.degrees(2.0 * math.atan(half / distance / min(1.0, aspect)))
+            view = pybullet.computeViewMatrix(
+                cameraEyePosition=(0.0, -distance, 0.0), cameraTargetPosition=(0.0, 0.0, 0.0),
+                cameraUpVector=(0.0, 0.0, 1.0), **kw,
+            )
+            proj = pybullet.computeProjectionMatrixFOV(
+                fov, aspect, 0.5 * distance, 1.5 * distance, **kw
+            )
+            self._view = ((width, height), view, proj)
+        _, view, proj = self._view
+        _, _, rgba, _, _ = pybullet.getCameraImage(
+            width, height, view, proj, renderer=pybullet.ER_TINY_RENDERER, **kw
+        )
+        return np.ascontiguousarray(
+            np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[:, :, :3]
+        )
+
+    # --------------------------------------------------------------- lifetime
+    @property
+    def client_id(self) -> int:
+        """The PyBullet physics client id of this simulation."""
+        return self._cid
+
+    @property
+    def body_id(self) -> int:
+        """PyBullet body id of the arm (joints 0, 1 revolute; 2 the fixed tool joint)."""
+        return self._body
+
+    @property
+    def surface_id(self) -> int:
+        """PyBullet body id of the surface (-1 without one)."""
+        return self._surface_id
+
+    @property
+    def closed(self) -> bool:
+        return not self._finalizer.alive
+
+    def close(self) -> None:
+        """Disconnect the client (idempotent)."""
+        self._finalizer()
+
+    def __enter__(self) -> ArmSimulation:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()

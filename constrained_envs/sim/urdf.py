@@ -1,0 +1,170 @@
+"""URDF of the planar 2-link arm, generated from :class:`ArmParams`.
+
+Simulator and model agree by construction: the URDF is written from the same
+parameters the numpy model uses.
+
+Frames (SPEC §1, §6): the motion plane is the world x-z plane, joint 1 sits at
+the world origin and both joint axes point along world ``(0, -1, 0)``, so a
+positive ``q1`` turns the x-axis toward +z and the tool centre is
+``p = (l1 c1 + l2 c12, l1 s1 + l2 s12) = (world x, world z)``. Every link frame
+has its x-axis along the link.
+
+Links: ``base`` (fixed, massless, visual only), ``link1`` and ``link2``
+(revolute, *visual shapes only*, no collision shape) and ``tool`` on a fixed
+joint at the tip of link 2 with a sphere collision shape: the tool is the only
+part that touches anything. The model folds the tool into link 2 (``m2``,
+``lc2``, ``I2`` are link 2 *with* its tool); :func:`split_link2` splits them so
+that link 2 and the tool together have exactly the model's mass, centre of mass
+and inertia about the centre of mass. The default tool mass is 0, which PyBullet
+accepts (then link 2 carries the model's values unchanged and the force/torque
+sensor on the tool joint reads exactly minus the contact force).
+
+Inertia tensors are diagonal in the link frame: ``iyy`` (about the joint axis)
+is the model's ``I``; ``izz = I`` and ``ixx = 0.01 I`` complete a valid
+(triangle-inequality) thin-rod tensor. They do not enter planar motion.
+Zero inertia (point-mass links) is written as all zeros and is accepted by
+PyBullet with ``URDF_USE_INERTIA_FROM_FILE``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from constrained_envs.model.params import ArmParams
+
+#: Names of the generated joints, in PyBullet joint-index order.
+JOINT_NAMES = ("joint1", "joint2", "tool_joint")
+
+#: Visual radius (m) of the link cylinders and of the base.
+LINK_VISUAL_RADIUS = 0.03
+
+_ROD_AXIAL_FRACTION = 0.01
+
+
+@dataclass(frozen=True)
+class Link2Split:
+    """Link 2 without its tool, and the tool, whose sum is the model's link 2.
+
+    ``com`` is the centre-of-mass distance from joint 2 along link 2 (m);
+    ``inertia`` is about each body's own centre of mass (kg m²). The tool's
+    centre of mass is at ``l2`` (the tool centre).
+    """
+
+    mass: float
+    com: float
+    inertia: float
+    tool_mass: float
+
+
+def split_link2(params: ArmParams, tool_mass: float = 0.0) -> Link2Split:
+    """Split the model's link 2 (tool folded in) into link 2 proper and a tool of ``tool_mass``.
+
+    Exact: masses add to ``m2``, the combined centre of mass is at ``lc2`` and the
+    combined inertia about it is ``I2`` (parallel-axis theorem). Raises
+    ``ValueError`` when the tool is too heavy for that (negative link-2 mass or
+    inertia).
+    """
+    if not math.isfinite(tool_mass) or tool_mass < 0:
+        raise ValueError(f"tool_mass must be finite and >= 0, got {tool_mass}")
+    m2, lc2, I2, l2 = params.m2, params.lc2, params.I2, params.l2
+    if tool_mass == 0.0:
+        return Link2Split(mass=m2, com=lc2, inertia=I2, tool_mass=0.0)
+    mass = m2 - tool_mass
+    if mass <= 0:
+        raise ValueError(f"tool_mass {tool_mass} kg must be smaller than m2 = {m2} kg")
+    com = (m2 * lc2 - tool_mass * l2) / mass
+    inertia = I2 - mass * (com - lc2) ** 2 - tool_mass * (l2 - lc2) ** 2
+    if inertia < -1e-12:
+        raise ValueError(
+            f"tool_mass {tool_mass} kg at l2 = {l2} m needs more than the model's "
+            f"I2 = {I2} kg m² about the link-2 centre of mass; use a lighter tool"
+        )
+    return Link2Split(mass=mass, com=com, inertia=max(inertia, 0.0), tool_mass=tool_mass)
+
+
+def _f(x: float) -> str:
+    return repr(float(x))
+
+
+def _inertial(mass: float, com_x: float, inertia: float) -> str:
+    ixx = _ROD_AXIAL_FRACTION * inertia
+    return (
+        "    <inertial>\n"
+        f'      <origin xyz="{_f(com_x)} 0 0" rpy="0 0 0"/>\n'
+        f'      <mass value="{_f(mass)}"/>\n'
+        f'      <inertia ixx="{_f(ixx)}" ixy="0" ixz="0" iyy="{_f(inertia)}" iyz="0" '
+        f'izz="{_f(inertia)}"/>\n'
+        "    </inertial>\n"
+    )
+
+
+def _rod_visual(length: float, rgba: str, material: str) -> str:
+    # URDF cylinders lie along local z; pitch by +90 deg puts them along the link x-axis.
+    return (
+        "    <visual>\n"
+        f'      <origin xyz="{_f(length / 2)} 0 0" rpy="0 {_f(math.pi / 2)} 0"/>\n'
+        f'      <geometry><cylinder radius="{_f(LINK_VISUAL_RADIUS)}" length="{_f(length)}"/>'
+        "</geometry>\n"
+        f'      <material name="{material}"><color rgba="{rgba}"/></material>\n'
+        "    </visual>\n"
+    )
+
+
+def arm_urdf(params: ArmParams, tool_radius: float = 0.01, tool_mass: float = 0.0) -> str:
+    """URDF text of the arm (see module docstring for frames and links)."""
+    if not math.isfinite(tool_radius) or tool_radius <= 0:
+        raise ValueError(f"tool_radius must be finite and > 0, got {tool_radius}")
+    s = split_link2(params, tool_mass)
+    r = _f(tool_radius)
+    return (
+        '<?xml version="1.0"?>\n'
+        '<robot name="planar_arm">\n'
+        '  <link name="base">\n'
+        + _inertial(0.0, 0.0, 0.0)
+        + "    <visual>\n"
+        '      <origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/>\n'
+        f'      <geometry><cylinder radius="{_f(1.6 * LINK_VISUAL_RADIUS)}" length="0.08"/>'
+        "</geometry>\n"
+        '      <material name="base_grey"><color rgba="0.3 0.3 0.3 1"/></material>\n'
+        "    </visual>\n"
+        "  </link>\n"
+        '  <joint name="joint1" type="continuous">\n'
+        '    <parent link="base"/>\n'
+        '    <child link="link1"/>\n'
+        '    <origin xyz="0 0 0" rpy="0 0 0"/>\n'
+        '    <axis xyz="0 -1 0"/>\n'
+        "  </joint>\n"
+        '  <link name="link1">\n'
+        + _inertial(params.m1, params.lc1, params.I1)
+        + _rod_visual(params.l1, "0.2 0.4 0.8 1", "link1_blue")
+        + "  </link>\n"
+        '  <joint name="joint2" type="continuous">\n'
+        '    <parent link="link1"/>\n'
+        '    <child link="link2"/>\n'
+        f'    <origin xyz="{_f(params.l1)} 0 0" rpy="0 0 0"/>\n'
+        '    <axis xyz="0 -1 0"/>\n'
+        "  </joint>\n"
+        '  <link name="link2">\n'
+        + _inertial(s.mass, s.com, s.inertia)
+        + _rod_visual(params.l2, "0.2 0.7 0.4 1", "link2_green")
+        + "  </link>\n"
+        '  <joint name="tool_joint" type="fixed">\n'
+        '    <parent link="link2"/>\n'
+        '    <child link="tool"/>\n'
+        f'    <origin xyz="{_f(params.l2)} 0 0" rpy="0 0 0"/>\n'
+        "  </joint>\n"
+        '  <link name="tool">\n'
+        + _inertial(s.tool_mass, 0.0, 0.0)
+        + "    <visual>\n"
+        '      <origin xyz="0 0 0" rpy="0 0 0"/>\n'
+        f'      <geometry><sphere radius="{r}"/></geometry>\n'
+        '      <material name="tool_red"><color rgba="0.9 0.1 0.1 1"/></material>\n'
+        "    </visual>\n"
+        "    <collision>\n"
+        '      <origin xyz="0 0 0" rpy="0 0 0"/>\n'
+        f'      <geometry><sphere radius="{r}"/></geometry>\n'
+        "    </collision>\n"
+        "  </link>\n"
+        "</robot>\n"
+    )

@@ -1,0 +1,43 @@
+"""The five constrained-motion tasks (SPEC §4), one module each."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from constrained_envs.tasks.base import ReferenceTable, RewardWeights, Task, TaskConfig
+from constrained_envs.tasks.circle_constraint import CircleConstraintTask
+from constrained_envs.tasks.fine_motion import FineMotionTask
+from constrained_envs.tasks.free_motion import FreeMotionTask
+from constrained_envs.tasks.payload_tracking import PayloadTrackingTask
+from constrained_envs.tasks.wall_polish import WallPolishTask
+
+TASKS: dict[str, type[Task]] = {
+    cls.name: cls
+    for cls in (WallPolishTask, CircleConstraintTask, FineMotionTask, FreeMotionTask, PayloadTrackingTask)
+}
+TASK_NAMES = tuple(TASKS)
+
+
+def make_task(name: str, **overrides: Any) -> Task:
+    """Task ``name`` with its YAML values and keyword overrides."""
+    try:
+        cls = TASKS[name]
+    except KeyError:
+        raise ValueError(f"unknown task {name!r}; known: {list(TASK_NAMES)}") from None
+    return cls(**overrides)
+
+
+__all__ = [
+    "TASKS",
+    "TASK_NAMES",
+    "CircleConstraintTask",
+    "FineMotionTask",
+    "FreeMotionTask",
+    "PayloadTrackingTask",
+    "ReferenceTable",
+    "RewardWeights",
+    "Task",
+    "TaskConfig",
+    "WallPolishTask",
+    "make_task",
+]

@@ -1,0 +1,71 @@
+"""FineMotion — seed 000 §6: slide 1 mm in front of a mirror without touching it (SPEC §4.3).
+
+Vertical x-z plane, gravity −z. The mirror is the line ``x = mirror_x`` of the
+tool centre; controllers get the *growth surface* ``φ' = φ + δ`` lying
+``growth_offset`` (δ) in front of it. The tool starts on the growth surface
+with a z error of ``start_offset_z`` and should slide in +z at ``path_speed``.
+Touching the mirror (clearance ≤ 0) is a collision.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from constrained_envs.model.constraints import PlaneConstraint
+from constrained_envs.model.kinematics import inverse_kinematics
+from constrained_envs.tasks.base import ReferenceTable, Task, TaskConfig
+
+
+@dataclass(frozen=True)
+class FineMotionConfig(TaskConfig):
+    """FineMotion numbers (m, m/s). ``terminate_on_collision=False`` counts
+    collision steps instead of ending the episode."""
+
+    mirror_x: float = 1.2
+    growth_offset: float = 0.001
+    path_start_z: float = -0.35
+    path_speed: float = 0.16
+    start_offset_z: float = -0.1
+    dependent_joint: int = 1
+    elbow: int = 1
+    terminate_on_collision: bool = True
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if not 0 < self.growth_offset < 0.05:
+            raise ValueError(f"growth_offset must be in (0, 0.05) m, got {self.growth_offset!r}")
+
+
+class FineMotionTask(Task):
+    """Track a path on a virtual surface δ in front of a real one without contact."""
+
+    name = "FineMotion"
+    Config = FineMotionConfig
+    contact_desired = False
+
+    @property
+    def surface(self) -> PlaneConstraint:
+        c = self.config
+        return PlaneConstraint(dependent_joint=c.dependent_joint, offset=0.0,
+                               normal=(1.0, 0.0), distance=c.mirror_x)
+
+    @property
+    def controller_constraint(self) -> PlaneConstraint:
+        c = self.config
+        return PlaneConstraint(dependent_joint=c.dependent_joint, offset=c.growth_offset,
+                               normal=(1.0, 0.0), distance=c.mirror_x)
+
+    def reference_table(self, t: np.ndarray) -> ReferenceTable:
+        c = self.config
+        x = np.stack([np.full_like(t, c.mirror_x - c.growth_offset),
+                      c.path_start_z + c.path_speed * t], axis=1)
+        dx = np.tile([0.0, c.path_speed], (len(t), 1))
+        zero = np.zeros_like(t)
+        return self.joint_space_table(t, x, dx, np.zeros_like(x), zero, zero, c.elbow)
+
+    def initial_state(self) -> tuple[np.ndarray, np.ndarray]:
+        c = self.config
+        p0 = np.array([c.mirror_x - c.growth_offset, c.path_start_z + c.start_offset_z])
+        return inverse_kinematics(self.arm, p0, c.elbow), np.zeros(2)

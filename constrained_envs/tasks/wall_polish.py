@@ -1,0 +1,73 @@
+"""WallPolish — seed 001 §6: press on a wall and slide along it (SPEC §4.1).
+
+Vertical x-z plane, gravity −z. The wall is the line ``x = wall_x`` of the
+tool centre (the physical face lies ``tool_radius`` beyond it); the tool slides
+in +z at ``path_speed`` while pressing with ``f_d(t) = force_mean +
+force_amplitude sin(force_frequency t)`` N. It starts in contact with a z
+error of ``start_offset_z`` m. q1 is the independent joint, q2 dependent
+(|J_dep| = 0.8 |sin(q1 + q2)| ≥ 0.33 on the default path).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from constrained_envs.model.constraints import PlaneConstraint
+from constrained_envs.model.kinematics import inverse_kinematics
+from constrained_envs.tasks.base import START_PENETRATION, ReferenceTable, Task, TaskConfig
+
+
+@dataclass(frozen=True)
+class WallPolishConfig(TaskConfig):
+    """WallPolish numbers: positions in m, speed m/s, forces N, frequency rad/s."""
+
+    wall_x: float = 1.2
+    path_start_z: float = -0.35
+    path_speed: float = 0.25
+    start_offset_z: float = -0.2
+    force_mean: float = 20.0
+    force_amplitude: float = 5.0
+    force_frequency: float = 1.0
+    dependent_joint: int = 1
+    elbow: int = 1
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.force_mean - abs(self.force_amplitude) <= 0:
+            raise ValueError("force_mean - |force_amplitude| must be > 0: the tool must press")
+
+
+class WallPolishTask(Task):
+    """Slide along a wall at constant speed while tracking a sinusoidal normal force."""
+
+    name = "WallPolish"
+    Config = WallPolishConfig
+    contact_desired = True
+
+    @property
+    def surface(self) -> PlaneConstraint:
+        c = self.config
+        return PlaneConstraint(dependent_joint=c.dependent_joint, offset=0.0,
+                               normal=(1.0, 0.0), distance=c.wall_x)
+
+    def desired_force(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``f_d(t)`` (N) and its integral from 0 (N s)."""
+        c = self.config
+        w = c.force_frequency
+        f = c.force_mean + c.force_amplitude * np.sin(w * t)
+        integral = c.force_mean * t + (c.force_amplitude * (1.0 - np.cos(w * t)) / w if w else 0.0)
+        return f, integral
+
+    def reference_table(self, t: np.ndarray) -> ReferenceTable:
+        c = self.config
+        x = np.stack([np.full_like(t, c.wall_x), c.path_start_z + c.path_speed * t], axis=1)
+        dx = np.tile([0.0, c.path_speed], (len(t), 1))
+        f, fi = self.desired_force(t)
+        return self.joint_space_table(t, x, dx, np.zeros_like(x), f, fi, c.elbow)
+
+    def initial_state(self) -> tuple[np.ndarray, np.ndarray]:
+        c = self.config
+        p0 = np.array([c.wall_x + START_PENETRATION, c.path_start_z + c.start_offset_z])
+        return inverse_kinematics(self.arm, p0, c.elbow), np.zeros(2)
