@@ -109,8 +109,11 @@ class ConstrainedArmEnv(gym.Env):
     ``"human"``), ``record_trace`` (keep the physics-rate trace in the last
     ``info["trace"]``), and any task field of ``configs/tasks/<task>.yaml``
     (``duration``, ``model_error``, ``arm``, ``contact``, ``reward``, …).
-    When changing ``duration`` or ``control_hz`` through ``gym.make``, pass the
-    matching ``max_episode_steps`` too (the env checks and says so).
+    The env truncates itself at the task duration; the registered
+    ``max_episode_steps`` (``TimeLimit``) is the default duration at 100 Hz, so
+    when ``gym.make`` lengthens ``duration`` or raises ``control_hz``, pass the
+    matching ``max_episode_steps`` too (``env.unwrapped.max_steps`` is the
+    right value).
 
     ## Version History
     * v0: initial release.
@@ -163,7 +166,6 @@ class ConstrainedArmEnv(gym.Env):
     # --- gymnasium API ------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
-        self._check_time_limit()
         q0, dq0 = self.task.initial_state()
         self.sim.reset(q0, dq0)
         self._reset_state()
@@ -344,8 +346,8 @@ class ConstrainedArmEnv(gym.Env):
             "q_d": ref.q[k].copy(), "dq_d": ref.dq[k].copy(), "ddq_d": ref.ddq[k].copy(),
             "x_d": ref.x[k].copy(), "dx_d": ref.dx[k].copy(), "ddx_d": ref.ddx[k].copy(),
             "f_d": float(ref.f_d[k]), "f_d_integral": float(ref.f_d_integral[k]),
-            "phi": constraint.phi(self.task.arm, m.q) if constraint is not None else float("nan"),
-            "clearance": -self.task.surface.surface_value(p) if self.task.surface is not None else float("nan"),
+            "phi": constraint.phi(self.task.arm, m.q) if constraint is not None else None,
+            "clearance": -self.task.surface.surface_value(p) if self.task.surface is not None else None,
             "torque": self._trace.tau[max(self._trace.length - 1, 0)].copy(),
             "termination": None,
         }
@@ -359,15 +361,6 @@ class ConstrainedArmEnv(gym.Env):
         metrics.update({"steps": self._steps, "return": self._return + 0.0,
                         "termination": reason or "time_limit"})
         return metrics
-
-    def _check_time_limit(self) -> None:
-        spec_steps = getattr(self.spec, "max_episode_steps", None) if self.spec is not None else None
-        if spec_steps is not None and spec_steps < self.max_steps:
-            raise ValueError(
-                f"max_episode_steps={spec_steps} of the registered spec ends the episode before the task "
-                f"duration ({self.task.config.duration} s at control_hz={self.control_hz} is "
-                f"{self.max_steps} steps): pass max_episode_steps={self.max_steps} to gym.make"
-            )
 
 
 def _check_rates(sim_hz: int, control_hz: int) -> tuple[int, int]:

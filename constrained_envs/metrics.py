@@ -13,13 +13,13 @@ joint_err_rms/max/final    ``|q − q_d|`` (rad): RMS, max, last row
 joint_err_rms/max_post     the same after ``transient_time``
 task_err_rms/max/final     ``|x − x_d|`` of the tool centre (m)
 task_err_rms/max_post      the same after ``transient_time``
-force_err_rms/max(_post)   ``|f_n − f_d|`` (N); NaN when no force is desired
+force_err_rms/max(_post)   ``|f_n − f_d|`` (N); None when no force is desired
 force_max                  largest normal force (N)
-out_of_contact_frac        fraction of rows with ``f_n ≤ 1e-3`` N when contact is desired, else NaN
+out_of_contact_frac        fraction of rows with ``f_n ≤ 1e-3`` N when contact is desired, else None
 collision_steps            rows with clearance ≤ 0 when contact is *not* desired (FineMotion), else 0
-first_collision_time       time (s) of the first such row, NaN if none
-min_clearance              smallest tool-to-surface distance (m) when contact is not desired, else NaN
-constraint_violation_max   ``max |φ'|`` (m) of the controller's constraint, NaN without one
+first_collision_time       time (s) of the first such row, None if none
+min_clearance              smallest tool-to-surface distance (m) when contact is not desired, else None
+constraint_violation_max   ``max |φ'|`` (m) of the controller's constraint, None without one
 torque_rms                 RMS of the applied torque vector norm (N m)
 torque_saturation_frac     fraction of rows where the commanded torque hit a limit
 chattering                 mean ``|τ_k − τ_{k−1}|`` per physics step (N m)
@@ -96,7 +96,7 @@ class Trace:
                 "f_n": self.f_n[:n], "tau": self.tau[:n], "saturated": self.saturated[:n]}
 
 
-def episode_metrics(task: Task, trace: dict[str, np.ndarray]) -> dict[str, float]:
+def episode_metrics(task: Task, trace: dict[str, np.ndarray]) -> dict[str, float | None]:
     """SPEC §5 metrics of one episode from a trace dict (keys as :meth:`Trace.arrays`)."""
     t, q, f_n, tau = trace["t"], trace["q"], trace["f_n"], trace["tau"]
     n = len(t)
@@ -136,7 +136,9 @@ def episode_metrics(task: Task, trace: dict[str, np.ndarray]) -> dict[str, float
     out["torque_rms"] = float(np.sqrt(np.mean(tau_norm**2))) if n > 1 else 0.0
     out["torque_saturation_frac"] = float(np.mean(trace["saturated"][1:])) if n > 1 else 0.0
     out["chattering"] = float(np.mean(np.linalg.norm(np.diff(tau[1:], axis=0), axis=1))) if n > 2 else 0.0
-    return out
+    # Not-applicable values are None (an empty CSV cell, NaN in pandas), so that two equal
+    # episodes give equal dicts (NaN != NaN).
+    return {k: (None if v != v else v) for k, v in out.items()}
 
 
 def _error_stats(name: str, err: np.ndarray, post: np.ndarray) -> dict[str, float]:

@@ -95,8 +95,8 @@ class TaskConfig:
                 raise ValueError(f"{name} must be a finite number > 0, got {v!r}")
         if len(self.torque_limit) != 2 or any(not math.isfinite(v) or v <= 0 for v in self.torque_limit):
             raise ValueError(f"torque_limit must be two numbers > 0 (N m), got {self.torque_limit!r}")
-        if not 0 <= self.transient_time < self.duration:
-            raise ValueError(f"transient_time must be in [0, duration), got {self.transient_time!r}")
+        if not math.isfinite(self.transient_time) or self.transient_time < 0:
+            raise ValueError(f"transient_time must be >= 0 (s), got {self.transient_time!r}")
         if not math.isfinite(self.tool_radius) or self.tool_radius <= 0:
             raise ValueError(f"tool_radius must be > 0 (m), got {self.tool_radius!r}")
         self.arm.with_error(self.model_error)  # validates names and fractions
