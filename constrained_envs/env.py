@@ -159,6 +159,10 @@ class ConstrainedArmEnv(gym.Env):
         self.reference = self.task.reference_table(np.arange(n_phys + 1) * self.dt)
         self._trace = Trace(n_phys + 1)
         self._limit = self.task.torque_limit
+        self._surface = self.task.surface
+        # A plane's normal is constant: read it once (the hot path needs it every physics step).
+        self._surface_normal = None if self._surface is None or self._surface.hessian(np.zeros(2)).any() \
+            else self._surface.gradient(np.zeros(2))
         self._closed = False
         self._reset_state()
         self._done = True  # until reset()
@@ -172,50 +176,27 @@ class ConstrainedArmEnv(gym.Env):
         self._done = False
         if self.prior is not None:
             self.prior.reset(self.task.context(self.dt))
-        self._measurement = self._measure(0.0)
-        self._trace.append(0.0, self.sim.q, self.sim.dq, self._measurement.force,
-                           self._measurement.normal_force, np.zeros(2), False)
+        m = self._measurement = self._measure(0.0)
+        self._trace.append((0.0, *m.q, *m.dq, *m.force, m.normal_force, 0.0, 0.0, 0.0))
         self._prior_tau = self._prior_torque(0) if self.prior is not None else np.zeros(2)
-        obs_force = self._measurement.force
-        return self._observation(obs_force, self._measurement.normal_force), self._info({})
+        return self._observation(m.force, m.normal_force), self._info({})
 
     def step(self, action):
         if self._done:
             raise RuntimeError("the episode has ended (or never started): call reset() before step()")
         a = _check_action(action)
-        limit = self._limit
-        scale = self.residual_scale * limit if self.prior is not None else limit
-        force_sum = np.zeros(2)
-        fn_sum = contact_sum = effort_sum = 0.0
-        unstable = False
-        for _ in range(self.substeps):
-            k = self._k
-            if self.prior is not None:
-                command = (self._prior_tau if k == self._prior_k else self._prior_torque(k)) + scale * a
-            else:
-                command = scale * a
-            tau = np.clip(command, -limit, limit)
-            self.sim.step(tau)
-            self._k = k = k + 1
-            t = k * self.dt
-            m = self._measure(t)
-            self._measurement = m
-            self._trace.append(t, m.q, m.dq, m.force, m.normal_force, tau, bool(np.any(tau != command)))
-            force_sum += m.force
-            fn_sum += m.normal_force
-            contact_sum += self.sim.contact_normal_force()
-            effort_sum += float(np.sum((tau / limit) ** 2))
-            if not (np.all(np.isfinite(m.q)) and np.all(np.isfinite(m.dq))):
-                unstable = True
-                break
-        n = self._k - self._step_start
-        force, f_n = force_sum / n, fn_sum / n
-        self._step_start = self._k
+        start = self._k
+        contact_sum = self._run_physics(a)
+        rows = self._trace.rows(start + 1, self._k + 1)
+        n = self._k - start
+        force, f_n = rows["force"].mean(axis=0), float(rows["f_n"].mean())
+        effort = float(np.mean(np.sum((rows["tau"] / self._limit) ** 2, axis=1)))
         self._steps += 1
+        unstable = not (np.all(np.isfinite(rows["q"])) and np.all(np.isfinite(rows["dq"])))
         if self.prior is not None and not unstable:
             self._prior_tau = self._prior_torque(self._k)
-        reason = "unstable" if unstable else self._termination(f_n)
-        terms = self._reward_terms(f_n, effort_sum / n, reason)
+        reason = "unstable" if unstable else self._termination(rows, f_n)
+        terms = self._reward_terms(f_n, effort, reason)
         reward = float(sum(terms.values()))
         terminated = reason is not None
         truncated = not terminated and self._steps >= self.max_steps
@@ -228,8 +209,45 @@ class ConstrainedArmEnv(gym.Env):
             if self.record_trace:
                 info["trace"] = {k: v.copy() for k, v in self._trace.arrays().items()}
             self._done = True
-        obs = self._observation(force, f_n) if not unstable else np.zeros(self.observation_space.shape, np.float32)
+        if unstable:
+            obs = np.zeros(self.observation_space.shape, np.float32)
+        else:
+            obs = self._observation(force, f_n)
         return obs, reward, terminated, truncated, info
+
+    def _run_physics(self, a: np.ndarray) -> float:
+        """The physics-step loop of one env step; returns the summed contact normal force.
+
+        Each physics step: torque = (prior torque at this step, if any) +
+        scale · action, clipped to the limits → PyBullet step → sensors →
+        one trace row. The prior is called exactly once per physics step, with
+        the measurement after the previous step and the reference at this time.
+        """
+        sim, trace, dt = self.sim, self._trace, self.dt
+        lim0, lim1 = float(self._limit[0]), float(self._limit[1])
+        prior = self.prior
+        scale = self.residual_scale if prior is not None else 1.0
+        u0, u1 = scale * lim0 * float(a[0]), scale * lim1 * float(a[1])
+        tau = np.array((min(max(u0, -lim0), lim0), min(max(u1, -lim1), lim1)))
+        saturated = float(tau[0] != u0 or tau[1] != u1)
+        contact_sum = 0.0
+        k = self._k
+        for _ in range(self.substeps):
+            if prior is not None:
+                p = self._prior_tau if k == self._prior_k else self._prior_torque(k)
+                c0, c1 = float(p[0]) + u0, float(p[1]) + u1
+                tau = np.array((min(max(c0, -lim0), lim0), min(max(c1, -lim1), lim1)))
+                saturated = float(tau[0] != c0 or tau[1] != c1)
+            sim.step(tau)
+            k += 1
+            m = self._measure(k * dt)
+            self._measurement = m
+            contact_sum += sim.contact_normal_force()
+            trace.append((m.t, *m.q, *m.dq, *m.force, m.normal_force, tau[0], tau[1], saturated))
+            if not all(map(math.isfinite, (*m.q, *m.dq))):
+                break
+        self._k = k
+        return contact_sum
 
     def render(self):
         if self.render_mode == "rgb_array":
@@ -254,14 +272,14 @@ class ConstrainedArmEnv(gym.Env):
         self._trace.length = 0
 
     def _measure(self, t: float) -> Measurement:
-        """Sensor readings after the last physics step (normal force along −∇φ)."""
+        """Sensor readings after the last physics step: ``f_n = −∇φ(p)·force`` (0 without a surface)."""
         force = self.sim.tool_force()
         q, dq = self.sim.q, self.sim.dq
-        surface = self.task.surface
-        if surface is None:
+        if self._surface is None:
             return Measurement(t, q, dq, force, 0.0)
-        p = self._tool_position(q)
-        return Measurement(t, q, dq, force, -float(surface.gradient(p) @ force))
+        n = self._surface_normal if self._surface_normal is not None else \
+            self._surface.gradient(self._tool_position(q))
+        return Measurement(t, q, dq, force, -float(n[0] * force[0] + n[1] * force[1]))
 
     def _prior_torque(self, k: int) -> np.ndarray:
         self._prior_k = k
@@ -272,15 +290,14 @@ class ConstrainedArmEnv(gym.Env):
         q1, q12 = float(q[0]), float(q[0] + q[1])
         return np.array([a.l1 * math.cos(q1) + a.l2 * math.cos(q12), a.l1 * math.sin(q1) + a.l2 * math.sin(q12)])
 
-    def _termination(self, f_n: float) -> str | None:
-        """Reason to end the episode after this env step, or ``None``."""
-        cfg, k0 = self.task.config, self._k - self.substeps
-        rows = slice(max(k0, 0) + 1, self._k + 1)
-        q = self._trace.q[rows]
-        if np.any(np.abs(self._trace.dq[rows]) > cfg.max_joint_velocity):
+    def _termination(self, rows: dict[str, np.ndarray], f_n: float) -> str | None:
+        """Reason to end the episode after this env step (its trace ``rows``), or ``None``."""
+        cfg = self.task.config
+        q = rows["q"]
+        if np.any(np.abs(rows["dq"]) > cfg.max_joint_velocity):
             return "unstable"
         x, _, _ = forward_kinematics_batch(self.task.arm, q, q * 0, q * 0)
-        surface = self.task.surface
+        surface = self._surface
         self._collisions = 0
         if surface is not None and not self.task.contact_desired:
             clearance = -surface.surface_values(x)
@@ -347,8 +364,8 @@ class ConstrainedArmEnv(gym.Env):
             "x_d": ref.x[k].copy(), "dx_d": ref.dx[k].copy(), "ddx_d": ref.ddx[k].copy(),
             "f_d": float(ref.f_d[k]), "f_d_integral": float(ref.f_d_integral[k]),
             "phi": constraint.phi(self.task.arm, m.q) if constraint is not None else None,
-            "clearance": -self.task.surface.surface_value(p) if self.task.surface is not None else None,
-            "torque": self._trace.tau[max(self._trace.length - 1, 0)].copy(),
+            "clearance": -self._surface.surface_value(p) if self._surface is not None else None,
+            "torque": self._trace.buffer[max(self._trace.length - 1, 0), 8:10].copy(),
             "termination": None,
         }
         if self.prior is not None:

@@ -28,8 +28,6 @@ chattering                 mean ``|τ_k − τ_{k−1}|`` per physics step (N m)
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-
 import numpy as np
 
 from constrained_envs.model.kinematics import forward_kinematics_batch
@@ -48,52 +46,38 @@ METRIC_COLUMNS = (
 CONTACT_THRESHOLD = 1e-3
 
 
-@dataclass
 class Trace:
     """Preallocated physics-rate trace of one episode (row k = after physics step k).
 
-    Row 0 is the initial state. ``tau`` is the applied (clipped) torque that
-    led to the row, ``saturated`` whether the command was clipped.
+    Row 0 is the initial state. One float buffer with the columns of
+    :data:`TRACE_COLUMNS`: time (s), ``q`` (rad), ``dq`` (rad/s), the sensed
+    tool ``force`` (N, plane frame), the normal force ``f_n`` (N), the applied
+    (clipped) torque ``tau`` that led to the row (N m) and ``saturated``
+    (1.0 when the command was clipped).
     """
 
-    capacity: int
-    t: np.ndarray = field(init=False)
-    q: np.ndarray = field(init=False)
-    dq: np.ndarray = field(init=False)
-    f_n: np.ndarray = field(init=False)
-    force: np.ndarray = field(init=False)
-    tau: np.ndarray = field(init=False)
-    saturated: np.ndarray = field(init=False)
-    length: int = 0
+    def __init__(self, capacity: int) -> None:
+        self.buffer = np.zeros((capacity, len(TRACE_COLUMNS)))
+        self.length = 0
 
-    def __post_init__(self) -> None:
-        n = self.capacity
-        self.t = np.zeros(n)
-        self.q = np.zeros((n, 2))
-        self.dq = np.zeros((n, 2))
-        self.f_n = np.zeros(n)
-        self.force = np.zeros((n, 2))
-        self.tau = np.zeros((n, 2))
-        self.saturated = np.zeros(n, dtype=bool)
+    def append(self, row: tuple[float, ...]) -> None:
+        """Store one row given in the order of :data:`TRACE_COLUMNS`."""
+        self.buffer[self.length] = row
+        self.length += 1
 
-    def append(self, t: float, q: np.ndarray, dq: np.ndarray, force: np.ndarray, f_n: float,
-               tau: np.ndarray, saturated: bool) -> None:
-        """Store one row (arrays are copied into the buffers)."""
-        k = self.length
-        self.t[k] = t
-        self.q[k] = q
-        self.dq[k] = dq
-        self.force[k] = force
-        self.f_n[k] = f_n
-        self.tau[k] = tau
-        self.saturated[k] = saturated
-        self.length = k + 1
+    def rows(self, start: int, stop: int) -> dict[str, np.ndarray]:
+        """Rows ``start:stop`` as named views."""
+        b = self.buffer[start:stop]
+        return {"t": b[:, 0], "q": b[:, 1:3], "dq": b[:, 3:5], "force": b[:, 5:7], "f_n": b[:, 7],
+                "tau": b[:, 8:10], "saturated": b[:, 10] > 0.5}
 
     def arrays(self) -> dict[str, np.ndarray]:
         """The filled rows as a dict of arrays (views)."""
-        n = self.length
-        return {"t": self.t[:n], "q": self.q[:n], "dq": self.dq[:n], "force": self.force[:n],
-                "f_n": self.f_n[:n], "tau": self.tau[:n], "saturated": self.saturated[:n]}
+        return self.rows(0, self.length)
+
+
+#: Column order of :class:`Trace` rows.
+TRACE_COLUMNS = ("t", "q1", "q2", "dq1", "dq2", "fx", "fz", "f_n", "tau1", "tau2", "saturated")
 
 
 def episode_metrics(task: Task, trace: dict[str, np.ndarray]) -> dict[str, float | None]:

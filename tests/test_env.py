@@ -203,7 +203,7 @@ def test_nan_action_and_bad_arguments():
     with pytest.raises(ValueError, match="shape"):
         env.step(np.zeros(3))
     env.step(np.array([5.0, -5.0]))  # finite out-of-range: clipped
-    np.testing.assert_allclose(np.abs(env._trace.tau[env._trace.length - 1]), env.task.torque_limit)
+    np.testing.assert_allclose(np.abs(env._trace.arrays()["tau"][-1]), env.task.torque_limit)
     env.close()
     env.close()  # twice is safe
     bad = [

@@ -34,6 +34,9 @@ _get_joint_states = pybullet.getJointStates
 _get_contact_points = pybullet.getContactPoints
 _TORQUE_CONTROL = pybullet.TORQUE_CONTROL
 
+#: Hard frictionless contact (the default of :class:`ArmSimulation`).
+DEFAULT_CONTACT = ContactModel()
+
 _ARM_JOINTS = (0, 1)
 _ALL_JOINTS = (0, 1, 2)
 TOOL_JOINT = 2
@@ -64,7 +67,7 @@ class ArmSimulation:
         *,
         dt: float = 1e-3,
         tool_radius: float = 0.01,
-        contact: ContactModel = ContactModel(),
+        contact: ContactModel = DEFAULT_CONTACT,
         gui: bool = False,
         tool_mass: float = 0.0,
     ) -> None:
@@ -187,8 +190,8 @@ class ArmSimulation:
         # Contacts are empty until the next step otherwise (SPEC §6).
         pybullet.performCollisionDetection(**kw)
         self._dq1, self._dq2 = dq1, dq2
-        self._q = np.array((q1, q2))
-        self._dq = np.array((dq1, dq2))
+        self._state = ((q1, dq1), (q2, dq2))
+        self._q = self._dq = None
         self._reaction = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         self._fn = 0.0
 
@@ -196,37 +199,44 @@ class ArmSimulation:
         """Advance one physics step of ``dt`` under the joint torques ``tau`` (N m).
 
         The applied torque is ``tau - B0 dq`` with ``dq`` read at the start of the
-        step (the model's viscous friction).
+        step (the model's viscous friction). Afterwards the joint state, the
+        force/torque sensor and the contact points of this step are what
+        :attr:`q`, :attr:`dq`, :meth:`tool_force` and :meth:`contact_normal_force`
+        return (arrays and the contact sum are built on first access: nothing in
+        between changes the physics state).
         """
-        b1, b2 = self._b
         cid = self._cid
         body = self._body
+        b1, b2 = self._b
         _set_motors(
             body, _ARM_JOINTS, _TORQUE_CONTROL,
             forces=(float(tau[0]) - b1 * self._dq1, float(tau[1]) - b2 * self._dq2),
             physicsClientId=cid,
         )
-        _step_simulation(physicsClientId=cid)
-        s1, s2, st = _get_joint_states(body, _ALL_JOINTS, physicsClientId=cid)
+        _step_simulation(cid)
+        s1, s2, st = _get_joint_states(body, _ALL_JOINTS, cid)
         self._dq1 = s1[1]
         self._dq2 = s2[1]
-        self._q = np.array((s1[0], s2[0]))
-        self._dq = np.array((s1[1], s2[1]))
+        self._state = (s1, s2)
+        self._q = self._dq = None
         self._reaction = st[2]
-        if self._surface_id >= 0:
-            fn = 0.0
-            for c in _get_contact_points(body, self._surface_id, physicsClientId=cid):
-                fn += c[_NORMAL_FORCE]
-            self._fn = fn
+        self._fn = None
 
     @property
     def q(self) -> np.ndarray:
-        """Joint positions (rad), as of the last :meth:`reset` / :meth:`step`."""
+        """Joint positions (rad, read-only array) after the last :meth:`reset` / :meth:`step`."""
+        if self._q is None:
+            s1, s2 = self._state
+            self._q = q = np.array((s1[0], s2[0]))
+            q.flags.writeable = False
         return self._q
 
     @property
     def dq(self) -> np.ndarray:
-        """Joint velocities (rad/s), as of the last :meth:`reset` / :meth:`step`."""
+        """Joint velocities (rad/s, read-only array) after the last :meth:`reset` / :meth:`step`."""
+        if self._dq is None:
+            self._dq = dq = np.array((self._dq1, self._dq2))
+            dq.flags.writeable = False
         return self._dq
 
     def tool_force(self) -> np.ndarray:
@@ -234,10 +244,13 @@ class ArmSimulation:
 
         From the force/torque sensor of the fixed tool joint: PyBullet reports the
         force of link 2 on the tool in the tool frame (x along link 2, z in the
-        plane); rotated to the plane, negated, and corrected by the tool weight.
+        plane); rotated to the plane, negated, and corrected by the tool weight
+        (exactly minus the contact force for the default massless tool). 0 after
+        :meth:`reset` until the first :meth:`step`.
         """
         fx, _, fz = self._reaction[:3]
-        a = float(self._q[0] + self._q[1])
+        s1, s2 = self._state
+        a = s1[0] + s2[0]
         c, s = math.cos(a), math.sin(a)
         # Tool frame -> world: x_t = (c, 0, s), z_t = (-s, 0, c) (rotation about -y).
         return np.array(
@@ -245,7 +258,18 @@ class ArmSimulation:
         )
 
     def contact_normal_force(self) -> float:
-        """Sum of ``normalForce`` (N) over the tool-surface contact points (0 without a surface)."""
+        """Sum of ``normalForce`` (N) over the tool-surface contact points of the last step.
+
+        0 without a surface, and after :meth:`reset` until the first :meth:`step`.
+        """
+        if self._fn is None:
+            fn = 0.0
+            if self._surface_id >= 0:
+                for c in _get_contact_points(
+                    self._body, self._surface_id, physicsClientId=self._cid
+                ):
+                    fn += c[_NORMAL_FORCE]
+            self._fn = fn
         return self._fn
 
     # ------------------------------------------------------------ model checks

@@ -27,7 +27,7 @@ _VISUAL_HALF_DEPTH = 0.02
 _VISUAL_Y = 0.07
 #: World y (m) of markers: just in front of the motion plane.
 MARKER_Y = -0.06
-MARKER_RADIUS = 0.02
+MARKER_RADIUS = 0.035
 
 _SURFACE_RGBA = (0.55, 0.55, 0.6, 1.0)
 

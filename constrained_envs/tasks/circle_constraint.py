@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -56,7 +57,7 @@ class CircleConstraintTask(Task):
         """Normal force (N) as seed 003's multiplier λ of ψ = x² + y² − r²."""
         return force / (2.0 * self.radius)
 
-    @property
+    @cached_property
     def surface(self) -> CircleConstraint:
         return CircleConstraint(dependent_joint=1, offset=0.0, radius=self.radius)
 

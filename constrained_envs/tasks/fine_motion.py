@@ -10,6 +10,7 @@ Touching the mirror (clearance ≤ 0) is a collision.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -45,13 +46,13 @@ class FineMotionTask(Task):
     Config = FineMotionConfig
     contact_desired = False
 
-    @property
+    @cached_property
     def surface(self) -> PlaneConstraint:
         c = self.config
         return PlaneConstraint(dependent_joint=c.dependent_joint, offset=0.0,
                                normal=(1.0, 0.0), distance=c.mirror_x)
 
-    @property
+    @cached_property
     def controller_constraint(self) -> PlaneConstraint:
         c = self.config
         return PlaneConstraint(dependent_joint=c.dependent_joint, offset=c.growth_offset,

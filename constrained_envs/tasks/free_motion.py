@@ -12,6 +12,7 @@ frequencies gives the identification runs of seed 000 Remark 3.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -37,7 +38,7 @@ class FreeMotionTask(Task):
     contact_desired = False
     check_singularity = False
 
-    @property
+    @cached_property
     def surface(self) -> None:
         return None
 

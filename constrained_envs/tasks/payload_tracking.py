@@ -21,6 +21,7 @@ parameters (6.7, 3.4, 3.0) true and (4.1, 1.9, 1.7) estimated (SPEC §4.4).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -62,7 +63,7 @@ class PayloadTrackingTask(Task):
     def check_singularity(self) -> bool:  # the joint motions start on the straight arm
         return self.config.reference == "line"
 
-    @property
+    @cached_property
     def surface(self) -> None:
         return None
 

@@ -11,6 +11,7 @@ error of ``start_offset_z`` m. q1 is the independent joint, q2 dependent
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -46,7 +47,7 @@ class WallPolishTask(Task):
     Config = WallPolishConfig
     contact_desired = True
 
-    @property
+    @cached_property
     def surface(self) -> PlaneConstraint:
         c = self.config
         return PlaneConstraint(dependent_joint=c.dependent_joint, offset=0.0,
