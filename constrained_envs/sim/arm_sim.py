@@ -24,7 +24,8 @@ from constrained_envs.model.constraints import Constraint
 from constrained_envs.model.dynamics import mass_matrix
 from constrained_envs.model.params import ArmParams
 from constrained_envs.sim.contact import ContactModel
-from constrained_envs.sim.scene import MARKER_Y, create_marker, create_surface, marker_colour
+from constrained_envs.sim.render import PlaneCamera
+from constrained_envs.sim.scene import create_surface
 from constrained_envs.sim.urdf import arm_urdf
 
 # Hot-path functions bound once (attribute look-ups on the module cost ~50 ns each).
@@ -94,8 +95,7 @@ class ArmSimulation:
             raise
         self._kw = {"physicsClientId": self._cid}
         self._b = (params.b1, params.b2)
-        self._markers: dict[str, int] = {}
-        self._view: tuple | None = None
+        self._camera = PlaneCamera(self._cid, params.l1 + params.l2)
         self._applied_damping: float | None = None
         self.reset(np.zeros(2), np.zeros(2))
 
@@ -298,40 +298,7 @@ class ArmSimulation:
         visual-only spheres (created on first use, moved afterwards; markers not
         named in a call are hidden).
         """
-        width, height = int(width), int(height)
-        if width <= 0 or height <= 0:
-            raise ValueError(f"width and height must be > 0, got {width}x{height}")
-        kw = self._kw
-        markers = markers or {}
-        for name, point in markers.items():
-            if name not in self._markers:
-                self._markers[name] = create_marker(self._cid, marker_colour(len(self._markers)))
-            pos = (float(point[0]), MARKER_Y, float(point[1]))
-            pybullet.resetBasePositionAndOrientation(self._markers[name], pos, (0, 0, 0, 1), **kw)
-        for name, body in self._markers.items():
-            if name not in markers:
-                pybullet.resetBasePositionAndOrientation(body, (0, 100, 0), (0, 0, 0, 1), **kw)
-        if self._view is None or self._view[0] != (width, height):
-            reach = self.params.l1 + self.params.l2
-            distance = 6.0 * reach
-            half = 1.15 * reach  # half of the visible height/width at the plane
-            aspect = width / height
-            fov = math.degrees(2.0 * math.atan(half / distance / min(1.0, aspect)))
-            view = pybullet.computeViewMatrix(
-                cameraEyePosition=(0.0, -distance, 0.0), cameraTargetPosition=(0.0, 0.0, 0.0),
-                cameraUpVector=(0.0, 0.0, 1.0), **kw,
-            )
-            proj = pybullet.computeProjectionMatrixFOV(
-                fov, aspect, 0.5 * distance, 1.5 * distance, **kw
-            )
-            self._view = ((width, height), view, proj)
-        _, view, proj = self._view
-        _, _, rgba, _, _ = pybullet.getCameraImage(
-            width, height, view, proj, renderer=pybullet.ER_TINY_RENDERER, **kw
-        )
-        return np.ascontiguousarray(
-            np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[:, :, :3]
-        )
+        return self._camera.render(width, height, markers)
 
     # --------------------------------------------------------------- lifetime
     @property

@@ -1,0 +1,72 @@
+"""Camera on the motion plane and visual-only markers (``ER_TINY_RENDERER``, works headless)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pybullet
+
+from constrained_envs.sim.scene import MARKER_Y, create_marker, marker_colour
+
+_HIDDEN = (0.0, 100.0, 0.0)
+_IDENTITY = (0.0, 0.0, 0.0, 1.0)
+
+
+class PlaneCamera:
+    """Looks at the motion plane along world +y (x to the right, z up), centred on joint 1.
+
+    The view shows ``1.15 * reach`` (m) around joint 1 along the shorter image side.
+    """
+
+    def __init__(self, cid: int, reach: float) -> None:
+        self._cid = cid
+        self._reach = float(reach)
+        self._markers: dict[str, int] = {}
+        self._matrices: tuple | None = None
+
+    def _place_markers(self, markers: dict[str, np.ndarray]) -> None:
+        kw = {"physicsClientId": self._cid}
+        for name, point in markers.items():
+            if name not in self._markers:
+                self._markers[name] = create_marker(self._cid, marker_colour(len(self._markers)))
+            pos = (float(point[0]), MARKER_Y, float(point[1]))
+            pybullet.resetBasePositionAndOrientation(self._markers[name], pos, _IDENTITY, **kw)
+        for name, body in self._markers.items():
+            if name not in markers:
+                pybullet.resetBasePositionAndOrientation(body, _HIDDEN, _IDENTITY, **kw)
+
+    def _view(self, width: int, height: int) -> tuple:
+        if self._matrices is None or self._matrices[0] != (width, height):
+            kw = {"physicsClientId": self._cid}
+            distance = 6.0 * self._reach
+            half = 1.15 * self._reach
+            aspect = width / height
+            fov = math.degrees(2.0 * math.atan(half / distance / min(1.0, aspect)))
+            view = pybullet.computeViewMatrix(
+                cameraEyePosition=(0.0, -distance, 0.0), cameraTargetPosition=(0.0, 0.0, 0.0),
+                cameraUpVector=(0.0, 0.0, 1.0), **kw,
+            )
+            proj = pybullet.computeProjectionMatrixFOV(
+                fov, aspect, 0.5 * distance, 1.5 * distance, **kw
+            )
+            self._matrices = ((width, height), view, proj)
+        return self._matrices[1], self._matrices[2]
+
+    def render(
+        self, width: int, height: int, markers: dict[str, np.ndarray] | None = None
+    ) -> np.ndarray:
+        """RGB image (``height``, ``width``, 3) uint8; ``markers`` maps names to plane points
+        ``(x, z)`` shown as small spheres (created once, then moved; unnamed ones hidden)."""
+        width, height = int(width), int(height)
+        if width <= 0 or height <= 0:
+            raise ValueError(f"width and height must be > 0, got {width}x{height}")
+        self._place_markers(markers or {})
+        view, proj = self._view(width, height)
+        _, _, rgba, _, _ = pybullet.getCameraImage(
+            width, height, view, proj, renderer=pybullet.ER_TINY_RENDERER,
+            physicsClientId=self._cid,
+        )
+        return np.ascontiguousarray(
+            np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[:, :, :3]
+        )
