@@ -8,7 +8,8 @@
 
 ``θ̂ = context.model.theta()`` is the controller's *estimated* model (SPEC §3),
 fixed over the episode. Joint space, angles in rad, torques in N m;
-``Δq = q − q_d``.
+``Δq = q − q_d``. Every baseline of this package returns its torque unclipped:
+the environment applies ``context.torque_limit``.
 
 This module also holds the small plain-float helpers shared by the adaptive
 baselines (``slotine_li``, ``parra_vega_free``): gain validation and the
@@ -163,6 +164,7 @@ class PD(BaseController):
 
     name = "pd"
     Gains = PDGains
+    _called = False
 
     def _reset(self, context: ControllerContext) -> None:
         g = self.gains
@@ -218,6 +220,7 @@ class PDFeedForward(BaseController):
 
     name = "pd_ff"
     Gains = PDFFGains
+    _called = False
 
     def _reset(self, context: ControllerContext) -> None:
         g = self.gains
@@ -280,6 +283,7 @@ class ComputedTorque(BaseController):
 
     name = "computed_torque"
     Gains = ComputedTorqueGains
+    _called = False
 
     def _reset(self, context: ControllerContext) -> None:
         g = self.gains

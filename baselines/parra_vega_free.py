@@ -147,6 +147,7 @@ class ParraVegaFree(BaseController):
 
     name = "parra_vega_free"
     Gains = ParraVegaFreeGains
+    _sig: tuple[float, ...] = ()
 
     def _reset(self, context: ControllerContext) -> None:
         g = self.gains

@@ -93,6 +93,7 @@ class SlotineLi(BaseController):
 
     name = "slotine_li"
     Gains = SlotineLiGains
+    _sig: tuple[float, ...] = ()
 
     def _reset(self, context: ControllerContext) -> None:
         g = self.gains

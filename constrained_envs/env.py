@@ -12,7 +12,8 @@ from gymnasium import spaces
 
 from constrained_envs.interfaces import Controller, Measurement
 from constrained_envs.metrics import Trace, episode_metrics
-from constrained_envs.model.kinematics import forward_kinematics_batch, jacobian
+from constrained_envs.model.constraints import PlaneConstraint
+from constrained_envs.model.kinematics import jacobian
 from constrained_envs.sim import ArmSimulation, ContactModel
 from constrained_envs.tasks import Task, make_task
 
@@ -161,8 +162,12 @@ class ConstrainedArmEnv(gym.Env):
         self._limit = self.task.torque_limit
         self._surface = self.task.surface
         # A plane's normal is constant: read it once (the hot path needs it every physics step).
-        self._surface_normal = None if self._surface is None or self._surface.hessian(np.zeros(2)).any() \
-            else self._surface.gradient(np.zeros(2))
+        self._surface_normal = tuple(self._surface.normal) if isinstance(self._surface, PlaneConstraint) else None
+        # A plane the tool must not touch is checked at every physics step: (n_x, n_z, distance).
+        self._collision_plane = (*self._surface.normal, self._surface.distance) \
+            if self._surface_normal is not None and not self.task.contact_desired else None
+        if self._surface is not None and not self.task.contact_desired and self._collision_plane is None:
+            raise ValueError("collision checking supports plane surfaces only")
         self._closed = False
         self._reset_state()
         self._done = True  # until reset()
@@ -179,29 +184,30 @@ class ConstrainedArmEnv(gym.Env):
         m = self._measurement = self._measure(0.0)
         self._trace.append((0.0, *m.q, *m.dq, *m.force, m.normal_force, 0.0, 0.0, 0.0))
         self._prior_tau = self._prior_torque(0) if self.prior is not None else np.zeros(2)
-        return self._observation(m.force, m.normal_force), self._info({})
+        kin = self._kinematics()
+        return self._observation(m.force, m.normal_force, kin), self._info(kin, {})
 
     def step(self, action):
         if self._done:
             raise RuntimeError("the episode has ended (or never started): call reset() before step()")
         a = _check_action(action)
         start = self._k
-        contact_sum = self._run_physics(a)
-        rows = self._trace.rows(start + 1, self._k + 1)
+        st = self._run_physics(a)
         n = self._k - start
-        force, f_n = rows["force"].mean(axis=0), float(rows["f_n"].mean())
-        effort = float(np.mean(np.sum((rows["tau"] / self._limit) ** 2, axis=1)))
+        force, f_n = np.array((st[1] / n, st[2] / n)), st[3] / n
         self._steps += 1
-        unstable = not (np.all(np.isfinite(rows["q"])) and np.all(np.isfinite(rows["dq"])))
+        unstable = not st[6]
         if self.prior is not None and not unstable:
             self._prior_tau = self._prior_torque(self._k)
-        reason = "unstable" if unstable else self._termination(rows, f_n)
-        terms = self._reward_terms(f_n, effort, reason)
+        kin = self._kinematics()
+        self._collisions = st[5]
+        reason = "unstable" if unstable else self._termination(st[4], f_n, kin)
+        terms = self._reward_terms(f_n, st[7] / n, reason, kin)
         reward = float(sum(terms.values()))
         terminated = reason is not None
         truncated = not terminated and self._steps >= self.max_steps
-        info = self._info({"reward_terms": terms, "contact_normal_force": contact_sum / n,
-                           "normal_force_step_mean": f_n})
+        info = self._info(kin, {"reward_terms": terms, "contact_normal_force": st[0] / n,
+                                "normal_force_step_mean": f_n})
         info["termination"] = reason
         self._return += reward
         if terminated or truncated:
@@ -212,42 +218,63 @@ class ConstrainedArmEnv(gym.Env):
         if unstable:
             obs = np.zeros(self.observation_space.shape, np.float32)
         else:
-            obs = self._observation(force, f_n)
+            obs = self._observation(force, f_n, kin)
         return obs, reward, terminated, truncated, info
 
-    def _run_physics(self, a: np.ndarray) -> float:
-        """The physics-step loop of one env step; returns the summed contact normal force.
+    def _run_physics(self, a: np.ndarray) -> tuple:
+        """The physics-step loop of one env step.
 
         Each physics step: torque = (prior torque at this step, if any) +
         scale · action, clipped to the limits → PyBullet step → sensors →
         one trace row. The prior is called exactly once per physics step, with
         the measurement after the previous step and the reference at this time.
+        Plain floats throughout: this loop is the hot path. Returns sums over
+        the physics steps run: ``(contact normal force, force x, force z,
+        sensed normal force, max |dq|, collision steps, all finite, Σ|τ/limit|²)``.
         """
-        sim, trace, dt = self.sim, self._trace, self.dt
+        sim, trace, dt, prior = self.sim, self._trace, self.dt, self.prior
         lim0, lim1 = float(self._limit[0]), float(self._limit[1])
-        prior = self.prior
         scale = self.residual_scale if prior is not None else 1.0
         u0, u1 = scale * lim0 * float(a[0]), scale * lim1 * float(a[1])
-        tau = np.array((min(max(u0, -lim0), lim0), min(max(u1, -lim1), lim1)))
-        saturated = float(tau[0] != u0 or tau[1] != u1)
-        contact_sum = 0.0
+        t0, t1 = min(max(u0, -lim0), lim0), min(max(u1, -lim1), lim1)
+        saturated = float(t0 != u0 or t1 != u1)
+        plane = self._collision_plane
+        l1, l2 = self.task.arm.l1, self.task.arm.l2
+        contact = fx_sum = fz_sum = fn_sum = effort = w_max = 0.0
+        collisions, finite = 0, True
         k = self._k
+        row = None
         for _ in range(self.substeps):
             if prior is not None:
                 p = self._prior_tau if k == self._prior_k else self._prior_torque(k)
                 c0, c1 = float(p[0]) + u0, float(p[1]) + u1
-                tau = np.array((min(max(c0, -lim0), lim0), min(max(c1, -lim1), lim1)))
-                saturated = float(tau[0] != c0 or tau[1] != c1)
-            sim.step(tau)
+                t0, t1 = min(max(c0, -lim0), lim0), min(max(c1, -lim1), lim1)
+                saturated = float(t0 != c0 or t1 != c1)
+            sim.step((t0, t1))
             k += 1
-            m = self._measure(k * dt)
-            self._measurement = m
-            contact_sum += sim.contact_normal_force()
-            trace.append((m.t, *m.q, *m.dq, *m.force, m.normal_force, tau[0], tau[1], saturated))
-            if not all(map(math.isfinite, (*m.q, *m.dq))):
+            q1, q2, w1, w2, fx, fz = sim.readings()
+            fn = self._normal_force(q1, q2, fx, fz)
+            row = (k * dt, q1, q2, w1, w2, fx, fz, fn, t0, t1, saturated)
+            trace.append(row)
+            contact += sim.contact_normal_force()
+            fx_sum += fx
+            fz_sum += fz
+            fn_sum += fn
+            effort += (t0 / lim0) ** 2 + (t1 / lim1) ** 2
+            w_max = max(w_max, abs(w1), abs(w2))
+            if plane is not None:  # clearance ≤ 0: the tool touches a surface it must not touch
+                n0, n1, c = plane
+                x, z = l1 * math.cos(q1) + l2 * math.cos(q1 + q2), l1 * math.sin(q1) + l2 * math.sin(q1 + q2)
+                collisions += n0 * x + n1 * z - c >= 0.0
+            if prior is not None:
+                self._measurement = _measurement_from_row(row)
+            if not (math.isfinite(q1) and math.isfinite(q2) and math.isfinite(w1) and math.isfinite(w2)):
+                finite = False
                 break
+        if prior is None and row is not None:
+            self._measurement = _measurement_from_row(row)
         self._k = k
-        return contact_sum
+        return contact, fx_sum, fz_sum, fn_sum, w_max, collisions, finite, effort
 
     def render(self):
         if self.render_mode == "rgb_array":
@@ -272,99 +299,99 @@ class ConstrainedArmEnv(gym.Env):
         self._trace.length = 0
 
     def _measure(self, t: float) -> Measurement:
-        """Sensor readings after the last physics step: ``f_n = −∇φ(p)·force`` (0 without a surface)."""
-        force = self.sim.tool_force()
-        q, dq = self.sim.q, self.sim.dq
+        """Sensor readings after the last physics step or reset."""
+        q1, q2, w1, w2, fx, fz = self.sim.readings()
+        return _measurement_from_row((t, q1, q2, w1, w2, fx, fz, self._normal_force(q1, q2, fx, fz)))
+
+    def _normal_force(self, q1: float, q2: float, fx: float, fz: float) -> float:
+        """Normal force ``f_n = −∇φ(p)·F`` (N) of the sensed tool force ``F``; 0 without a surface."""
         if self._surface is None:
-            return Measurement(t, q, dq, force, 0.0)
-        n = self._surface_normal if self._surface_normal is not None else \
-            self._surface.gradient(self._tool_position(q))
-        return Measurement(t, q, dq, force, -float(n[0] * force[0] + n[1] * force[1]))
+            return 0.0
+        if self._surface_normal is not None:
+            n0, n1 = self._surface_normal
+        else:
+            n0, n1 = self._surface.gradient(self._tool_position(np.array((q1, q2))))
+        return -(n0 * fx + n1 * fz)
 
     def _prior_torque(self, k: int) -> np.ndarray:
         self._prior_k = k
         return np.asarray(self.prior.torque(self._measurement, self.reference.at(k)), dtype=float)
 
     def _tool_position(self, q: np.ndarray) -> np.ndarray:
+        """Tool-centre position (m) at joint angles ``q``."""
         a = self.task.arm
         q1, q12 = float(q[0]), float(q[0] + q[1])
         return np.array([a.l1 * math.cos(q1) + a.l2 * math.cos(q12), a.l1 * math.sin(q1) + a.l2 * math.sin(q12)])
 
-    def _termination(self, rows: dict[str, np.ndarray], f_n: float) -> str | None:
-        """Reason to end the episode after this env step (its trace ``rows``), or ``None``."""
+    def _kinematics(self) -> dict[str, Any]:
+        """Tool position/velocity, tracking errors and constraint value at the current row."""
+        m, ref, k = self._measurement, self.reference, self._k
+        p = self._tool_position(m.q)
+        dp = jacobian(self.task.arm, m.q) @ m.dq
+        constraint = self.task.controller_constraint
+        return {"p": p, "dp": dp, "e": p - ref.x[k], "de": dp - ref.dx[k],
+                "phi": constraint.phi(self.task.arm, m.q) if constraint is not None else None}
+
+    def _termination(self, w_max: float, f_n: float, kin: dict[str, Any]) -> str | None:
+        """Reason to end the episode after this env step, or ``None``."""
         cfg = self.task.config
-        q = rows["q"]
-        if np.any(np.abs(rows["dq"]) > cfg.max_joint_velocity):
+        if w_max > cfg.max_joint_velocity:
             return "unstable"
-        x, _, _ = forward_kinematics_batch(self.task.arm, q, q * 0, q * 0)
-        surface = self._surface
-        self._collisions = 0
-        if surface is not None and not self.task.contact_desired:
-            clearance = -surface.surface_values(x)
-            self._collisions = int(np.sum(clearance <= 0.0))
-            if self._collisions and getattr(cfg, "terminate_on_collision", True):
-                return "collision"
+        if self._collisions and getattr(cfg, "terminate_on_collision", True):
+            return "collision"
         if f_n > cfg.force_limit:
             return "force_limit"
-        if np.linalg.norm(x[-1] - self.reference.x[self._k]) > cfg.max_tracking_error:
+        if math.hypot(*kin["e"]) > cfg.max_tracking_error:
             return "workspace"
         return None
 
-    def _reward_terms(self, f_n: float, effort: float, reason: str | None) -> dict[str, float]:
+    def _reward_terms(self, f_n: float, effort: float, reason: str | None, kin: dict[str, Any]) -> dict[str, float]:
+        """The per-step reward terms of the class docstring (effort = mean Σ(τ/limit)²)."""
         w = self.task.config.reward
-        k = self._k
-        p = self._tool_position(self._measurement.q)
-        pos = min(float(np.linalg.norm(p - self.reference.x[k])) / w.position_scale, w.clip) / w.clip
+        pos = min(math.hypot(*kin["e"]) / w.position_scale, w.clip) / w.clip
         terms = {"position": -w.position * pos, "effort": -w.effort * effort}
         if self.task.contact_desired:
-            terms["force"] = -w.force * min(abs(f_n - self.reference.f_d[k]) / w.force_scale, w.clip) / w.clip
+            terms["force"] = -w.force * min(abs(f_n - self.reference.f_d[self._k]) / w.force_scale, w.clip) / w.clip
         terms["collision"] = -w.collision * self._collisions / self.substeps
         worst = w.position + w.force + w.effort + w.collision
         terms["termination"] = -worst / (1.0 - 0.99) if reason is not None else 0.0
         return terms
 
-    def _observation(self, force: np.ndarray, f_n: float) -> np.ndarray:
-        k = self._k
-        m = self._measurement
-        ref = self.reference
-        p = self._tool_position(m.q)
-        dp = jacobian(self.task.arm, m.q) @ m.dq
-        f_d = float(ref.f_d[k])
+    def _observation(self, force: np.ndarray, f_n: float, kin: dict[str, Any]) -> np.ndarray:
+        """The observation vector of the class docstring."""
+        k, m = self._k, self._measurement
+        f_d = float(self.reference.f_d[k])
         if k > 0:
             self._force_error_integral += (f_n - f_d) * self.substeps * self.dt
-        constraint = self.task.controller_constraint
-        phi = constraint.phi(self.task.arm, m.q) if constraint is not None else 0.0
+        phi = kin["phi"] if kin["phi"] is not None else 0.0
         t, T = k * self.dt, self.task.config.duration
-        obs = np.concatenate([
-            [math.cos(m.q[0]), math.sin(m.q[0]), math.cos(m.q[1]), math.sin(m.q[1])],
-            m.dq / VELOCITY_SCALE,
-            (p - ref.x[k]) / POSITION_SCALE,
-            (dp - ref.dx[k]) / RATE_SCALE,
-            force / FORCE_SCALE,
-            [f_d / FORCE_SCALE, (f_n - f_d) / FORCE_SCALE,
-             self._force_error_integral / FORCE_INTEGRAL_SCALE, phi / PHI_SCALE,
-             math.sin(2 * math.pi * t / T), math.cos(2 * math.pi * t / T), t / T],
-        ])
+        q1, q2 = m.q
+        e, de = kin["e"], kin["de"]
+        values = [
+            math.cos(q1), math.sin(q1), math.cos(q2), math.sin(q2),
+            m.dq[0] / VELOCITY_SCALE, m.dq[1] / VELOCITY_SCALE,
+            e[0] / POSITION_SCALE, e[1] / POSITION_SCALE, de[0] / RATE_SCALE, de[1] / RATE_SCALE,
+            force[0] / FORCE_SCALE, force[1] / FORCE_SCALE,
+            f_d / FORCE_SCALE, (f_n - f_d) / FORCE_SCALE,
+            self._force_error_integral / FORCE_INTEGRAL_SCALE, phi / PHI_SCALE,
+            math.sin(2 * math.pi * t / T), math.cos(2 * math.pi * t / T), t / T,
+        ]
         if self.prior is not None:
-            obs = np.concatenate([obs, self._prior_tau / self._limit])
-        return obs.astype(np.float32)
+            values += [self._prior_tau[0] / self._limit[0], self._prior_tau[1] / self._limit[1]]
+        return np.array(values, dtype=np.float32)
 
-    def _info(self, extra: dict[str, Any]) -> dict[str, Any]:
+    def _info(self, kin: dict[str, Any], extra: dict[str, Any]) -> dict[str, Any]:
         """Privileged state for controllers' logs and metrics (SI units, motion-plane frame)."""
-        k = self._k
-        m = self._measurement
-        ref = self.reference
-        p = self._tool_position(m.q)
-        constraint = self.task.controller_constraint
+        k, m, ref = self._k, self._measurement, self.reference
         info = {
-            "time": k * self.dt, "q": m.q.copy(), "dq": m.dq.copy(),
-            "tool_position": p, "tool_velocity": jacobian(self.task.arm, m.q) @ m.dq,
-            "force": m.force.copy(), "normal_force": m.normal_force,
+            "time": k * self.dt, "q": m.q, "dq": m.dq,
+            "tool_position": kin["p"], "tool_velocity": kin["dp"],
+            "force": m.force, "normal_force": m.normal_force,
             "q_d": ref.q[k].copy(), "dq_d": ref.dq[k].copy(), "ddq_d": ref.ddq[k].copy(),
             "x_d": ref.x[k].copy(), "dx_d": ref.dx[k].copy(), "ddx_d": ref.ddx[k].copy(),
             "f_d": float(ref.f_d[k]), "f_d_integral": float(ref.f_d_integral[k]),
-            "phi": constraint.phi(self.task.arm, m.q) if constraint is not None else None,
-            "clearance": -self._surface.surface_value(p) if self._surface is not None else None,
+            "phi": kin["phi"],
+            "clearance": -self._surface.surface_value(kin["p"]) if self._surface is not None else None,
             "torque": self._trace.buffer[max(self._trace.length - 1, 0), 8:10].copy(),
             "termination": None,
         }
@@ -378,6 +405,12 @@ class ConstrainedArmEnv(gym.Env):
         metrics.update({"steps": self._steps, "return": self._return + 0.0,
                         "termination": reason or "time_limit"})
         return metrics
+
+
+def _measurement_from_row(row: tuple[float, ...]) -> Measurement:
+    """A :class:`Measurement` from the first eight trace columns."""
+    t, q1, q2, w1, w2, fx, fz, fn = row[:8]
+    return Measurement(t, np.array((q1, q2)), np.array((w1, w2)), np.array((fx, fz)), fn)
 
 
 def _check_rates(sim_hz: int, control_hz: int) -> tuple[int, int]:

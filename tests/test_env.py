@@ -191,7 +191,7 @@ def test_fine_motion_clearance_on_hand_placed_states():
         q = inverse_kinematics(task.arm, np.array([task.config.mirror_x - gap, 0.0]))
         env.sim.reset(q, np.zeros(2))
         env._measurement = env._measure(0.0)
-        assert env._info({})["clearance"] == pytest.approx(gap, abs=1e-12)
+        assert env._info(env._kinematics(), {})["clearance"] == pytest.approx(gap, abs=1e-12)
     env.close()
 
 

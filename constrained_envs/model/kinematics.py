@@ -135,6 +135,13 @@ def joint_reference_batch(
     return q, dq, ddq
 
 
+def tool_positions(params: ArmParams, q: np.ndarray) -> np.ndarray:
+    """Tool-centre positions (N×2, m) for rows of joint angles ``q`` (N×2)."""
+    q1, q12 = q[:, 0], q[:, 0] + q[:, 1]
+    return np.stack([params.l1 * np.cos(q1) + params.l2 * np.cos(q12),
+                     params.l1 * np.sin(q1) + params.l2 * np.sin(q12)], axis=1)
+
+
 def forward_kinematics_batch(
     params: ArmParams, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -257,6 +257,16 @@ class ArmSimulation:
             (-(c * fx - s * fz), -(s * fx + c * fz) + self.tool_mass * self.params.g)
         )
 
+    def readings(self) -> tuple[float, float, float, float, float, float]:
+        """``(q1, q2, dq1, dq2, fx, fz)`` as plain floats: the state of :attr:`q`, :attr:`dq`
+        and :meth:`tool_force` without building arrays (the env's physics-step hot path)."""
+        s1, s2 = self._state
+        fx, _, fz = self._reaction[:3]
+        a = s1[0] + s2[0]
+        c, s = math.cos(a), math.sin(a)
+        return (s1[0], s2[0], self._dq1, self._dq2,
+                -(c * fx - s * fz), -(s * fx + c * fz) + self.tool_mass * self.params.g)
+
     def contact_normal_force(self) -> float:
         """Sum of ``normalForce`` (N) over the tool-surface contact points of the last step.
 
