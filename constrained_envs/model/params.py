@@ -83,7 +83,8 @@ class ArmParams:
             )
         changes = {}
         for name, fraction in error.items():
-            if not math.isfinite(fraction) or fraction <= -1.0:
+            if isinstance(fraction, bool) or not isinstance(fraction, (int, float)) \
+                    or not math.isfinite(fraction) or fraction <= -1.0:
                 raise ValueError(f"parameter error for {name} must be a finite fraction > -1, got {fraction}")
             changes[name] = getattr(self, name) * (1.0 + fraction)
         return replace(self, **changes)
