@@ -7,9 +7,10 @@ SPEC §2/§3.4 (φ negative on the robot's side, ``f_n ≥ 0`` the normal force,
 Coordinates: joint space (rad, rad/s), the *independent* joint ``i`` of the
 context's constraint (``constraint.independent_joint``) carries the position
 task, the normal direction ``J_φ`` the force task. ``Q``/``dQ`` (motion
-directions), ``J_φ⁺ᵀ = J_φᵀ/‖J_φ‖²`` and its derivative come from
-:mod:`constrained_envs.model.constraints`, evaluated with the controller's
-estimated arm (only its lengths matter there). Forces in N, force integrals in
+directions), ``J_φ⁺ᵀ = J_φᵀ/‖J_φ‖²`` and its derivative are those of
+:mod:`constrained_envs.model.constraints` (computed once per call by
+:func:`constraint_geometry`), evaluated with the controller's estimated arm
+(only its lengths matter there). Forces in N, force integrals in
 N s, torques in N m.
 
 Errors (SPEC §3.4)::
@@ -49,13 +50,16 @@ extra term ``Γ Y_wᵀ Γ_w E = Γ Y_wᵀ Γ_w Y_w Δθ`` pulls θ̂ toward θ (
 (elementwise, δ_w in N m), and we place ``Γ_w`` in front of it as in the
 paper's eq. (44)–(45) (``Ψ = γ γ_w`` with ``Γ = γ I``, ``Γ_w = γ_w I``).
 
-Discretisation: called once per physics step ``dt``; the signals at step k
-use the integrals up to ``t_k`` (explicit Euler, left rectangle); after the
-torque is computed, ``∫sat(S_qp)``, ``∫sat(S_qF)``, ``ΔF`` and θ̂ advance by
-``dt``. The torque is therefore *affine* in the measured ``f_n`` of the same
-step (through ``Δλ`` in ``ddq_r`` only), which the ideal simulation uses to
-solve the algebraic force loop exactly (see :mod:`baselines.ideal_sim`).
-``t0`` is the time of the first call after :meth:`reset`.
+Discretisation: called once per physics step ``dt``. The force integral
+``ΔF`` integrates the *measurement*: by default (``integrate_force_first``)
+the sample of step k is added before it is used (right rectangle), so no
+sample waits a step. The internal integrals ``∫sat(S_qp)``, ``∫sat(S_qF)``
+and θ̂ advance by explicit Euler after the torque is computed. The torque
+depends on the measured ``f_n`` of the same step through ``Δλ`` in ``ddq_r``
+(affine) and, by default, through ``dt Δλ`` inside ``ΔF`` (smooth, via
+``sat``); the ideal simulation solves this algebraic loop by secant
+iteration (see :mod:`baselines.ideal_sim`). ``t0`` is the time of the first
+call after :meth:`reset`.
 
 Measured limit (SPEC §3.4): the ``J_φ⁺ᵀ Δλ`` feed-through closes an algebraic
 force loop of gain ≈ β m_n Ĥ/H (≈ 38 at β = 5): it converges only when the
@@ -74,8 +78,8 @@ import numpy as np
 from baselines.base import BaseController, register
 from baselines.classic import bool_gain, choice_gain, scalar_gain, vector_gain
 from constrained_envs.interfaces import ControllerContext, Measurement, Reference
-from constrained_envs.model.constraints import pinv_T, pinv_T_dot
-from constrained_envs.model.params import THETA_NAMES
+from constrained_envs.model.constraints import Constraint
+from constrained_envs.model.params import THETA_NAMES, ArmParams
 
 GainValue = float | Sequence[float]
 ESTIMATORS = ("gradient", "robust", "vss")
@@ -139,16 +143,73 @@ def regressor_times(
     )
 
 
+def constraint_geometry(
+    surface: Constraint, params: ArmParams, q1: float, q2: float, dq1: float, dq2: float
+) -> tuple[float, float, float, float, float, float, float, float, float]:
+    """Fused, plain-float constraint geometry at ``(q, dq)`` (SPEC §2).
+
+    Returns ``(φ', J1, J2, dJ1, dJ2, Q1, Q2, dQ1, dQ2)``: the constraint value
+    with the growth offset (m), ``J_φ`` and ``dJ_φ/dt`` (m/rad, m/(rad s)), and
+    the motion direction ``Q`` (2×1) with its derivative. The same formulas as
+    :class:`~constrained_envs.model.constraints.Constraint` (``phi``,
+    ``J_phi``, ``dJ_phi``, ``Q``, ``dQ``), evaluated once instead of five
+    times (35 µs → ~4 µs); ``tests/test_baselines_constrained.py`` checks it
+    against those methods. Raises ``ValueError`` where the dependent joint is
+    singular, like :meth:`Constraint.Q`.
+    """
+    l1, l2 = params.l1, params.l2
+    s1, c1 = math.sin(q1), math.cos(q1)
+    s12, c12 = math.sin(q1 + q2), math.cos(q1 + q2)
+    w12 = dq1 + dq2
+    # J_x and dJ_x/dt (kinematics.jacobian, jacobian_dot)
+    j11, j12 = -l1 * s1 - l2 * s12, -l2 * s12
+    j21, j22 = l1 * c1 + l2 * c12, l2 * c12
+    d11, d12 = -l1 * c1 * dq1 - l2 * c12 * w12, -l2 * c12 * w12
+    d21, d22 = -l1 * s1 * dq1 - l2 * s12 * w12, -l2 * s12 * w12
+    p = (l1 * c1 + l2 * c12, l1 * s1 + l2 * s12)
+    n1, n2 = surface.gradient(p)
+    hs = surface.hessian(p)
+    px, pz = j11 * dq1 + j12 * dq2, j21 * dq1 + j22 * dq2  # dp = J_x dq
+    h1 = float(hs[0, 0]) * px + float(hs[0, 1]) * pz
+    h2 = float(hs[1, 0]) * px + float(hs[1, 1]) * pz
+    n1, n2 = float(n1), float(n2)
+    J1, J2 = n1 * j11 + n2 * j21, n1 * j12 + n2 * j22
+    dJ1 = h1 * j11 + h2 * j21 + n1 * d11 + n2 * d21
+    dJ2 = h1 * j12 + h2 * j22 + n1 * d12 + n2 * d22
+    phi = surface.surface_value(p) + surface.offset
+    if surface.dependent_joint == 1:
+        Jd, Ji, dJd, dJi = J2, J1, dJ2, dJ1
+    else:
+        Jd, Ji, dJd, dJi = J1, J2, dJ1, dJ2
+    if abs(Jd) < 1e-9:
+        raise ValueError(
+            f"dependent joint q{surface.dependent_joint + 1} is singular here "
+            f"(J_phi = {Jd:.3g}); choose the other dependent joint"
+        )
+    qd = -Ji / Jd
+    dqd = -(dJi * Jd - Ji * dJd) / (Jd * Jd)
+    if surface.dependent_joint == 1:
+        return phi, J1, J2, dJ1, dJ2, 1.0, qd, 0.0, dqd
+    return phi, J1, J2, dJ1, dJ2, qd, 1.0, dqd, 0.0
+
+
+def pinv_T_floats(J1: float, J2: float, dJ1: float, dJ2: float) -> tuple[float, float, float, float]:
+    """``J_φ⁺ᵀ`` and ``d(J_φ⁺ᵀ)/dt`` (m = 1) as floats: the formulas of
+    :func:`~constrained_envs.model.constraints.pinv_T` and
+    :func:`~constrained_envs.model.constraints.pinv_T_dot` (SPEC §3.4)."""
+    n2 = J1 * J1 + J2 * J2
+    k = 2.0 * (J1 * dJ1 + J2 * dJ2) / (n2 * n2)
+    return J1 / n2, J2 / n2, dJ1 / n2 - k * J1, dJ2 / n2 - k * J2
+
+
 def adaptation_gain(gains: object, field: str) -> tuple[float, ...]:
-    """Γ as 7 diagonal entries (scalar broadcasts), each ≥ 0 and at least one > 0.
+    """Γ as 7 diagonal entries (scalar broadcasts), each ≥ 0.
 
     A zero entry freezes that base parameter (e.g. the friction b1, b2 of an
-    arm without joint friction). Raises ``ValueError`` naming ``field``.
+    arm without joint friction); ``0`` turns adaptation off. Raises
+    ``ValueError`` naming ``field``.
     """
-    out = vector_gain(gains, field, n=len(THETA_NAMES), allow_zero=True)
-    if not any(out):
-        raise ValueError(f"gain {field!r} must have at least one entry > 0, got {out}")
-    return out
+    return vector_gain(gains, field, n=len(THETA_NAMES), allow_zero=True)
 
 
 @dataclass(frozen=True)
@@ -160,24 +221,35 @@ class ParraVegaForceGains:
     * ``K_d`` (N m s/rad): damping on S, diagonal, scalar or 2 entries (paper 10).
     * ``beta`` (1/kg): weight of the force surface in ``S`` (paper 5; see
       module docstring for the sampled-force limit).
-    * ``Gamma``: adaptation gain, scalar or 7 diagonal entries ≥ 0 (paper 12).
+    * ``Gamma``: adaptation gain, scalar or 7 diagonal entries ≥ 0 (paper 12
+      on the mass/inertia parameters θ1..θ5; the arm's joint friction b1, b2
+      is known to be 0 and not adapted by default).
     * ``alpha``, ``kappa``, ``eta`` (1/s): position slope, decay of ``S_dp`` and
       of ``S_dF``/force-integral gain (paper α = η = 2; κ not given, 2).
     * ``delta``: boundary layer of ``sat`` for both surfaces (paper 0.01).
     * ``estimator``: ``"gradient"`` (eq. 19), ``"robust"`` (eq. 37), ``"vss"`` (eq. 43).
-    * ``Gamma_w``: n×n diagonal weight of eqs. (37)/(43) (N m)⁻² resp.
-      (N m)⁻¹-free for vss; unused by ``"gradient"``.
+    * ``Gamma_w``: n×n diagonal weight of eqs. (37)/(43), not given by the
+      paper; unused by ``"gradient"``. 0.01–0.1 measured stable on
+      WallPolish, 1.0 diverges within 15 ms.
     * ``delta_w`` (N m): boundary layer of the vss estimator's sat.
     * ``force_feedthrough``: keep ``J_φ⁺ᵀ Δλ`` in ``ddq_r`` (seed 001 eq. 10
       differentiated); ``False`` drops it (SPEC §3.4: then β ≤ 0.2 converges
       with a sampled force).
+    * ``integrate_force_first``: ``ΔF(t_k)`` already includes ``Δλ_k dt``
+      (right rectangle: the newest force sample is used at once). ``False``
+      integrates it after the torque (left rectangle, the continuous-time
+      structure: then ``u`` is affine in ``f_n``). With a force sampled one
+      step late, ``False`` adds a second step of lag to the force integral
+      and makes β = 0.2 without feed-through chatter at ~10 N, while β = 0.1
+      *with* it then converges (it chatters at ~9 N with ``True``); both
+      orderings agree in the ideal simulation (measured on WallPolish).
     """
 
     gamma1: float = 10.0
     gamma2: float = 10.0
     K_d: GainValue = 10.0
     beta: float = 5.0
-    Gamma: GainValue = 12.0
+    Gamma: GainValue = (12.0, 12.0, 12.0, 12.0, 12.0, 0.0, 0.0)
     alpha: float = 2.0
     kappa: float = 2.0
     eta: float = 2.0
@@ -186,6 +258,7 @@ class ParraVegaForceGains:
     Gamma_w: GainValue = 0.01
     delta_w: float = 1.0
     force_feedthrough: bool = True
+    integrate_force_first: bool = True
 
     def __post_init__(self) -> None:
         for name in ("gamma1", "gamma2", "beta", "alpha", "kappa", "eta", "delta", "delta_w"):
@@ -195,6 +268,7 @@ class ParraVegaForceGains:
         adaptation_gain(self, "Gamma")
         choice_gain(self, "estimator", ESTIMATORS)
         bool_gain(self, "force_feedthrough")
+        bool_gain(self, "integrate_force_first")
 
 
 @register
@@ -236,16 +310,9 @@ class ParraVegaForce(BaseController):
         if self._t0 is None:
             self._t0 = t
 
-        # constraint geometry (SPEC §2)
-        J = surf.J_phi(model, q)
-        dJ = surf.dJ_phi(model, q, dq)
-        Q = surf.Q(model, q)
-        dQ = surf.dQ(model, q, dq)
-        Jp = pinv_T(J)
-        dJp = pinv_T_dot(J, dJ)
-        Q1, Q2, dQ1, dQ2 = float(Q[0, 0]), float(Q[1, 0]), float(dQ[0, 0]), float(dQ[1, 0])
-        J1, J2, Jp1, Jp2 = float(J[0]), float(J[1]), float(Jp[0]), float(Jp[1])
-        dJp1, dJp2 = float(dJp[0]), float(dJp[1])
+        # constraint geometry (SPEC §2): J_φ, dJ_φ, Q, dQ, J_φ⁺ᵀ, d(J_φ⁺ᵀ)/dt
+        _, J1, J2, dJ1, dJ2, Q1, Q2, dQ1, dQ2 = constraint_geometry(surf, model, q1, q2, dq1, dq2)
+        Jp1, Jp2, dJp1, dJp2 = pinv_T_floats(J1, J2, dJ1, dJ2)
 
         # position errors of the independent joint, seed 001 eq. (14)
         e = float(q[i]) - float(reference.q[i])
@@ -261,6 +328,8 @@ class ParraVegaForce(BaseController):
         # force errors, seed 001 eq. (15)
         f_d = float(reference.f_d)
         dlam = float(measurement.normal_force) - f_d
+        if g.integrate_force_first:  # ΔF(t_k) includes this step's sample
+            self._dF += self._dt * dlam
         SdF = self._dF0 * math.exp(-g.eta * (t - self._t0))
         SqF = self._dF - SdF
         sat_F = sat(SqF, g.delta)
@@ -295,6 +364,7 @@ class ParraVegaForce(BaseController):
         Svp = Sqp + g.gamma1 * self._int_sat_p
         SvF = SqF + g.gamma2 * self._int_sat_F
         if g.estimator == "gradient":
+            E1 = E2 = math.nan
             dth = [-Gam[k] * grad[k] for k in range(7)]
         else:
             # dS on the ideal sliding mode (our reading of eq. 34)
@@ -306,8 +376,9 @@ class ParraVegaForce(BaseController):
             E1 = -kd1 * S1 - J1 * W - yc1  # eq. (36): E = Y_w Δθ
             E2 = -kd2 * S2 - J2 * W - yc2
             if g.estimator == "vss":
-                E1, E2 = sat(E1, g.delta_w), sat(E2, g.delta_w)
-            w1, w2 = self._gw[0] * E1, self._gw[1] * E2
+                w1, w2 = self._gw[0] * sat(E1, g.delta_w), self._gw[1] * sat(E2, g.delta_w)
+            else:
+                w1, w2 = self._gw[0] * E1, self._gw[1] * E2
             yw = (yr[0] + yc[0], yr[1] + yc[1], yr[2] + yc[2])  # Y_w = Y_r + Y_c
             rob = regressor_T_times(yw, gc1, gc12, vr1 + S1, vr2 + S2, ar1 + as1, w1, w2)
             dth = [Gam[k] * (rob[k] - grad[k]) for k in range(7)]
@@ -317,15 +388,22 @@ class ParraVegaForce(BaseController):
         self._th = [th[k] + dt * dth[k] for k in range(7)]
         self._int_sat_p += dt * sat_p
         self._int_sat_F += dt * sat_F
-        self._dF += dt * dlam
-        self._last = (Sp, Sqp, Sdp, SqF, Svp, SvF, S1, S2, dlam, lam_c, e, *th)
+        if not g.integrate_force_first:
+            self._dF += dt * dlam
+        self._last = (Sp, Sqp, Sdp, SqF, Svp, SvF, S1, S2, dlam, lam_c, e, E1, E2, *th)
         return np.array((u1, u2))
 
     def signals(self) -> dict[str, float]:
-        """Signals of the last call: sliding surfaces (rad/s, N s), S (rad/s), Δλ (N), θ̂."""
+        """Signals of the last call.
+
+        ``S_p, S_dp, S_qp, S_vp`` (rad/s), ``S_qF, S_vF`` (N s), ``S1, S2``
+        (rad/s), ``force_error`` Δλ and ``lambda_c`` (the bracket of eq. 18,
+        N), ``delta_q_ind`` (rad), ``E1, E2`` (eq. 36, N m) and θ̂ under
+        ``theta1_hat`` … ``b2_hat``; all at the call (before the update).
+        """
         if self._last is None:
             return {}
-        Sp, Sqp, Sdp, SqF, Svp, SvF, S1, S2, dlam, lam_c, e, *th = self._last
+        Sp, Sqp, Sdp, SqF, Svp, SvF, S1, S2, dlam, lam_c, e, E1, E2, *th = self._last
         out = {
             "S_p": Sp,
             "S_dp": Sdp,
@@ -337,6 +415,8 @@ class ParraVegaForce(BaseController):
             "S2": S2,
             "force_error": dlam,
             "lambda_c": lam_c,
+            "E1": E1,  # eq. (36) residual E = Y_w Δθ (N m; NaN for "gradient")
+            "E2": E2,
             "delta_q_ind": e,
         }
         out.update(zip(THETA_HAT_KEYS, th, strict=True))

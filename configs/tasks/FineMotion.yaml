@@ -5,7 +5,7 @@ model_error: {m1: -0.1, m2: -0.1, I1: -0.1, I2: -0.1}  # "-10 % error on masses 
 duration: 2.0            # s
 mirror_x: 1.2            # m, tool-centre plane of the mirror face
 growth_offset: 0.001     # m, δ: the growth surface lies 1 mm in front of the mirror
-path_start_z: -0.35      # m
+path_start_z: 0.0        # m: the geometry of the SPEC §3.5 reference measurements
 path_speed: 0.16         # m/s
 start_offset_z: -0.1     # m, start on the growth surface with ΔZ = -0.1 m
 dependent_joint: 1

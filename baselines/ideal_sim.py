@@ -1,0 +1,285 @@
+"""The papers' *ideal-constraint* simulation on the numpy arm model (seeds 000–003).
+
+The constrained arm is the DAE of SPEC §1–§2,
+
+    H(q) ddq + (B0 + C(q, dq)) dq + G(q) = u − J_φᵀ f_n,      φ(q) = 0,
+
+with the constraint imposed at acceleration level with Baumgarte
+stabilisation of the drift,
+
+    J_φ ddq + dJ_φ dq = −2a dφ − a² φ          (a = ``baumgarte``, 1/s),
+
+solved for ``(ddq, f_n)`` every step. ``f_n`` (N) is the normal force of the
+surface on the tool (``≥ 0`` pushing the tool away); it is *bilateral* here and
+may go negative, as in the papers. ``bilateral=False`` is free motion: the
+surface is only recorded (φ of the real surface, clearance ``−φ − tool_radius``
+and the first time it is ≤ 0), used for FineMotion, whose constraint is virtual.
+
+**The algebraic force loop.** In the papers the multiplier is computed
+simultaneously with the control, so a controller whose torque depends on the
+force of the same instant (Parra-Vega's ``J_φ⁺ᵀ Δλ`` in ``ddq_r``, Su-Stepanenko's
+``λ_c = λ_d − K_λ(λ − λ_d)``) closes an *algebraic* loop. We solve it as a
+fixed point each step. With ``g(u) = [J_φ H⁻¹(u − b) − rhs] / (J_φ H⁻¹ J_φᵀ)``
+the constraint force the true arm develops under torque ``u``
+(``b = (B0 + C) dq + G``, ``rhs = −dJ_φ dq − 2a dφ − a²φ``), we need
+``f = g(u(f))`` where ``u(f)`` is the controller's torque when it measures
+``f``:
+
+1. ``u(f)`` is evaluated on throw-away *probe* copies of the controller
+   (``copy.deepcopy``; context, model, surface and gains shared), so the
+   real controller's integrators and estimates are untouched;
+2. secant iteration: probe at ``f_a`` = the previous step's force, model
+   ``u(f) ≈ u_a + u_f (f − f_a)`` with the previous step's slope ``u_f``
+   (first step: a probe at ``f_a + 1`` N), solve the linear equation
+   ``f = [rhs − J_φ H⁻¹(u_a − u_f f_a − b)] / [J_φ H⁻¹ u_f − J_φ H⁻¹ J_φᵀ]``,
+   probe at that ``f`` and stop when ``|g(u(f)) − f| ≤ tol``; otherwise
+   update the slope from the last two probes and repeat. A controller
+   affine in ``f`` converges at the first check (2 probes per step);
+3. the real controller is called once with the converged ``f`` and the
+   arm is integrated with ``g`` of the torque it returned. The difference
+   (``force_mismatch`` in the trace) is the unconverged residual.
+
+A controller that uses no force (fine motion, free motion) gives ``u_f = 0``
+and step 2 is the ordinary constraint-force solve. To model a real,
+sampled sensor instead, wrap the controller in :class:`DelayedForce`: it
+hands the inner controller the force of the previous physics step, so
+``u_f = 0`` and the loop is no longer algebraic (SPEC §3.4: the paper's β = 5
+then diverges).
+
+Integration: semi-implicit (symplectic) Euler at ``dt`` — ``dq += dt ddq``,
+``q += dt dq`` — as PyBullet does (SPEC §6), torque held over the step.
+Every controller is reset with ``context`` at the start; its ``dt`` must equal
+``dt``. Times start at ``context.t0``.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from constrained_envs.interfaces import Controller, ControllerContext, Measurement, Reference
+from constrained_envs.model.constraints import Constraint
+from constrained_envs.model.dynamics import inverse_dynamics, mass_matrix
+from constrained_envs.model.kinematics import tool_position
+from constrained_envs.model.params import ArmParams
+
+#: Keys of the arrays returned by :func:`simulate_ideal` (besides ``signals``).
+TRACE_KEYS = (
+    "t", "q", "dq", "ddq", "tau", "f_n", "phi", "clearance", "x", "q_d", "x_d", "f_d",
+    "force_mismatch",
+)
+
+
+class DelayedForce:
+    """Controller wrapper that measures the contact force ``steps`` physics steps late.
+
+    The inner controller receives the force vector and normal force of the
+    measurement ``steps`` calls earlier (the first measurement is held until
+    then), with the current time and joint state. Models a sampled force
+    sensor, as in PyBullet where the contact force read at step k was solved in
+    step k − 1 (SPEC §3.4).
+    """
+
+    def __init__(self, inner: Controller, steps: int = 1) -> None:
+        if steps < 1:
+            raise ValueError(f"DelayedForce.steps must be >= 1, got {steps}")
+        self.inner = inner
+        self.steps = steps
+        self._past: list[tuple[np.ndarray, float]] = []
+
+    @property
+    def gains(self) -> Any:
+        return getattr(self.inner, "gains", None)
+
+    def reset(self, context: ControllerContext) -> None:
+        self._past = []
+        self.inner.reset(context)
+
+    def torque(self, measurement: Measurement, reference: Reference) -> np.ndarray:
+        self._past.append((measurement.force, measurement.normal_force))
+        if len(self._past) > self.steps + 1:
+            self._past.pop(0)
+        force, f_n = self._past[0]
+        late = Measurement(measurement.t, measurement.q, measurement.dq, force, f_n)
+        return self.inner.torque(late, reference)
+
+    def signals(self) -> dict[str, float]:
+        return self.inner.signals()
+
+
+def _shared_memo(controller: Any, context: ControllerContext) -> dict[int, Any]:
+    """deepcopy memo that shares the immutable context, model, surface and gains."""
+    shared = [context, context.model, context.constraint, context.torque_limit]
+    obj = controller
+    while obj is not None:
+        shared.append(getattr(obj, "gains", None))
+        obj = getattr(obj, "inner", None)
+    return {id(x): x for x in shared if x is not None}
+
+
+def _probe(controller: Controller, memo: dict[int, Any], meas: Measurement,
+           ref: Reference) -> np.ndarray:
+    """Torque of a throw-away copy of ``controller`` (its state is left untouched)."""
+    clone = copy.deepcopy(controller, dict(memo))
+    return np.asarray(clone.torque(meas, ref), dtype=float)
+
+
+def _solve_force(
+    controller: Controller,
+    memo: dict[int, Any],
+    t: float,
+    q: np.ndarray,
+    dq: np.ndarray,
+    normal: np.ndarray,
+    ref: Reference,
+    JHinv: np.ndarray,
+    m_inv: float,
+    bias: np.ndarray,
+    rhs: float,
+    f_a: float,
+    slope: np.ndarray | None,
+    tol: float = 1e-9,
+    max_iter: int = 30,
+) -> tuple[float, np.ndarray]:
+    """Measured force ``f`` with ``f = g(u(f))`` by secant iteration on probes (module doc).
+
+    Returns ``f`` and the last slope ``du/df`` (N m / N) for the next step.
+    """
+
+    def u_of(f: float) -> np.ndarray:
+        return _probe(controller, memo, Measurement(t, q.copy(), dq.copy(), -normal * f, f), ref)
+
+    def g_of(u: np.ndarray) -> float:
+        return (float(JHinv @ (u - bias)) - rhs) / m_inv
+
+    u_a = u_of(f_a)
+    if slope is None:
+        slope = u_of(f_a + 1.0) - u_a
+    f = f_a
+    for _ in range(max_iter):
+        den = float(JHinv @ slope) - m_inv
+        if abs(den) < 1e-12 * m_inv:
+            raise ValueError("algebraic force loop is singular (du/df cancels J_phi^T)")
+        f = (rhs - float(JHinv @ (u_a - slope * f_a - bias))) / den
+        u = u_of(f)
+        if abs(g_of(u) - f) <= tol * (1.0 + abs(f)):
+            break
+        if f != f_a:
+            slope = (u - u_a) / (f - f_a)
+        f_a, u_a = f, u
+    return f, slope
+
+
+def simulate_ideal(
+    arm: ArmParams,
+    surface: Constraint | None,
+    controller: Controller,
+    context: ControllerContext,
+    reference: Callable[[float], Reference],
+    q0: np.ndarray,
+    dq0: np.ndarray,
+    duration: float,
+    dt: float = 1e-3,
+    bilateral: bool = True,
+    tool_radius: float = 0.0,
+    *,
+    baumgarte: float = 100.0,
+    divergence_limit: float = 1e6,
+) -> dict[str, Any]:
+    """Roll out ``controller`` on the ideal constrained (or free) arm.
+
+    ``arm`` is the TRUE arm; ``surface`` the real surface (its growth offset
+    is ignored for physics; ``None`` only with ``bilateral=False``).
+    ``reference(t)`` gives the :class:`Reference` at time ``t`` (s).
+    ``baumgarte`` (1/s) is the critically damped drift stabilisation ``a``;
+    the run stops early (``diverged`` true) when a state, torque or force
+    exceeds ``divergence_limit`` or is not finite.
+
+    Returns arrays with one row per physics step k (state at ``t_k``, torque
+    and force applied over ``[t_k, t_k + dt)``): ``t``, ``q``, ``dq``,
+    ``ddq``, ``tau``, ``f_n`` (N, the physical constraint force),
+    ``force_mismatch`` (N, physical minus measured), ``phi`` (m, real surface),
+    ``clearance`` (m), ``x`` (tool centre, m), ``q_d``, ``x_d``, ``f_d``; the
+    controller's signals per step under ``signals`` (dict of arrays, NaN where
+    a key is missing); scalars ``first_touch_time`` (s, NaN if never),
+    ``diverged`` and ``steps``.
+    """
+    if bilateral and surface is None:
+        raise ValueError("bilateral=True needs a surface")
+    if abs(float(context.dt) - dt) > 1e-12:
+        raise ValueError(f"context.dt = {context.dt} must equal the simulation dt = {dt}")
+    n = int(round(duration / dt))
+    q = np.array(q0, dtype=float)
+    dq = np.array(dq0, dtype=float)
+    a = float(baumgarte)
+    zeros2 = np.zeros(2)
+    out = {key: np.full((n, 2) if key in ("q", "dq", "ddq", "tau", "x", "q_d", "x_d")
+                        else n, np.nan) for key in TRACE_KEYS}
+    sig_rows: list[dict[str, float]] = []
+    controller.reset(context)
+    memo = _shared_memo(controller, context) if bilateral else {}
+    f_prev = 0.0
+    slope: np.ndarray | None = None
+    first_touch = math.nan
+    diverged = False
+    steps = n
+    with np.errstate(all="ignore"):
+        for k in range(n):
+            t = float(context.t0) + k * dt
+            ref = reference(t)
+            H = mass_matrix(arm, q)
+            Hinv = np.linalg.inv(H)
+            bias = inverse_dynamics(arm, q, dq, zeros2)  # (B0 + C) dq + G
+            p = tool_position(arm, q)
+            phi = surface.surface_value(p) if surface is not None else math.nan
+            normal = surface.gradient(p) if surface is not None else zeros2
+            if bilateral:
+                J = surface.J_phi(arm, q)
+                dJ = surface.dJ_phi(arm, q, dq)
+                rhs = -float(dJ @ dq) - 2.0 * a * float(J @ dq) - a * a * phi
+                JHinv = J @ Hinv
+                m_inv = float(JHinv @ J)  # J_φ H⁻¹ J_φᵀ
+                f_seen, slope = _solve_force(
+                    controller, memo, t, q, dq, normal, ref, JHinv, m_inv, bias, rhs,
+                    f_prev, slope,
+                )
+                meas = Measurement(t, q.copy(), dq.copy(), -normal * f_seen, f_seen)
+                u = np.asarray(controller.torque(meas, ref), dtype=float)
+                f = (float(JHinv @ (u - bias)) - rhs) / m_inv  # force consistent with u
+                ddq = Hinv @ (u - bias - J * f)
+                out["force_mismatch"][k] = f - f_seen
+            else:
+                f = 0.0
+                meas = Measurement(t, q.copy(), dq.copy(), zeros2.copy(), 0.0)
+                u = np.asarray(controller.torque(meas, ref), dtype=float)
+                ddq = Hinv @ (u - bias)
+                out["force_mismatch"][k] = 0.0
+            clearance = -phi - tool_radius
+            if clearance <= 0.0 and math.isnan(first_touch) and not bilateral:
+                first_touch = t
+            out["t"][k] = t
+            out["q"][k], out["dq"][k], out["ddq"][k], out["tau"][k] = q, dq, ddq, u
+            out["f_n"][k], out["phi"][k], out["clearance"][k] = f, phi, clearance
+            out["x"][k], out["q_d"][k], out["x_d"][k], out["f_d"][k] = p, ref.q, ref.x, ref.f_d
+            sig_rows.append(controller.signals())
+            f_prev = f
+            dq = dq + dt * ddq  # semi-implicit Euler
+            q = q + dt * dq
+            lim = divergence_limit
+            if not (np.all(np.isfinite(u)) and np.all(np.isfinite(dq)) and math.isfinite(f)
+                    and abs(f) < lim and np.max(np.abs(u)) < lim and np.max(np.abs(dq)) < lim):
+                diverged, steps = True, k + 1
+                break
+    trace: dict[str, Any] = {key: val[:steps] for key, val in out.items()}
+    keys = sorted({key for row in sig_rows for key in row})
+    trace["signals"] = {
+        key: np.array([row.get(key, math.nan) for row in sig_rows]) for key in keys
+    }
+    trace["first_touch_time"] = np.array(first_touch)
+    trace["diverged"] = np.array(diverged)
+    trace["steps"] = np.array(steps)
+    return trace

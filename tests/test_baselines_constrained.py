@@ -1,0 +1,564 @@
+"""Constrained-motion baselines (SPEC §3.4–§3.6) in the ideal-constraint simulation.
+
+Setups are hard-coded here (SPEC §4.1–§4.3):
+
+* WallPolish: true arm ``ArmParams()``, controller's arm +25 % masses and
+  inertias, wall x = 1.2 (q2 dependent), ``x_d = (1.2, −0.35 + 0.25 t)``,
+  elbow q2 > 0, ``f_d = 20 + 5 sin t``, start on the wall at z = −0.55, dq = 0.
+* CircleConstraint: point masses 0.5 kg at the link ends, circle of radius
+  ``|p(q2 = 80°)|``, ``q1_d = −90° + 52.5°(1 − cos 1.26 t)``, ``f_d = 2rλ``, λ = 10.
+* FineMotion: WallPolish arm, mirror x = 1.2, growth offset δ = 1 mm,
+  −10 % masses and inertias, path ``z_d = 0.16 t`` on the growth surface,
+  start ΔZ = −0.1 m (path start z = 0 reproduces SPEC §3.5's 9.4 / 1.9 /
+  0.45 mm; see the note at ``FINE_Z0``).
+"""
+
+from __future__ import annotations
+
+import math
+from functools import cache
+
+import numpy as np
+import pytest
+
+from baselines.base import load_gains, make_controller
+from baselines.ideal_sim import DelayedForce, simulate_ideal
+from baselines.parra_vega_fine import ParraVegaFine
+from baselines.parra_vega_force import (
+    ParraVegaForce,
+    constraint_geometry,
+    pinv_T_floats,
+    regressor_entries,
+    regressor_T_times,
+    regressor_times,
+)
+from baselines.su_stepanenko import SuStepanenko
+from constrained_envs.interfaces import ControllerContext, Measurement, Reference
+from constrained_envs.model import (
+    ArmParams,
+    CircleConstraint,
+    PlaneConstraint,
+    gravity_torque,
+    inverse_kinematics,
+    jacobian,
+    jacobian_dot,
+    joint_reference,
+    pinv_T,
+    pinv_T_dot,
+    regressor,
+    tool_position,
+)
+
+DT = 1e-3
+ERR25 = {"m1": 0.25, "m2": 0.25, "I1": 0.25, "I2": 0.25}
+ERR10 = {"m1": -0.1, "m2": -0.1, "I1": -0.1, "I2": -0.1}
+LIMITS = np.array([1e4, 1e4])
+WALL = PlaneConstraint(dependent_joint=1, offset=0.0, normal=(1.0, 0.0), distance=1.2)
+#: FineMotion path start (m). SPEC §4.3 does not give it; z = 0 reproduces the
+#: SPEC §3.5 PyBullet numbers (9.4 / 1.9 / 0.45 mm) in the ideal simulation.
+FINE_Z0 = 0.0
+FINE_DELTA = 1e-3
+THETA_KEYS = ("theta1_hat", "theta2_hat", "theta3_hat", "theta4_hat", "theta5_hat",
+              "b1_hat", "b2_hat")
+
+
+# ---------------------------------------------------------------------------
+# setups
+# ---------------------------------------------------------------------------
+
+
+def wall_setup(error: dict | None = ERR25):
+    arm = ArmParams()
+    est = arm.with_error(error) if error else arm
+    ctx = ControllerContext("WallPolish", est, WALL, DT, LIMITS)
+
+    def ref(t: float) -> Reference:
+        x, dx, ddx = np.array([1.2, -0.35 + 0.25 * t]), np.array([0.0, 0.25]), np.zeros(2)
+        q, dq, ddq = joint_reference(arm, x, dx, ddx, elbow=1)
+        return Reference(t, q, dq, ddq, x, dx, ddx, 20.0 + 5.0 * math.sin(t),
+                         20.0 * t + 5.0 * (1.0 - math.cos(t)))
+
+    q0 = inverse_kinematics(arm, np.array([1.2, -0.55]), elbow=1)
+    return arm, ctx, ref, q0, np.zeros(2)
+
+
+def circle_setup():
+    arm = ArmParams(l1=1.0, l2=0.8, lc1=1.0, lc2=0.8, m1=0.5, m2=0.5, I1=0.0, I2=0.0, g=9.81)
+    r = math.sqrt(1.0 + 0.64 + 1.6 * math.cos(math.radians(80.0)))
+    circle = CircleConstraint(dependent_joint=1, offset=0.0, radius=r)
+    ctx = ControllerContext("CircleConstraint", arm, circle, DT, LIMITS)
+    f_d, amp, w = 2.0 * r * 10.0, math.radians(52.5), 1.26
+
+    def ref(t: float) -> Reference:
+        q = np.array([-math.pi / 2 + amp * (1.0 - math.cos(w * t)), math.radians(80.0)])
+        dq = np.array([amp * w * math.sin(w * t), 0.0])
+        ddq = np.array([amp * w * w * math.cos(w * t), 0.0])
+        J = jacobian(arm, q)
+        x = tool_position(arm, q)
+        return Reference(t, q, dq, ddq, x, J @ dq, J @ ddq + jacobian_dot(arm, q, dq) @ dq,
+                         f_d, f_d * t)
+
+    return arm, circle, ctx, ref, np.array([-math.pi / 2, math.radians(80.0)]), np.zeros(2)
+
+
+def fine_setup(error: dict | None = ERR10):
+    arm = ArmParams()
+    est = arm.with_error(error) if error else arm
+    growth = PlaneConstraint(dependent_joint=1, offset=FINE_DELTA, normal=(1.0, 0.0),
+                             distance=1.2)
+    ctx = ControllerContext("FineMotion", est, growth, DT, LIMITS)
+    xw = 1.2 - FINE_DELTA
+
+    def ref(t: float) -> Reference:
+        x, dx, ddx = np.array([xw, FINE_Z0 + 0.16 * t]), np.array([0.0, 0.16]), np.zeros(2)
+        q, dq, ddq = joint_reference(arm, x, dx, ddx, elbow=1)
+        return Reference(t, q, dq, ddq, x, dx, ddx, 0.0, 0.0)
+
+    q0 = inverse_kinematics(arm, np.array([xw, FINE_Z0 - 0.1]), elbow=1)
+    return arm, ctx, ref, q0, np.zeros(2)
+
+
+# ---------------------------------------------------------------------------
+# cached runs (each a full ideal-simulation rollout)
+# ---------------------------------------------------------------------------
+
+
+@cache
+def wall_run(gain_set: str = "paper", delayed: bool = False, exact: bool = False,
+             duration: float = 6.0, **overrides) -> dict:
+    arm, ctx, ref, q0, dq0 = wall_setup(None if exact else ERR25)
+    ctrl = make_controller("parra_vega_force", "WallPolish", gain_set, **overrides)
+    if delayed:
+        ctrl = DelayedForce(ctrl)
+    return simulate_ideal(arm, WALL, ctrl, ctx, ref, q0, dq0, duration)
+
+
+@cache
+def circle_run(delayed: bool = False, **overrides) -> dict:
+    arm, circle, ctx, ref, q0, dq0 = circle_setup()
+    ctrl = make_controller("su_stepanenko", "CircleConstraint", **overrides)
+    if delayed:
+        ctrl = DelayedForce(ctrl)
+    return simulate_ideal(arm, circle, ctrl, ctx, ref, q0, dq0, 5.0)
+
+
+@cache
+def fine_run(exact: bool = False, **overrides) -> dict:
+    arm, ctx, ref, q0, dq0 = fine_setup(None if exact else ERR10)
+    ctrl = make_controller("parra_vega_fine", "FineMotion", **overrides)
+    return simulate_ideal(arm, WALL, ctrl, ctx, ref, q0, dq0, 2.0, bilateral=False)
+
+
+def force_error(tr: dict) -> np.ndarray:
+    return tr["f_n"] - tr["f_d"]
+
+
+def theta_hat(tr: dict) -> np.ndarray:
+    return np.stack([tr["signals"][k] for k in THETA_KEYS], axis=1)
+
+
+def growth_deviation(tr: dict) -> np.ndarray:
+    """φ' = φ + δ of the growth surface along the run (m; negative: away from the mirror)."""
+    return tr["phi"] + FINE_DELTA
+
+
+# ---------------------------------------------------------------------------
+# helpers against the model
+# ---------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "surface",
+    [
+        PlaneConstraint(dependent_joint=1, offset=0.002, normal=(1.0, 0.0), distance=1.2),
+        PlaneConstraint(dependent_joint=0, offset=0.0, normal=(0.6, 0.8), distance=0.9),
+        CircleConstraint(dependent_joint=1, offset=0.0, radius=1.385),
+    ],
+)
+def test_fused_geometry_matches_constraint_methods(surface) -> None:
+    arm = ArmParams()
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        q = rng.uniform([-1.5, 0.3], [1.5, 2.5])
+        dq = rng.normal(size=2)
+        phi, J1, J2, dJ1, dJ2, Q1, Q2, dQ1, dQ2 = constraint_geometry(surface, arm, *q, *dq)
+        J, dJ = surface.J_phi(arm, q), surface.dJ_phi(arm, q, dq)
+        np.testing.assert_allclose(phi, surface.phi(arm, q), atol=1e-14)
+        np.testing.assert_allclose([J1, J2], J, atol=1e-13)
+        np.testing.assert_allclose([dJ1, dJ2], dJ, atol=1e-13)
+        np.testing.assert_allclose([Q1, Q2], surface.Q(arm, q)[:, 0], atol=1e-12)
+        np.testing.assert_allclose([dQ1, dQ2], surface.dQ(arm, q, dq)[:, 0], atol=1e-11)
+        Jp1, Jp2, dJp1, dJp2 = pinv_T_floats(J1, J2, dJ1, dJ2)
+        np.testing.assert_allclose([Jp1, Jp2], pinv_T(J), atol=1e-12)
+        np.testing.assert_allclose([dJp1, dJp2], pinv_T_dot(J, dJ), atol=1e-11)
+
+
+def test_float_regressor_helpers_match_model_regressor() -> None:
+    rng = np.random.default_rng(1)
+    for _ in range(20):
+        q, dq, v, a, w, th = (rng.normal(size=n) for n in (2, 2, 2, 2, 2, 7))
+        g = 9.81
+        Y = regressor(q, dq, v, a, g)
+        c2, s2 = math.cos(q[1]), math.sin(q[1])
+        gc1, gc12 = g * math.cos(q[0]), g * math.cos(q[0] + q[1])
+        y = regressor_entries(c2, s2, *dq, *v, *a)
+        np.testing.assert_allclose(regressor_times(y, gc1, gc12, *v, a[0], th), Y @ th,
+                                   atol=1e-12)
+        np.testing.assert_allclose(regressor_T_times(y, gc1, gc12, *v, a[0], *w), Y.T @ w,
+                                   atol=1e-12)
+
+
+# ---------------------------------------------------------------------------
+# ideal simulation: sign convention, drift, the delayed-force wrapper
+# ---------------------------------------------------------------------------
+
+
+class _StaticPress:
+    """u = G(q) + J_φᵀ f_d of the exact model (SPEC §2 sign test)."""
+
+    def __init__(self, arm: ArmParams, surface, f_d: float) -> None:
+        self.arm, self.surface, self.f_d = arm, surface, f_d
+
+    def reset(self, context: ControllerContext) -> None:
+        pass
+
+    def torque(self, measurement: Measurement, reference: Reference) -> np.ndarray:
+        q = measurement.q
+        return gravity_torque(self.arm, q) + self.surface.J_phi(self.arm, q) * self.f_d
+
+    def signals(self) -> dict[str, float]:
+        return {}
+
+
+@pytest.mark.parametrize("setup", ["wall", "circle"])
+def test_force_feedforward_pushes_into_the_surface(setup: str) -> None:
+    if setup == "wall":
+        arm, ctx, ref, q0, dq0 = wall_setup(None)
+        surface = WALL
+    else:
+        arm, surface, ctx, ref, q0, dq0 = circle_setup()
+    tr = simulate_ideal(arm, surface, _StaticPress(arm, surface, 20.0), ctx, ref, q0, dq0, 0.2)
+    np.testing.assert_allclose(tr["f_n"], 20.0, atol=1e-9)  # f_n = f_d > 0
+    np.testing.assert_allclose(tr["q"], np.tile(q0, (len(tr["t"]), 1)), atol=1e-12)
+
+
+def test_delayed_force_wrapper_hands_over_the_previous_sample() -> None:
+    seen: list[float] = []
+
+    class Spy(_StaticPress):
+        def torque(self, measurement, reference):
+            seen.append(measurement.normal_force)
+            return super().torque(measurement, reference)
+
+    arm, ctx, ref, q0, dq0 = wall_setup(None)
+    wrapped = DelayedForce(Spy(arm, WALL, 20.0))
+    wrapped.reset(ctx)
+    for k, f in enumerate((1.0, 2.0, 3.0)):
+        wrapped.torque(Measurement(k * DT, q0, dq0, np.array([-f, 0.0]), f), ref(k * DT))
+    assert seen == [1.0, 1.0, 2.0]
+    wrapped.reset(ctx)
+    wrapped.torque(Measurement(0.0, q0, dq0, np.array([-7.0, 0.0]), 7.0), ref(0.0))
+    assert seen[-1] == 7.0
+
+
+def test_ideal_sim_bilateral_drift_and_force_loop_are_tight() -> None:
+    tr = wall_run()
+    assert not tr["diverged"] and tr["steps"] == 6000
+    assert np.max(np.abs(tr["phi"])) < 2e-6  # Baumgarte a = 100/s at 1 ms: 1.7 µm measured
+    # the algebraic force loop is solved to the iteration tolerance
+    assert np.max(np.abs(tr["force_mismatch"])) < 1e-6
+
+
+def test_ideal_sim_rejects_inconsistent_dt() -> None:
+    arm, ctx, ref, q0, dq0 = wall_setup()
+    with pytest.raises(ValueError, match="dt"):
+        simulate_ideal(arm, WALL, ParraVegaForce(), ctx, ref, q0, dq0, 0.01, dt=2e-3)
+
+
+# ---------------------------------------------------------------------------
+# parra_vega_force (SPEC §3.4, §4.1)
+# ---------------------------------------------------------------------------
+
+
+def test_parra_vega_force_paper_beta5_converges_in_ideal_sim() -> None:
+    tr = wall_run("paper")
+    late = tr["t"] >= 3.0
+    fe, s = force_error(tr), tr["signals"]
+    assert np.max(np.abs(fe[late])) < 1e-3  # SPEC: < 1 mN (0.13 mN measured)
+    assert np.max(np.abs(s["S_qp"])) <= 1.7e-3  # SPEC: S_qp ≤ 1.7e-3 (1.66e-3)
+    assert np.max(np.abs(s["S_qF"])) <= 3.5e-4  # SPEC: S_qF ≤ 3.5e-4 (3.45e-4)
+    z_err = tr["x"][:, 1] - tr["x_d"][:, 1]
+    assert abs(z_err[0]) > 0.19 and abs(z_err[-1]) < 1e-4  # 0.2 m → 3 µm
+    # estimates bounded; m̂2 = θ̂5 / lc2 moves from 8.75 toward 7 (6.94 measured)
+    th = theta_hat(tr)
+    assert np.all(np.isfinite(th)) and np.max(np.abs(th)) < 50.0
+    m2_hat = th[-1, 4] / 0.57
+    assert abs(m2_hat - 7.0) < 0.25 * abs(8.75 - 7.0)
+
+
+def test_parra_vega_force_exact_model_tracks_designed_error_dynamics() -> None:
+    tr = wall_run("paper", exact=True)
+    s = tr["signals"]
+    assert np.max(np.abs(s["S_qp"])) < 1e-5  # sliding mode from t0 (3.4e-6 measured)
+    assert np.max(np.abs(force_error(tr)[tr["t"] >= 2.0])) < 1e-5  # 2.3e-7 N measured
+    # S_qp ≡ 0 ⇒ Δq1(t) = (Δq1(0) + S_p(0) t) e^{-2t} for α = κ = 2 (SPEC §3.4)
+    t, e = tr["t"], s["delta_q_ind"]
+    predicted = (e[0] + s["S_p"][0] * t) * np.exp(-2.0 * t)
+    # up to the O(α dt) error of Euler at 1 ms (7e-4 |Δq1(0)| measured)
+    assert np.max(np.abs(e - predicted)) < 1.5e-3 * abs(e[0])
+    th = theta_hat(tr)
+    np.testing.assert_allclose(th[-1], ArmParams().theta(), atol=2e-3)
+
+
+def test_parra_vega_force_paper_beta_diverges_with_one_step_old_force() -> None:
+    tr = wall_run("paper", delayed=True, duration=0.5)
+    assert tr["diverged"] and tr["t"][-1] < 0.05  # 6 steps measured
+
+
+@pytest.mark.parametrize(
+    ("overrides", "force_rms"),
+    [
+        ({}, 0.01),  # stable set, β = 0.05 with the Δλ feed-through: 3.7 mN measured
+        ({"beta": 0.2, "force_feedthrough": False}, 0.01),  # SPEC: β ≤ 0.2 without it (3.5 mN)
+    ],
+)
+def test_parra_vega_force_stable_set_converges_with_one_step_old_force(
+    overrides: dict, force_rms: float
+) -> None:
+    tr = wall_run("stable", delayed=True, **overrides)
+    assert not tr["diverged"]
+    late = tr["t"] >= 3.0
+    fe = force_error(tr)[late]
+    z_err = (tr["x"][:, 1] - tr["x_d"][:, 1])[late]
+    assert np.sqrt(np.mean(fe**2)) < force_rms
+    assert np.sqrt(np.mean(z_err**2)) < 1.2e-3  # SPEC: 0.94 mm, set by α = κ = 2
+    assert abs(z_err[-1]) < 1e-4
+
+
+@pytest.mark.parametrize("estimator", ["robust", "vss"])
+def test_parra_vega_force_robust_and_vss_estimators(estimator: str) -> None:
+    grad = wall_run("paper")
+    tr = wall_run("paper", estimator=estimator, Gamma_w=0.1)
+    assert not tr["diverged"]
+    late = tr["t"] >= 3.0
+    assert np.max(np.abs(force_error(tr)[late])) < 1e-3
+    assert np.max(np.abs(tr["signals"]["S_qp"])) <= 1.7e-3
+    # the Y_w Δθ injection (eqs. 37, 43) pulls θ̂ toward θ: smaller final parameter error
+    true = ArmParams().theta()
+    err_grad = np.linalg.norm(theta_hat(grad)[-1] - true)
+    err = np.linalg.norm(theta_hat(tr)[-1] - true)
+    assert err < err_grad
+
+
+def test_parra_vega_force_robust_residual_vanishes_with_exact_model() -> None:
+    """E = −K_d S − J_φᵀ(dS_vF + η S_vF) − Y_c θ̂ equals Y_w Δθ on the sliding mode (eq. 36)."""
+    exact = wall_run("paper", exact=True, estimator="robust", Gamma_w=0.1)
+    wrong = wall_run("paper", estimator="robust", Gamma_w=0.1)
+    after = exact["t"] >= 0.5
+    e_exact = np.abs(np.stack([exact["signals"]["E1"], exact["signals"]["E2"]]))[:, after]
+    e_wrong = np.abs(np.stack([wrong["signals"]["E1"], wrong["signals"]["E2"]]))[:, after]
+    assert np.max(e_exact) < 2e-3  # 8e-4 N m measured (sat layer, Euler)
+    assert np.max(e_wrong) > 50 * np.max(e_exact)  # 0.2 N m with the 25 % error
+    assert np.all(np.isnan(wall_run("paper")["signals"]["E1"]))  # gradient: not computed
+
+
+def test_parra_vega_force_orthogonal_decomposition_along_a_run() -> None:
+    """J_φ S = J_φ dq + β S_vF (J_φ Q = 0, J_φ J_φ⁺ᵀ = 1; SPEC §3.4), so on the
+    constraint (J_φ dq = 0) Sᵀ J_φᵀ = β S_vF, the cross term the Lyapunov proof needs."""
+    tr = wall_run("paper")
+    s = tr["signals"]
+    S = np.stack([s["S1"], s["S2"]], axis=1)[::50]
+    J = np.array([WALL.J_phi(ArmParams(), q) for q in tr["q"][::50]])
+    J_dq = np.sum(J * tr["dq"][::50], axis=1)
+    np.testing.assert_allclose(np.sum(S * J, axis=1), J_dq + 5.0 * s["S_vF"][::50], atol=1e-12)
+    assert np.max(np.abs(J_dq)) < 1e-4  # the bilateral constraint holds at velocity level
+
+
+# ---------------------------------------------------------------------------
+# parra_vega_fine (SPEC §3.5, §4.3)
+# ---------------------------------------------------------------------------
+
+
+def test_parra_vega_fine_never_touches_the_mirror_sliding() -> None:
+    tr = fine_run()  # config: sliding mode, ρ = 20
+    assert math.isnan(float(tr["first_touch_time"]))
+    assert np.min(tr["clearance"]) > 0.99 * FINE_DELTA  # SPEC: clearance ≥ 0.98 mm
+    dev = growth_deviation(tr)
+    assert np.max(np.abs(dev)) < 0.5e-3  # SPEC: 0.45 mm (0.45 mm measured)
+    assert np.max(dev) < 1e-6  # excursions point away from the mirror
+    z_err = tr["x"][:, 1] - tr["x_d"][:, 1]
+    assert abs(z_err[0]) > 0.09 and np.max(np.abs(z_err[-200:])) < 2e-3
+
+
+def test_parra_vega_fine_sliding_beats_baumgarte() -> None:
+    dev_b = np.max(np.abs(growth_deviation(fine_run(stabilizer="baumgarte"))))
+    dev_10 = np.max(np.abs(growth_deviation(fine_run(rho=10.0))))
+    dev_20 = np.max(np.abs(growth_deviation(fine_run())))
+    print(f"growth-surface deviation: Baumgarte {dev_b * 1e3:.2f} mm, "
+          f"sliding rho=10 {dev_10 * 1e3:.2f} mm, rho=20 {dev_20 * 1e3:.2f} mm")
+    assert dev_20 < dev_10 < dev_b < 0.01  # SPEC: 0.45 < 1.9 < 9.4 mm
+    assert dev_10 < 2.0e-3
+    for kw in ({"stabilizer": "baumgarte"}, {"rho": 10.0}):
+        assert np.min(fine_run(**kw)["clearance"]) > 0.99 * FINE_DELTA
+
+
+@pytest.mark.parametrize("stabilizer", ["baumgarte", "sliding"])
+def test_parra_vega_fine_exact_model_stays_on_growth_surface(stabilizer: str) -> None:
+    tr = fine_run(exact=True, Gamma=0.0, stabilizer=stabilizer)
+    # only the Euler discretisation is left: 7 µm measured
+    assert np.max(np.abs(growth_deviation(tr))) < 1e-5
+    assert np.max(np.abs(tr["x"][-200:, 1] - tr["x_d"][-200:, 1])) < 1e-4
+
+
+def test_parra_vega_fine_estimates_bounded() -> None:
+    tr = fine_run()
+    th = theta_hat(tr)
+    true = ArmParams().theta()
+    assert np.all(np.isfinite(th))
+    # transient excursion in the first 0.3 s (θ̂5: 3.59 → 7.0 → 5.4, true 3.99), then settling
+    assert np.max(np.abs(th - true)) < 4.0
+    assert np.max(np.abs(th[-1] - th[-500])) < 0.15
+    assert np.all(th[:, 5:] == 0.0)  # friction not adapted
+    # Ĥ(θ̂) stays positive definite where the arm goes (λ_c divides by J Ĥ⁻¹ Jᵀ)
+    c2 = np.cos(tr["q"][:, 1])
+    assert np.min(th[:, 1]) > 0.0
+    assert np.min(th[:, 0] * th[:, 1] - (th[:, 2] * c2) ** 2) > 0.0
+
+
+# ---------------------------------------------------------------------------
+# su_stepanenko (SPEC §3.6, §4.2)
+# ---------------------------------------------------------------------------
+
+
+def test_su_stepanenko_tracks_and_bounds_the_force() -> None:
+    tr = circle_run()
+    e = np.degrees(tr["q"][:, 0] - tr["q_d"][:, 0])
+    fe = force_error(tr)
+    assert np.max(np.abs(e)) <= 3.0  # SPEC: ≤ 2.8° (2.81° measured)
+    assert np.max(np.abs(fe[tr["t"] >= 1.0])) <= 4.9  # SPEC: ≤ 4.9 N (4.86 N)
+    assert np.max(np.abs(e[-1000:])) < 0.5 * np.max(np.abs(e[:-1000]))  # q1 → q1_d
+    np.testing.assert_allclose(tr["q"][:, 1], math.radians(80.0), atol=1e-12)  # q2 = const
+    assert np.min(tr["f_n"]) > 0.0
+    rho = np.stack([tr["signals"][k] for k in ("rho1_hat", "rho2_hat", "rho3_hat")], axis=1)
+    assert np.all(np.diff(rho, axis=0) >= 0.0) and np.max(rho) < 20.0
+
+
+def test_su_stepanenko_force_error_shrinks_with_K_lambda() -> None:
+    fe0 = np.max(np.abs(force_error(circle_run(K_lambda=0.0))[1000:]))  # 8.8 N measured
+    fe8 = np.max(np.abs(force_error(circle_run())[1000:]))
+    assert fe8 < 0.7 * fe0
+
+
+def test_su_stepanenko_with_one_step_old_force() -> None:
+    tr = circle_run(delayed=True)
+    assert not tr["diverged"]
+    assert np.max(np.abs(force_error(tr)[tr["t"] >= 1.0])) <= 5.0
+
+
+def test_su_stepanenko_seed_sign_pulls_away() -> None:
+    class SeedSign(SuStepanenko):
+        force_sign = -1.0
+
+    arm, circle, ctx, ref, q0, dq0 = circle_setup()
+    tr = simulate_ideal(arm, circle, SeedSign(**load_gains("su_stepanenko", "CircleConstraint")),
+                        ctx, ref, q0, dq0, 5.0)
+    assert np.min(tr["f_n"]) < -250.0  # SPEC: −293 N measured (the tool pulls away)
+
+
+# ---------------------------------------------------------------------------
+# reset, needs_constraint, gain validation, configs
+# ---------------------------------------------------------------------------
+
+
+def _controllers() -> list[tuple[object, tuple]]:
+    wall = wall_setup()
+    return [
+        (ParraVegaForce(), wall),
+        (ParraVegaForce(estimator="robust"), wall),
+        (ParraVegaForce(estimator="vss"), wall),
+        (ParraVegaFine(), fine_setup()),
+        (ParraVegaFine(stabilizer="baumgarte"), fine_setup()),
+        (SuStepanenko(), circle_setup()[:1] + circle_setup()[2:]),
+    ]
+
+
+@pytest.mark.parametrize("index", range(6))
+def test_reset_clears_every_integrator_and_estimate(index: int) -> None:
+    ctrl, (arm, ctx, ref, q0, dq0) = _controllers()[index]
+
+    def rollout() -> np.ndarray:
+        rng = np.random.default_rng(3)
+        out = []
+        for k in range(50):
+            t = k * DT
+            q = q0 + 0.01 * rng.normal(size=2)
+            f = 20.0 + rng.normal()
+            out.append(ctrl.torque(Measurement(t, q, rng.normal(size=2) * 0.1,
+                                               np.array([-f, 0.0]), f), ref(t)))
+        return np.array(out)
+
+    ctrl.reset(ctx)
+    first = rollout()
+    signals_first = ctrl.signals()
+    ctrl.reset(ctx)
+    assert ctrl.signals() == {}
+    second = rollout()
+    np.testing.assert_array_equal(first, second)
+    assert ctrl.signals() == signals_first
+
+
+@pytest.mark.parametrize("name", ["parra_vega_force", "parra_vega_fine", "su_stepanenko"])
+def test_needs_constraint(name: str) -> None:
+    ctrl = make_controller(name)
+    ctx = ControllerContext("FreeMotion", ArmParams(), None, DT, LIMITS)
+    with pytest.raises(ValueError, match="constraint"):
+        ctrl.reset(ctx)
+
+
+@pytest.mark.parametrize(
+    ("cls", "kwargs", "field"),
+    [
+        (ParraVegaForce, {"beta": -1.0}, "beta"),
+        (ParraVegaForce, {"gamma1": 0.0}, "gamma1"),
+        (ParraVegaForce, {"K_d": [1.0, 2.0, 3.0]}, "K_d"),
+        (ParraVegaForce, {"Gamma": [1.0] * 6}, "Gamma"),
+        (ParraVegaForce, {"Gamma": -1.0}, "Gamma"),
+        (ParraVegaForce, {"delta": math.nan}, "delta"),
+        (ParraVegaForce, {"estimator": "newton"}, "estimator"),
+        (ParraVegaForce, {"force_feedthrough": "yes"}, "force_feedthrough"),
+        (ParraVegaForce, {"Gamma_w": 0.0}, "Gamma_w"),
+        (ParraVegaFine, {"K_s": 0.0}, "K_s"),
+        (ParraVegaFine, {"stabilizer": "pid"}, "stabilizer"),
+        (ParraVegaFine, {"rho": -5.0}, "rho"),
+        (ParraVegaFine, {"boundary": 0.0}, "boundary"),
+        (SuStepanenko, {"eta": [1.0, 2.0]}, "eta"),
+        (SuStepanenko, {"rho0": [1.0, -1.0, 1.0]}, "rho0"),
+        (SuStepanenko, {"K_lambda": -0.1}, "K_lambda"),
+        (SuStepanenko, {"epsilon": 0.0}, "epsilon"),
+        (SuStepanenko, {"Lambda": "ten"}, "Lambda"),
+        (SuStepanenko, {"K_lambada": 0.8}, "K_lambada"),
+    ],
+)
+def test_bad_gains_raise_naming_the_gain(cls, kwargs: dict, field: str) -> None:
+    with pytest.raises(ValueError, match=field):
+        cls(**kwargs)
+
+
+def test_gain_files_paper_and_stable_sets() -> None:
+    paper = load_gains("parra_vega_force", "WallPolish", "paper")
+    stable = load_gains("parra_vega_force", "WallPolish")
+    assert paper["beta"] == 5.0 and stable["beta"] == 0.05
+    assert {k: v for k, v in paper.items() if k != "beta"} == \
+        {k: v for k, v in stable.items() if k != "beta"}
+    assert (paper["gamma1"], paper["gamma2"], paper["K_d"], paper["alpha"], paper["eta"],
+            paper["kappa"], paper["delta"]) == (10.0, 10.0, 10.0, 2.0, 2.0, 2.0, 0.01)
+    assert paper["Gamma"][:5] == [12.0] * 5
+    fine = load_gains("parra_vega_fine", "FineMotion")
+    assert fine["K_s"] == [50.0, 10.0] and fine["alpha"] == 10.0 and fine["boundary"] == 0.01
+    assert (fine["a"], fine["b"], fine["gamma"]) == (10.0, 50.0, 10.0)
+    assert 10.0 <= fine["rho"] <= 20.0
+    su = load_gains("su_stepanenko", "CircleConstraint")
+    assert (su["K_d"], su["K_lambda"], su["eta"], su["rho0"], su["epsilon"]) == \
+        (5.0, 0.8, [4.5] * 3, [2.0, 1.0, 1.0], 0.05)
+    for name in ("parra_vega_force", "parra_vega_fine", "su_stepanenko"):
+        make_controller(name)  # the default entry builds
