@@ -26,7 +26,7 @@ class FineMotionConfig(TaskConfig):
 
     mirror_x: float = 1.2
     growth_offset: float = 0.001
-    path_start_z: float = -0.35
+    path_start_z: float = 0.0
     path_speed: float = 0.16
     start_offset_z: float = -0.1
     dependent_joint: int = 1
