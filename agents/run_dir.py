@@ -1,0 +1,465 @@
+"""Run directories: config resolution, layout, and loading a trained agent for evaluation.
+
+Layout of ``runs/<algo>/<EnvName>_<seed>/`` (``EnvName`` without namespace
+and version, e.g. ``WallPolish_0``)::
+
+    config.yaml          the fully resolved RunConfig (reload with load_config)
+    command.txt          the command line (one line per invocation; --resume appends)
+    summary.yaml         num_timesteps, wall time and env steps/s of each training segment
+    model.zip            the final model (written when training completes)
+    vecnormalize.pkl     final VecNormalize statistics (only with ``normalize``)
+    checkpoints/         rl_model_<N>_steps.zip (+ _replay_buffer_ / _vecnormalize_ .pkl)
+    eval/evaluations.npz EvalCallback results on a separate eval env (step 0 included)
+    tensorboard/         SB3 tensorboard logs
+
+Config resolution follows rl-baselines3-zoo (``rl_zoo3/exp_manager.py``
+``read_hyperparameters``): the file's entry for the env ID, else its
+``default`` entry (no merging: entries share blocks through YAML anchors),
+then ``--set`` overrides, then the harness-only keys (``n_timesteps``,
+``n_envs``, ``env_kwargs``, ``normalize``) are popped; the rest must be
+constructor arguments.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import inspect
+import math
+import pickle
+import re
+import shlex
+import sys
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import yaml
+from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.on_policy_algorithm import OnPolicyAlgorithm
+from stable_baselines3.common.vec_env import VecNormalize
+
+from agents.factory import (
+    RESERVED_KEYS,
+    RESIDUAL_ALGOS,
+    algo_class,
+    check_env_id,
+    check_hyperparameters,
+    check_normalize,
+    make_env,
+)
+from agents.residual import PPO_LOG_STD, SAC_LOG_STD_BIAS
+
+REPO_ROOT = Path(__file__).resolve().parents[1]
+CONFIG_DIR = REPO_ROOT / "configs" / "agents"
+CONFIG_FILE, MODEL_FILE, VECNORMALIZE_FILE = "config.yaml", "model.zip", "vecnormalize.pkl"
+COMMAND_FILE, SUMMARY_FILE = "command.txt", "summary.yaml"
+CHECKPOINT_DIR, EVAL_DIR, TENSORBOARD_DIR = "checkpoints", "eval", "tensorboard"
+#: Keys of a zoo entry the harness uses itself (popped before the constructor).
+HARNESS_KEYS = ("n_timesteps", "n_envs", "env_kwargs", "normalize")
+#: Zoo keys this harness does not implement (an error, never silently ignored).
+UNSUPPORTED_ZOO_KEYS = ("frame_stack", "env_wrapper", "vec_env_wrapper", "callback", "monitor_kwargs",
+                        "noise_type", "noise_std")
+_NUMBER = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    """Everything a run needs, as written to ``config.yaml``.
+
+    ``hyperparameters`` are the SB3 constructor arguments as configured
+    (YAML values: schedules as ``lin_<x>`` strings); ``sb3_defaults`` records
+    the remaining constructor defaults of the SB3 version used (informational).
+    Frequencies are in total env steps.
+    """
+
+    algo: str
+    env_id: str
+    seed: int
+    n_timesteps: int
+    env_kwargs: dict[str, Any] = field(default_factory=dict)
+    n_envs: int = 1
+    normalize: dict[str, Any] | None = None
+    hyperparameters: dict[str, Any] = field(default_factory=dict)
+    eval_freq: int = 5000
+    n_eval_episodes: int = 1
+    checkpoint_freq: int = 10000
+    torch_threads: int = 1
+    vec_env: str = "dummy"
+    config_file: str | None = None
+    overrides: list[str] = field(default_factory=list)
+    sb3_defaults: dict[str, Any] = field(default_factory=dict)
+    versions: dict[str, str] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> RunConfig:
+        """Inverse of :meth:`to_dict`; unknown or missing keys are a ``ValueError``."""
+        if not isinstance(data, Mapping):
+            raise ValueError(f"a run config must be a mapping, got {type(data).__name__}")
+        names = {f.name for f in dataclasses.fields(cls)}
+        unknown = sorted(set(data) - names)
+        if unknown:
+            raise ValueError(f"unknown run-config key(s) {unknown}; allowed: {sorted(names)}")
+        missing = sorted(f.name for f in dataclasses.fields(cls)
+                         if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING
+                         and f.name not in data)
+        if missing:
+            raise ValueError(f"run config lacks {missing}")
+        return cls(**data)
+
+    @property
+    def env_name(self) -> str:
+        return env_name(self.env_id)
+
+
+@dataclass
+class LoadedAgent:
+    """A trained agent and what is needed to rebuild its env (see :func:`make_eval_env`).
+
+    ``policy`` is the SB3 model (``predict(obs, state, episode_start,
+    deterministic)``); ``vecnormalize`` holds the training-time observation
+    statistics in eval mode (``training=False, norm_reward=False``), or
+    ``None``. It is in the state ``VecNormalize.load`` gives before attaching
+    an env: ``normalize_obs(obs)`` works as is; call ``set_venv(venv)`` to
+    wrap a VecEnv of your own (do not deep-copy it unattached: SB3 limitation).
+    """
+
+    policy: BaseAlgorithm
+    env_id: str
+    env_kwargs: dict[str, Any]
+    vecnormalize: VecNormalize | None
+    algo: str
+    seed: int
+    config: RunConfig | None = None
+    run_dir: Path | None = None
+
+
+# --- config resolution -----------------------------------------------------------------------
+def default_config_path(algo: str) -> Path:
+    return CONFIG_DIR / f"{algo}.yaml"
+
+
+def env_name(env_id: str) -> str:
+    """``constrained_envs/WallPolish-v0`` -> ``WallPolish``."""
+    return re.sub(r"-v\d+$", "", env_id.rsplit("/", 1)[-1])
+
+
+def default_run_dir(algo: str, env_id: str, seed: int, root: str | Path = "runs") -> Path:
+    return Path(root) / algo / f"{env_name(env_id)}_{seed}"
+
+
+def read_entry(path: str | Path, env_id: str) -> dict[str, Any]:
+    """The zoo entry for ``env_id`` in ``path``, else its ``default`` entry (a copy)."""
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"config file {path} not found")
+    try:
+        table = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        raise ValueError(f"config file {path} is not valid YAML: {exc}") from None
+    if not isinstance(table, Mapping):
+        raise ValueError(f"config file {path} must map env IDs (or 'default') to hyperparameters")
+    key = env_id if env_id in table else "default"
+    if key not in table:
+        raise ValueError(f"no entry for {env_id!r} and no 'default' entry in {path}")
+    entry = table[key]
+    if not isinstance(entry, Mapping):
+        raise ValueError(f"entry {key!r} of {path} must be a mapping, got {entry!r}")
+    return copy.deepcopy(dict(entry))
+
+
+def parse_override(text: str) -> tuple[list[str], Any]:
+    """``"a.b=[1, 2]"`` -> ``(["a", "b"], [1, 2])``; the value is YAML (``yaml.safe_load``, never eval).
+
+    PyYAML reads ``1e-3`` as a string (YAML 1.1 floats need a dot), so a bare
+    number in that form becomes a float.
+    """
+    key, sep, raw = text.partition("=")
+    path = key.strip().split(".")
+    if not sep or not all(path):
+        raise ValueError(f"override {text!r} must be key=value (dotted keys for nesting)")
+    try:
+        value = yaml.safe_load(raw) if raw.strip() else None
+    except yaml.YAMLError as exc:
+        raise ValueError(f"override {text!r}: value is not valid YAML ({exc})") from None
+    if isinstance(value, str) and _NUMBER.match(value.strip()):
+        value = float(value)
+    return path, value
+
+
+def apply_overrides(entry: dict[str, Any], overrides: Iterable[str]) -> dict[str, Any]:
+    """Set each ``key.sub=value`` in ``entry`` (in place; intermediate mappings are created)."""
+    for text in overrides:
+        path, value = parse_override(text)
+        node = entry
+        for i, part in enumerate(path[:-1]):
+            child = node.get(part)
+            if child is None:
+                child = node[part] = {}
+            if not isinstance(child, dict):
+                raise ValueError(f"override {text!r}: {'.'.join(path[:i + 1])} is {child!r}, not a mapping")
+            node = child
+        node[path[-1]] = value
+    return entry
+
+
+def resolve_config(
+    algo: str,
+    env_id: str,
+    *,
+    config: str | Path | None = None,
+    overrides: Iterable[str] = (),
+    seed: int = 0,
+    n_timesteps: int | None = None,
+    n_envs: int | None = None,
+    eval_freq: int | None = None,
+    n_eval_episodes: int = 1,
+    checkpoint_freq: int | None = None,
+    torch_threads: int = 1,
+    vec_env: str = "dummy",
+) -> RunConfig:
+    """Validate everything and return the run's :class:`RunConfig` (nothing is built or written)."""
+    cls = algo_class(algo)
+    check_env_id(env_id)
+    path = Path(config) if config is not None else default_config_path(algo)
+    overrides = list(overrides)
+    entry = apply_overrides(read_entry(path, env_id), overrides)
+    unsupported = sorted(set(entry) & set(UNSUPPORTED_ZOO_KEYS))
+    if unsupported:
+        raise ValueError(f"zoo key(s) {unsupported} are not supported by scripts/train.py")
+    harness = {k: entry.pop(k) for k in HARNESS_KEYS if k in entry}
+    env_kwargs = harness.get("env_kwargs") or {}
+    if not isinstance(env_kwargs, Mapping):
+        raise ValueError(f"env_kwargs must be a mapping, got {env_kwargs!r}")
+    env_kwargs = dict(env_kwargs)
+    hyper = entry
+    if algo in RESIDUAL_ALGOS:
+        _check_prior(algo, env_kwargs)
+        default_log_std = SAC_LOG_STD_BIAS if "sac" in algo else PPO_LOG_STD
+        hyper["policy_kwargs"] = {"log_std_init": default_log_std, **(hyper.get("policy_kwargs") or {})}
+    elif env_kwargs.get("prior") is not None:
+        _check_prior(algo, env_kwargs)
+    check_hyperparameters(algo, hyper)
+    normalize = check_normalize(harness.get("normalize", False))
+    n_envs = _positive_int("n_envs", n_envs if n_envs is not None else harness.get("n_envs", 1))
+    total = n_timesteps if n_timesteps is not None else harness.get("n_timesteps")
+    if total is None:
+        raise ValueError(f"no n_timesteps in the {env_id!r} entry of {path} and no --timesteps")
+    total = _round_up(_positive_int("n_timesteps", total), _rollout_size(cls, hyper, n_envs))
+    _check_seed(seed)
+    return RunConfig(
+        algo=algo, env_id=env_id, seed=int(seed), n_timesteps=total, env_kwargs=env_kwargs, n_envs=n_envs,
+        normalize=normalize, hyperparameters=hyper,
+        eval_freq=_positive_int("eval_freq", eval_freq if eval_freq is not None else min(5000, total)),
+        n_eval_episodes=_positive_int("n_eval_episodes", n_eval_episodes),
+        checkpoint_freq=_positive_int("checkpoint_freq", checkpoint_freq if checkpoint_freq is not None
+                                      else min(10000, total)),
+        torch_threads=_positive_int("torch_threads", torch_threads), vec_env=vec_env,
+        config_file=str(path), overrides=overrides, sb3_defaults=_sb3_defaults(cls, hyper),
+        versions=_versions(),
+    )
+
+
+def _check_prior(algo: str, env_kwargs: Mapping[str, Any]) -> None:
+    prior = env_kwargs.get("prior")
+    if not isinstance(prior, str) or not prior:
+        raise ValueError(f"{algo} needs env_kwargs.prior (a controller name), got {prior!r}")
+    import baselines  # noqa: PLC0415  (lazy: only residual runs need the controllers)
+
+    names = baselines.controller_names()
+    if prior not in names:
+        raise ValueError(f"unknown prior controller {prior!r}; known: {names}")
+
+
+def _rollout_size(cls: type[BaseAlgorithm], hyper: Mapping[str, Any], n_envs: int) -> int:
+    """Env steps per collect/train cycle: totals are rounded up to it so that resume is exact."""
+    defaults = {p.name: p.default for p in inspect.signature(cls.__init__).parameters.values()}
+    if issubclass(cls, OnPolicyAlgorithm):
+        return int(hyper.get("n_steps", defaults["n_steps"])) * n_envs
+    freq = hyper.get("train_freq", defaults.get("train_freq", 1))
+    return int(freq) * n_envs if isinstance(freq, int) else n_envs
+
+
+def _round_up(n: int, chunk: int) -> int:
+    rounded = int(math.ceil(n / chunk) * chunk)
+    if rounded != n:
+        print(f"note: n_timesteps {n} rounded up to {rounded} (a multiple of the rollout size {chunk})",
+              file=sys.stderr)
+    return rounded
+
+
+def _positive_int(name: str, value: Any) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or value != int(value) or value <= 0:
+        raise ValueError(f"{name} must be a positive integer, got {value!r}")
+    return int(value)
+
+
+def _check_seed(seed: Any) -> None:
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+
+
+def _sb3_defaults(cls: type[BaseAlgorithm], hyper: Mapping[str, Any]) -> dict[str, Any]:
+    out = {}
+    for p in inspect.signature(cls.__init__).parameters.values():
+        if p.name in hyper or p.name in RESERVED_KEYS or p.default is inspect.Parameter.empty:
+            continue
+        if p.default is None or isinstance(p.default, (bool, int, float, str)):
+            out[p.name] = p.default
+    if "device" in out:
+        out["device"] = "cpu"  # what make_model passes
+    return out
+
+
+def _versions() -> dict[str, str]:
+    import stable_baselines3  # noqa: PLC0415
+    import torch  # noqa: PLC0415
+
+    return {"python": sys.version.split()[0], "stable_baselines3": str(stable_baselines3.__version__),
+            "torch": str(torch.__version__), "gymnasium": str(gym.__version__), "numpy": str(np.__version__)}
+
+
+# --- run directory files ---------------------------------------------------------------------------
+def config_yaml(config: RunConfig) -> str:
+    """``config.yaml`` text (raises ``ValueError`` if a value is not plain YAML)."""
+    try:
+        return yaml.safe_dump(config.to_dict(), sort_keys=False, default_flow_style=None)
+    except yaml.YAMLError as exc:
+        raise ValueError(f"the run config is not plain YAML: {exc}") from None
+
+
+def write_config(run_dir: str | Path, config: RunConfig) -> Path:
+    path = Path(run_dir) / CONFIG_FILE
+    path.write_text(config_yaml(config))
+    return path
+
+
+def load_config(run_dir: str | Path) -> RunConfig:
+    """The :class:`RunConfig` of ``run_dir`` (``ValueError`` with the reason if missing or invalid)."""
+    path = Path(run_dir) / CONFIG_FILE
+    if not path.is_file():
+        raise ValueError(f"{run_dir} is not a run directory: no {CONFIG_FILE}")
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        raise ValueError(f"{path} is not valid YAML: {exc}") from None
+    try:
+        config = RunConfig.from_dict(data)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{path}: {exc}") from None
+    algo_class(config.algo)
+    return config
+
+
+def append_command(run_dir: str | Path, argv: Iterable[str]) -> None:
+    with open(Path(run_dir) / COMMAND_FILE, "a") as f:
+        f.write(" ".join(shlex.quote(a) for a in argv) + "\n")
+
+
+# --- loading for evaluation --------------------------------------------------------------------
+def load_agent(run_dir: str | Path) -> LoadedAgent:
+    """Load the final model of a run directory with its env settings and normalisation.
+
+    A missing or incompatible run dir (no config, unknown algo or env, no
+    ``model.zip``, missing ``vecnormalize.pkl``, observation sizes that do not
+    match) is a ``ValueError`` naming the reason.
+    """
+    run_dir = Path(run_dir)
+    if not run_dir.is_dir():
+        raise ValueError(f"run directory {run_dir} does not exist")
+    config = load_config(run_dir)
+    check_env_id(config.env_id)
+    model_path = run_dir / MODEL_FILE
+    if not model_path.is_file():
+        hint = " (training incomplete: continue it with scripts/train.py --resume)" \
+            if (run_dir / CHECKPOINT_DIR).is_dir() else ""
+        raise ValueError(f"{run_dir} has no {MODEL_FILE}{hint}")
+    try:
+        model = algo_class(config.algo).load(model_path, device="cpu")
+    except Exception as exc:  # a corrupt or foreign zip: report why, as the API promises
+        raise ValueError(f"cannot load {model_path} as {config.algo}: {exc}") from exc
+    vecnormalize = _load_vecnormalize(run_dir, config)
+    shape = model.observation_space.shape
+    if vecnormalize is not None and vecnormalize.norm_obs and vecnormalize.obs_rms.mean.shape != shape:
+        raise ValueError(f"{VECNORMALIZE_FILE} has observation shape {vecnormalize.obs_rms.mean.shape}, "
+                         f"the model {shape}")
+    return LoadedAgent(policy=model, env_id=config.env_id, env_kwargs=dict(config.env_kwargs),
+                       vecnormalize=vecnormalize, algo=config.algo, seed=config.seed, config=config,
+                       run_dir=run_dir)
+
+
+def _load_vecnormalize(run_dir: Path, config: RunConfig) -> VecNormalize | None:
+    if config.normalize is None:
+        return None
+    path = run_dir / VECNORMALIZE_FILE
+    if not path.is_file():
+        raise ValueError(f"{run_dir}: the config normalises observations but {VECNORMALIZE_FILE} is missing")
+    with open(path, "rb") as f:
+        vecnormalize = pickle.load(f)
+    if not isinstance(vecnormalize, VecNormalize):
+        raise ValueError(f"{path} holds a {type(vecnormalize).__name__}, not a VecNormalize")
+    vecnormalize.training = False
+    vecnormalize.norm_reward = False
+    return vecnormalize
+
+
+class NormalizeObservationFrom(gym.ObservationWrapper):
+    """Normalise observations with frozen VecNormalize statistics (exactly ``VecNormalize.normalize_obs``)."""
+
+    def __init__(self, env: gym.Env, vecnormalize: VecNormalize) -> None:
+        super().__init__(env)
+        self.vecnormalize = vecnormalize
+        clip = float(vecnormalize.clip_obs)
+        self.observation_space = gym.spaces.Box(-clip, clip, env.observation_space.shape, np.float32)
+
+    def observation(self, observation: np.ndarray) -> np.ndarray:
+        return self.vecnormalize.normalize_obs(observation)
+
+
+def make_eval_env(loaded: LoadedAgent, **overrides: Any) -> gym.Env:
+    """The agent's env (same ``env_kwargs``, prior included) updated by ``overrides``, as a ``gymnasium.Env``.
+
+    Observations are normalised exactly as in training when the run used
+    ``VecNormalize`` (frozen statistics); rewards and ``info`` are the env's
+    own. ``overrides`` are env keyword arguments (task fields such as
+    ``duration``, ``model_error``, ``contact``; ``record_trace``, …); the time
+    limit follows the env's duration. Observation sizes that no longer match
+    the policy (e.g. ``prior=None`` for a residual agent) are a ``ValueError``.
+    """
+    kwargs = {**loaded.env_kwargs, **overrides}
+    env = make_env(loaded.env_id, **kwargs)
+    shape = loaded.policy.observation_space.shape
+    if env.observation_space.shape != shape:
+        env.close()
+        raise ValueError(f"env observation shape {env.observation_space.shape} (kwargs {kwargs}) does not "
+                         f"match the policy's {shape}")
+    if loaded.vecnormalize is not None and loaded.vecnormalize.norm_obs:
+        # shared, not copied: with training=False normalize_obs never updates the statistics (and a
+        # VecNormalize without a venv cannot be deep-copied)
+        env = NormalizeObservationFrom(env, loaded.vecnormalize)
+    return env
+
+
+__all__ = [
+    "LoadedAgent",
+    "NormalizeObservationFrom",
+    "RunConfig",
+    "apply_overrides",
+    "config_yaml",
+    "default_config_path",
+    "default_run_dir",
+    "env_name",
+    "load_agent",
+    "load_config",
+    "make_eval_env",
+    "parse_override",
+    "read_entry",
+    "resolve_config",
+    "write_config",
+]
