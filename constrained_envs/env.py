@@ -13,7 +13,6 @@ from gymnasium import spaces
 from constrained_envs.interfaces import Controller, Measurement
 from constrained_envs.metrics import Trace, episode_metrics
 from constrained_envs.model.constraints import PlaneConstraint
-from constrained_envs.model.kinematics import jacobian
 from constrained_envs.sim import ArmSimulation, ContactModel
 from constrained_envs.tasks import Task, make_task
 
@@ -221,7 +220,7 @@ class ConstrainedArmEnv(gym.Env):
             obs = self._observation(force, f_n, kin)
         return obs, reward, terminated, truncated, info
 
-    def _run_physics(self, a: np.ndarray) -> tuple:
+    def _run_physics(self, a: tuple[float, float]) -> tuple:
         """The physics-step loop of one env step.
 
         Each physics step: torque = (prior torque at this step, if any) +
@@ -235,7 +234,7 @@ class ConstrainedArmEnv(gym.Env):
         sim, trace, dt, prior = self.sim, self._trace, self.dt, self.prior
         lim0, lim1 = float(self._limit[0]), float(self._limit[1])
         scale = self.residual_scale if prior is not None else 1.0
-        u0, u1 = scale * lim0 * float(a[0]), scale * lim1 * float(a[1])
+        u0, u1 = scale * lim0 * a[0], scale * lim1 * a[1]
         t0, t1 = min(max(u0, -lim0), lim0), min(max(u1, -lim1), lim1)
         saturated = float(t0 != u0 or t1 != u1)
         plane = self._collision_plane
@@ -325,12 +324,15 @@ class ConstrainedArmEnv(gym.Env):
 
     def _kinematics(self) -> dict[str, Any]:
         """Tool position/velocity, tracking errors and constraint value at the current row."""
-        m, ref, k = self._measurement, self.reference, self._k
-        p = self._tool_position(m.q)
-        dp = jacobian(self.task.arm, m.q) @ m.dq
+        m, ref, k, arm = self._measurement, self.reference, self._k, self.task.arm
+        q1, q2 = m.q
+        w1, w12 = m.dq[0], m.dq[0] + m.dq[1]
+        c1, s1, c12, s12 = math.cos(q1), math.sin(q1), math.cos(q1 + q2), math.sin(q1 + q2)
+        p = np.array((arm.l1 * c1 + arm.l2 * c12, arm.l1 * s1 + arm.l2 * s12))
+        dp = np.array((-arm.l1 * s1 * w1 - arm.l2 * s12 * w12, arm.l1 * c1 * w1 + arm.l2 * c12 * w12))
         constraint = self.task.controller_constraint
-        return {"p": p, "dp": dp, "e": p - ref.x[k], "de": dp - ref.dx[k],
-                "phi": constraint.phi(self.task.arm, m.q) if constraint is not None else None}
+        phi = constraint.surface_value(p) + constraint.offset if constraint is not None else None
+        return {"p": p, "dp": dp, "e": p - ref.x[k], "de": dp - ref.dx[k], "phi": phi}
 
     def _termination(self, w_max: float, f_n: float, kin: dict[str, Any]) -> str | None:
         """Reason to end the episode after this env step, or ``None``."""
@@ -422,13 +424,15 @@ def _check_rates(sim_hz: int, control_hz: int) -> tuple[int, int]:
     return int(sim_hz), int(control_hz)
 
 
-def _check_action(action: Any) -> np.ndarray:
-    a = np.asarray(action, dtype=float).reshape(-1)
-    if a.shape != (2,):
+def _check_action(action: Any) -> tuple[float, float]:
+    """The action as two floats clipped to [-1, 1]; NaN, infinite or misshapen actions raise."""
+    a = np.asarray(action, dtype=float)
+    if a.size != 2:
         raise ValueError(f"action must have shape (2,), got {np.shape(action)}")
-    if not np.all(np.isfinite(a)):
+    a0, a1 = float(a.flat[0]), float(a.flat[1])
+    if not (math.isfinite(a0) and math.isfinite(a1)):
         raise ValueError(f"action must be finite, got {action!r}")
-    return np.clip(a, -1.0, 1.0)
+    return min(max(a0, -1.0), 1.0), min(max(a1, -1.0), 1.0)
 
 
 def _resolve_prior(prior: str | Controller | None, task_name: str) -> Controller | None:

@@ -116,6 +116,10 @@ class ReferenceTable:
     f_d: np.ndarray
     f_d_integral: np.ndarray
 
+    def __post_init__(self) -> None:
+        for value in vars(self).values():  # shared by every consumer: make it immutable
+            value.flags.writeable = False
+
     def at(self, k: int) -> Reference:
         """The :class:`Reference` at row ``k``."""
         return Reference(

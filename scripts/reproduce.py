@@ -1,0 +1,64 @@
+#!/usr/bin/env python
+"""Reproduce the papers' experiments (SPEC §4) in the ideal simulation and PyBullet.
+
+    python scripts/reproduce.py [--out results/reproduce] [--only NAME ...] [--workers 2]
+
+Experiments (``--only`` names): PayloadTracking, PayloadSines, PayloadLine,
+Identification, FreeMotion, WallPolish, CircleConstraint, FineMotion.
+Writes ``traces/*.npz``, ``metrics.csv``, one PNG per experiment and
+``REPORT.md`` under ``--out`` (see baselines/reproduction*.py).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from multiprocessing import Pool
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from baselines.reproduction import execute, experiment_runs  # noqa: E402
+from baselines.reproduction_report import figures, write_csv, write_report  # noqa: E402
+
+
+def _execute(args):
+    run, out = args
+    return execute(run, out)
+
+
+def main(argv: list[str] | None = None) -> int:
+    exps = experiment_runs()
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--out", default="results/reproduce")
+    ap.add_argument("--only", nargs="+", choices=sorted(exps), metavar="NAME")
+    ap.add_argument("--workers", type=int, default=2)
+    args = ap.parse_args(argv)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    names = args.only or list(exps)
+    runs = [r for n in names for r in exps[n]]
+    # longest runs first so the two workers finish together
+    order = sorted(range(len(runs)), key=lambda i: -(runs[i].task in ("FreeMotion", "WallPolish", "CircleConstraint")))
+    t0 = time.perf_counter()
+    jobs = [(runs[i], str(out)) for i in order]
+    if args.workers > 1:
+        with Pool(args.workers) as pool:
+            res = pool.map(_execute, jobs, chunksize=1)
+    else:
+        res = [_execute(j) for j in jobs]
+    results = [None] * len(runs)
+    for i, r in zip(order, res):
+        results[i] = r
+    write_csv(results, out / "metrics.csv")
+    figs = figures(results, out)
+    rows = write_report(results, out, time.perf_counter() - t0, figs)
+    for r in rows:
+        print(f"[{r['overall']:>10}] {r['claim']}")
+    print(f"done in {time.perf_counter() - t0:.1f} s -> {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
