@@ -72,6 +72,29 @@ def scalar_gain(gains: object, field: str, allow_zero: bool = False) -> float:
     return v
 
 
+def initial_theta_gain(gains: object, field: str = "initial_theta") -> tuple[float, ...] | None:
+    """Normalise an optional initial estimate θ̂(0): ``None`` or 7 finite base parameters.
+
+    The error names ``field``; the frozen dataclass is updated in place.
+    """
+    value = getattr(gains, field)
+    if value is None:
+        return None
+    arr = np.asarray(value, dtype=float) if not isinstance(value, (str, bool)) else np.array([])
+    if arr.shape != (7,) or not np.all(np.isfinite(arr)):
+        raise ValueError(f"gain {field!r} must be None or 7 finite base parameters (θ1..θ5, b1, b2), got {value!r}")
+    out = tuple(float(x) for x in arr)
+    object.__setattr__(gains, field, out)
+    return out
+
+
+def initial_estimate(gains: object, context: ControllerContext) -> list[float]:
+    """θ̂(t0): ``gains.initial_theta`` when given (e.g. an identification run's estimate,
+    seed 000 Remark 3), else the estimated model's ``context.model.theta()``."""
+    given = getattr(gains, "initial_theta", None)
+    return list(given) if given is not None else [float(x) for x in context.model.theta()]
+
+
 def bool_gain(gains: object, field: str) -> bool:
     """Check that ``gains.<field>`` is a real ``bool`` (YAML ``true``/``false``)."""
     value = getattr(gains, field)

@@ -32,13 +32,12 @@ force is not used (a fine-motion task has no contact).
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from baselines.base import BaseController, register
-from baselines.classic import choice_gain, scalar_gain, vector_gain
+from baselines.classic import GainValue, choice_gain, initial_estimate, initial_theta_gain, scalar_gain, vector_gain
 from baselines.parra_vega_force import (
     THETA_HAT_KEYS,
     adaptation_gain,
@@ -50,7 +49,6 @@ from baselines.parra_vega_force import (
 )
 from constrained_envs.interfaces import ControllerContext, Measurement, Reference
 
-GainValue = float | Sequence[float]
 STABILIZERS = ("baumgarte", "sliding")
 
 
@@ -79,9 +77,11 @@ class ParraVegaFineGains:
     gamma: float = 10.0
     rho: float = 20.0
     boundary: float = 0.01
+    initial_theta: GainValue | None = None
 
     def __post_init__(self) -> None:
         adaptation_gain(self, "Gamma")
+        initial_theta_gain(self)
         vector_gain(self, "K_s")
         for name in ("alpha", "a", "b", "gamma", "rho", "boundary"):
             scalar_gain(self, name)
@@ -93,7 +93,8 @@ class ParraVegaFine(BaseController):
     """Fine-motion adaptive controller on a growth surface (seed 000, SPEC §3.5).
 
     Needs a constraint (``ValueError`` at reset otherwise). θ̂ starts at the
-    estimated model's ``context.model.theta()``.
+    estimated model's ``context.model.theta()``,
+    or ``initial_theta`` when given.
     """
 
     name = "parra_vega_fine"
@@ -106,7 +107,7 @@ class ParraVegaFine(BaseController):
         self._i = context.constraint.independent_joint
         self._g = float(context.model.g)
         self._dt = float(context.dt)
-        self._th = [float(x) for x in context.model.theta()]  # θ̂(t0)
+        self._th = initial_estimate(self.gains, context)  # θ̂(t0)
         self._sliding = self.gains.stabilizer == "sliding"
         self._last: tuple[float, ...] | None = None
 

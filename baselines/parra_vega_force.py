@@ -76,12 +76,19 @@ from dataclasses import dataclass
 import numpy as np
 
 from baselines.base import BaseController, register
-from baselines.classic import bool_gain, choice_gain, scalar_gain, vector_gain
+from baselines.classic import (
+    GainValue,
+    bool_gain,
+    choice_gain,
+    initial_estimate,
+    initial_theta_gain,
+    scalar_gain,
+    vector_gain,
+)
 from constrained_envs.interfaces import ControllerContext, Measurement, Reference
 from constrained_envs.model.constraints import Constraint
 from constrained_envs.model.params import THETA_NAMES, ArmParams
 
-GainValue = float | Sequence[float]
 ESTIMATORS = ("gradient", "robust", "vss")
 #: Keys of the estimated parameters in :meth:`signals` (``theta1_hat`` … ``b2_hat``).
 THETA_HAT_KEYS = tuple(f"{name}_hat" for name in THETA_NAMES)
@@ -259,6 +266,7 @@ class ParraVegaForceGains:
     delta_w: float = 1.0
     force_feedthrough: bool = True
     integrate_force_first: bool = True
+    initial_theta: GainValue | None = None
 
     def __post_init__(self) -> None:
         for name in ("gamma1", "gamma2", "beta", "alpha", "kappa", "eta", "delta", "delta_w"):
@@ -266,6 +274,7 @@ class ParraVegaForceGains:
         vector_gain(self, "K_d")
         vector_gain(self, "Gamma_w")
         adaptation_gain(self, "Gamma")
+        initial_theta_gain(self)
         choice_gain(self, "estimator", ESTIMATORS)
         bool_gain(self, "force_feedthrough")
         bool_gain(self, "integrate_force_first")
@@ -276,7 +285,8 @@ class ParraVegaForce(BaseController):
     """Orthogonalised adaptive sliding-mode position-force controller (seed 001, SPEC §3.4).
 
     Needs a constraint (``ValueError`` at reset otherwise). θ̂ starts at the
-    estimated model's ``context.model.theta()``.
+    estimated model's ``context.model.theta()``,
+    or ``initial_theta`` when given.
     """
 
     name = "parra_vega_force"
@@ -292,7 +302,7 @@ class ParraVegaForce(BaseController):
         self._dt = float(context.dt)
         self._kd = g.K_d
         self._gw = g.Gamma_w
-        self._th = [float(x) for x in context.model.theta()]  # θ̂(t0)
+        self._th = initial_estimate(self.gains, context)  # θ̂(t0)
         self._int_sat_p = 0.0  # ∫ sat(S_qp) dt (rad/s · s)
         self._int_sat_F = 0.0  # ∫ sat(S_qF) dt (s)
         self._dF = 0.0  # ΔF = ∫ (f_n − f_d) dt (N s)

@@ -30,7 +30,11 @@ Documented choices
   gains on ``FreeMotion`` with the WallPolish arm, error and torque limits,
   ``q_d,i = q0_i + a sin(ω_i t)`` around the WallPolish start posture (ω2 =
   1.3 ω1 so the joints are not in phase), started on the reference. The
-  "best guess" is the mean of the final θ̂ over the runs.
+  "best guess" is the mean of the final θ̂ over the runs (per simulation).
+  Its use (experiment ``IdentifiedStart``): the constrained controllers on
+  WallPolish (``parra_vega_force``, stable set) and FineMotion
+  (``parra_vega_fine``, sliding) run twice, from the estimated model and from
+  that best guess (gain ``initial_theta``), everything else equal.
 """
 
 from __future__ import annotations
@@ -96,6 +100,37 @@ def _wall_ident_overrides(amplitude: float, frequency: float) -> dict[str, Any]:
         "frequency": (frequency, 1.3 * frequency), "phase": (0.0, 0.0),
         "initial_q": tuple(float(v) for v in q0),
     }
+
+
+#: Follow-ups of the identification: (label, controller, task, gain set, overrides, task overrides).
+IDENTIFIED_FOLLOW_UPS = (
+    ("parra_vega_force_stable", "parra_vega_force", "WallPolish", "stable", {}, {}),
+    ("parra_vega_fine_sliding", "parra_vega_fine", "FineMotion", None, {"stabilizer": "sliding"},
+     {"terminate_on_collision": False}),
+)
+
+
+def identified_theta(results: list[dict[str, Any]], sim: str) -> list[float] | None:
+    """Mean final θ̂ of the Identification runs of ``sim`` (seed 000 Remark 3's best guess)."""
+    ends = [r["derived"]["theta_hat_end"] for r in results
+            if r["run"].experiment == "Identification" and r["run"].sim == sim
+            and "theta_hat_end" in r["derived"]]
+    return np.mean(ends, axis=0).tolist() if ends else None
+
+
+def identified_runs(results: list[dict[str, Any]]) -> list[Run]:
+    """The IdentifiedStart runs: each follow-up from the model and from the identified θ̂."""
+    runs = []
+    for sim in SIMS:
+        theta = identified_theta(results, sim)
+        if theta is None:
+            continue
+        for label, ctrl, task, gain_set, ov, tov in IDENTIFIED_FOLLOW_UPS:
+            runs.append(Run("IdentifiedStart", f"{label}_model", ctrl, task, sim, gain_set=gain_set,
+                            overrides=dict(ov), task_overrides=dict(tov)))
+            runs.append(Run("IdentifiedStart", f"{label}_identified", ctrl, task, sim, gain_set=gain_set,
+                            overrides={**ov, "initial_theta": tuple(theta)}, task_overrides=dict(tov)))
+    return runs
 
 
 def experiment_runs() -> dict[str, list[Run]]:

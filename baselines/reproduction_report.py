@@ -191,15 +191,8 @@ def claims(R: Results) -> list[dict[str, str]]:
                          "WallPolish arm is a better guess than the model", "best guess of θ (no number)",
                          ts["ideal"], ts["pybullet"], vs["ideal"], vs["pybullet"],
                          "short runs (10 s) and Γ = 6 I (FreeMotion gains)", "converge"))
-        rows.append(_row("Identification → θ̂ as initial guess of parra_vega_force (WallPolish) and "
-                         "parra_vega_fine (FineMotion): improvement of force/position error",
-                         "improves (qualitative)", "not run", "not run", NA, NA,
-                         "not run: neither controller has an initial-θ̂ option (they start from the "
-                         "context's estimated ArmParams), and θ̂ (5 base parameters) does not determine "
-                         "the 6 physical mass/inertia values uniquely, so no estimated model can be built "
-                         "from it without hacking controller internals", "—"))
-        rows[-1]["verdict"] = "not run"
-        rows[-1]["overall"] = "not run"
+    if R.has("IdentifiedStart"):
+        rows += _identified_rows(R)
     if R.has("FreeMotion"):
         d = {s: R.d("FreeMotion", "parra_vega_free", s) or {} for s in sims}
         r = {s: d[s].get("conv_rate") for s in sims}
@@ -339,6 +332,35 @@ def claims(R: Results) -> list[dict[str, str]]:
 
 
 # --- outputs --------------------------------------------------------------------------------
+def _identified_rows(R: Results) -> list[dict[str, str]]:
+    """Seed 000 Remark 3: does starting from the identified θ̂ improve the constrained tasks?
+
+    Rule: the post-transient errors compared (force and position RMS on WallPolish,
+    position RMS and max on FineMotion) all lower → reproduced, some → partly, none → not.
+    """
+    from baselines.reproduction import IDENTIFIED_FOLLOW_UPS
+
+    rows = []
+    for label, _, task, *_ in IDENTIFIED_FOLLOW_UPS:
+        keys = (("force_err_rms_post", "N", 1.0), ("task_err_rms_post", "mm", 1e3)) if task == "WallPolish" \
+            else (("task_err_rms_post", "mm", 1e3), ("task_err_max_post", "mm", 1e3))
+        txt, ver = {}, {}
+        for s in ("ideal", "pybullet"):
+            m0, m1 = R.m("IdentifiedStart", f"{label}_model", s), R.m("IdentifiedStart", f"{label}_identified", s)
+            if not (m0 and m1):
+                txt[s], ver[s] = "—", NA
+                continue
+            better = [m1[k] < m0[k] for k, _, _ in keys]
+            txt[s] = "; ".join(f"{k} {fmt(m0[k] * f, '.3g')} → {fmt(m1[k] * f, '.3g')} {u}" for k, u, f in keys)
+            ver[s] = REP if all(better) else PART if any(better) else NOT
+        rows.append(_row(f"Identification → θ̂ as the initial guess of {label} ({task}): errors from the model "
+                         "→ from the identified θ̂", "improves (qualitative)", txt["ideal"], txt["pybullet"],
+                         ver["ideal"], ver["pybullet"],
+                         "the identified θ̂ is only as good as the identification runs (see the row above)",
+                         "all lower / some / none"))
+    return rows
+
+
 def write_csv(results: list[dict[str, Any]], path: Path) -> None:
     cols = ["experiment", "controller", "gain_set", "simulation", *METRIC_COLUMNS, "termination", "diverged", "wall_s"]
     with open(path, "w", newline="") as fh:

@@ -40,7 +40,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from baselines.base import BaseController, register
-from baselines.classic import GainValue, bool_gain, choice_gain, vector_gain, y_entries
+from baselines.classic import (
+    GainValue,
+    bool_gain,
+    choice_gain,
+    initial_estimate,
+    initial_theta_gain,
+    vector_gain,
+    y_entries,
+)
 from constrained_envs.interfaces import ControllerContext, Measurement, Reference
 from constrained_envs.model.params import THETA_NAMES
 
@@ -74,8 +82,10 @@ class SlotineLiGains:
     adapt: bool = True
     sliding: bool = True
     space: str = "joint"
+    initial_theta: GainValue | None = None
 
     def __post_init__(self) -> None:
+        initial_theta_gain(self)
         vector_gain(self, "Lambda")
         vector_gain(self, "K_D")
         vector_gain(self, "K_P")
@@ -111,7 +121,7 @@ class SlotineLi(BaseController):
         self._g = float(m.g)
         self._l1, self._l2 = float(m.l1), float(m.l2)
         self._dt = float(context.dt)
-        self._th = [float(x) for x in m.theta()]  # θ̂(0) = estimated model, SPEC §3
+        self._th = initial_estimate(self.gains, context)  # θ̂(0): estimated model (SPEC §3) or initial_theta
         self._sig: tuple[float, ...] = ()
 
     def torque(self, measurement: Measurement, reference: Reference) -> np.ndarray:

@@ -19,7 +19,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from baselines.reproduction import execute, experiment_runs  # noqa: E402
+from baselines.reproduction import execute, experiment_runs, identified_runs  # noqa: E402
 from baselines.reproduction_report import figures, write_csv, write_report  # noqa: E402
 
 
@@ -51,6 +51,15 @@ def main(argv: list[str] | None = None) -> int:
     results = [None] * len(runs)
     for i, r in zip(order, res):
         results[i] = r
+    # Stage 2 (seed 000 Remark 3): the constrained controllers started from the identified θ̂.
+    follow = identified_runs(results) if "Identification" in names else []
+    if follow:
+        jobs = [(r, str(out)) for r in follow]
+        if args.workers > 1:
+            with Pool(args.workers) as pool:
+                results += pool.map(_execute, jobs, chunksize=1)
+        else:
+            results += [_execute(j) for j in jobs]
     write_csv(results, out / "metrics.csv")
     figs = figures(results, out)
     rows = write_report(results, out, time.perf_counter() - t0, figs)
