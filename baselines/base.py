@@ -24,8 +24,11 @@ import numpy as np
 import yaml
 
 from constrained_envs.interfaces import ControllerContext, Measurement, Reference
+from constrained_envs.model.params import THETA_NAMES
 
 CONFIG_DIR = Path(__file__).resolve().parents[1] / "configs" / "baselines"
+#: Keys of the parameter estimates θ̂ in every controller's :meth:`~BaseController.signals`.
+THETA_HAT_KEYS = tuple(f"{name}_hat" for name in THETA_NAMES)
 GAIN_SETS = ("paper", "stable")
 
 _REGISTRY: dict[str, type[BaseController]] = {}

@@ -75,7 +75,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from baselines.base import BaseController, register
+from baselines.base import THETA_HAT_KEYS, BaseController, register
 from baselines.classic import (
     GainValue,
     bool_gain,
@@ -90,8 +90,6 @@ from constrained_envs.model.constraints import Constraint
 from constrained_envs.model.params import THETA_NAMES, ArmParams
 
 ESTIMATORS = ("gradient", "robust", "vss")
-#: Keys of the estimated parameters in :meth:`signals` (``theta1_hat`` … ``b2_hat``).
-THETA_HAT_KEYS = tuple(f"{name}_hat" for name in THETA_NAMES)
 
 
 def sat(s: float, delta: float) -> float:

@@ -58,7 +58,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from baselines.base import BaseController, register
+from baselines.base import THETA_HAT_KEYS, BaseController, register
 from baselines.classic import (
     GainValue,
     bool_gain,
@@ -286,7 +286,7 @@ class ParraVegaFree(BaseController):
         names = ("delta_q1", "delta_q2", "delta_dq1", "delta_dq2", "S1", "S2", "S_d1", "S_d2",
                  "S_q1", "S_q2", "S_r1", "S_r2", "int_sat1", "int_sat2", "enhanced_active")
         out = dict(zip(names, self._sig, strict=True))
-        out.update(zip(THETA_NAMES, self._th, strict=True))
+        out.update(zip(THETA_HAT_KEYS, self._th, strict=True))
         if self._physical:
             out.update(zip(("p_" + n for n in PHYSICAL_NAMES), self._p, strict=True))
         return out

@@ -48,11 +48,11 @@ from typing import Any
 import numpy as np
 
 from baselines import make_controller
+from baselines.base import THETA_HAT_KEYS
 from baselines.ideal_sim import DelayedForce, simulate_ideal
 from constrained_envs.env import ConstrainedArmEnv
 from constrained_envs.metrics import METRIC_COLUMNS, episode_metrics
 from constrained_envs.model.kinematics import forward_kinematics_batch
-from constrained_envs.model.params import THETA_NAMES
 from constrained_envs.tasks import make_task
 
 DT = 1e-3
@@ -263,11 +263,9 @@ def simulate(run: Run) -> tuple[Any, dict[str, np.ndarray], dict[str, np.ndarray
 
 
 def theta_hat(signals: dict[str, np.ndarray]) -> np.ndarray | None:
-    """θ̂ per step (n, 7) from a controller's signals (``theta1_hat`` or ``theta1`` keys)."""
-    for suffix in ("_hat", ""):
-        keys = [n + suffix for n in THETA_NAMES]
-        if all(k in signals for k in keys):
-            return np.stack([signals[k] for k in keys], axis=1)
+    """θ̂ per step (n, 7) from a controller's signals (keys ``THETA_HAT_KEYS``)."""
+    if all(k in signals for k in THETA_HAT_KEYS):
+        return np.stack([signals[k] for k in THETA_HAT_KEYS], axis=1)
     return None
 
 

@@ -39,7 +39,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from baselines.base import BaseController, register
+from baselines.base import THETA_HAT_KEYS, BaseController, register
 from baselines.classic import (
     GainValue,
     bool_gain,
@@ -220,7 +220,7 @@ class SlotineLi(BaseController):
         if self._cart:
             out["delta_x"] = ex
             out["delta_z"] = ez
-        out.update(zip(THETA_NAMES, self._th, strict=True))
+        out.update(zip(THETA_HAT_KEYS, self._th, strict=True))
         return out
 
     @property

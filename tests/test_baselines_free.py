@@ -21,11 +21,10 @@ import pytest
 # imports the constrained-motion controllers written in parallel).
 import baselines.classic  # noqa: F401
 import baselines.slotine_li  # noqa: F401
-from baselines.base import BaseController, controller_class, load_gains
+from baselines.base import THETA_HAT_KEYS, BaseController, controller_class, load_gains
 from baselines.parra_vega_free import physical_map
 from constrained_envs.interfaces import ControllerContext, Measurement, Reference
 from constrained_envs.model import (
-    THETA_NAMES,
     ArmParams,
     jacobian,
     jacobian_dot,
@@ -260,7 +259,7 @@ def _lyapunov_slotine(r: dict, true: ArmParams, theta0: np.ndarray, gamma: float
     from constrained_envs.model import mass_matrix
 
     s = np.stack([r["s1"], r["s2"]], axis=1)
-    th = np.stack([r[n] for n in THETA_NAMES], axis=1)
+    th = np.stack([r[n] for n in THETA_HAT_KEYS], axis=1)
     dth = np.vstack([theta0, th[:-1]]) - true.theta()
     kin = np.array([s[k] @ mass_matrix(true, r["q"][k]) @ s[k] for k in range(len(s))])
     return 0.5 * kin + 0.5 * (dth**2).sum(axis=1) / gamma
@@ -277,7 +276,7 @@ def test_slotine_li_wrong_parameters_converges() -> None:
     est = FREE_ARM.with_error(ERR25)
     gamma = 5.0
     ctrl = make("slotine_li", Lambda=10.0, K_D=100.0, Gamma=gamma)
-    r = simulate(ctrl, FREE_ARM, est, sinusoid, 6.0, q0=(1.2, -0.2), keep=("s1", "s2") + THETA_NAMES)
+    r = simulate(ctrl, FREE_ARM, est, sinusoid, 6.0, q0=(1.2, -0.2), keep=("s1", "s2") + THETA_HAT_KEYS)
     V = _lyapunov_slotine(r, FREE_ARM, est.theta(), gamma)
     assert V.max() <= V[0] * (1.0 + 1e-3)
     # dissipation: V(T) + ∫ sᵀ (K_D + B0) s dt ≈ V0 (SPEC §3.2 / seed 004 eq. (11))
@@ -287,7 +286,7 @@ def test_slotine_li_wrong_parameters_converges() -> None:
     assert abs(V[-1] + diss - V[0]) < 0.03 * V[0]
     smax = np.abs(s).max(axis=1)
     assert smax[-1000:].max() < 0.02 * smax[0]
-    th = np.stack([r[n] for n in THETA_NAMES], axis=1)
+    th = np.stack([r[n] for n in THETA_HAT_KEYS], axis=1)
     assert ((th - FREE_ARM.theta()) ** 2).sum(axis=1).max() <= 2.0 * gamma * V[0]
     assert amax_deg(r["e"][-1000:]) < 0.2
 
@@ -311,7 +310,7 @@ def test_parra_vega_wrong_parameters_exponential(estimator: str, parametrization
     ctrl = make("parra_vega_free", alpha=4.0, kappa=2.0, gamma=10.0, K_D=10.0, Gamma=6.0,
                 delta=0.05, estimator=estimator, parametrization=parametrization,
                 initial_estimate="model")
-    keep = ("S1", "S2", "S_q1", "S_q2") + THETA_NAMES
+    keep = ("S1", "S2", "S_q1", "S_q2") + THETA_HAT_KEYS
     r = simulate(ctrl, FREE_ARM, est, sinusoid, 6.0, q0=(0.5, 0.5), dq0=(0.0, 0.0), keep=keep)
     t, e = r["t"], r["e"]
     S0 = np.array([r["S1"][0], r["S2"][0]])
@@ -321,7 +320,7 @@ def test_parra_vega_wrong_parameters_exponential(estimator: str, parametrization
     rate = -math.log(n[3000] / n[1000]) / 2.0
     assert 1.8 < rate < 2.2
     assert np.abs(np.stack([r["S_q1"], r["S_q2"]])).max() < 0.05
-    th = np.stack([r[k] for k in THETA_NAMES], axis=1)
+    th = np.stack([r[k] for k in THETA_HAT_KEYS], axis=1)
     assert np.abs(th).max() < 6.0 and np.all(np.isfinite(th))
 
 
@@ -397,12 +396,12 @@ def test_parra_vega_gamma_zero_equals_slotine_li() -> None:
               initial_estimate="model")
     sl = make("slotine_li", Lambda=[4.0, 6.0], K_D=[10.0, 5.0],
               Gamma=[6.0, 5.0, 4.0, 3.0, 2.0, 1.0, 0.5])
-    r_pv = simulate(pv, FREE_ARM, est, sinusoid, 3.0, keep=("S_r1", "S_r2") + THETA_NAMES)
-    r_sl = simulate(sl, FREE_ARM, est, sinusoid, 3.0, keep=("s1", "s2") + THETA_NAMES)
+    r_pv = simulate(pv, FREE_ARM, est, sinusoid, 3.0, keep=("S_r1", "S_r2") + THETA_HAT_KEYS)
+    r_sl = simulate(sl, FREE_ARM, est, sinusoid, 3.0, keep=("s1", "s2") + THETA_HAT_KEYS)
     assert amax_deg(r_pv["e"]) > 0.01  # the parameter error is felt
     assert np.allclose(r_pv["u"], r_sl["u"], rtol=0, atol=1e-10 * np.abs(r_sl["u"]).max())
     assert np.allclose(r_pv["S_r1"], r_sl["s1"], atol=1e-12)
-    for n in THETA_NAMES:
+    for n in THETA_HAT_KEYS:
         assert np.allclose(r_pv[n], r_sl[n], atol=1e-12)
     # and S(t0) != 0 breaks the identity (S_d is felt)
     r_off = simulate(pv, FREE_ARM, est, sinusoid, 0.2, q0=(1.1, 0.0))
@@ -527,13 +526,13 @@ def test_slotine_li_adaptation_frozen_inside_boundary_layer() -> None:
     """With k > 0 and s inside the layer Φ, θ̂ does not move (seed 004 §2.3.3)."""
     est = FREE_ARM.with_error(ERR25)
     ctrl = make("slotine_li", Lambda=10.0, K_D=100.0, Gamma=5.0, k=20.0, Phi=1.0)
-    r = simulate(ctrl, FREE_ARM, est, sinusoid, 2.0, keep=("s1", "s2") + THETA_NAMES)
+    r = simulate(ctrl, FREE_ARM, est, sinusoid, 2.0, keep=("s1", "s2") + THETA_HAT_KEYS)
     assert np.abs(np.stack([r["s1"], r["s2"]])).max() < 1.0
-    th = np.stack([r[n] for n in THETA_NAMES], axis=1)
+    th = np.stack([r[n] for n in THETA_HAT_KEYS], axis=1)
     assert np.array_equal(th, np.broadcast_to(est.theta(), th.shape))
     # outside the layer it adapts
-    r = simulate(ctrl, FREE_ARM, est, sinusoid, 0.5, q0=(0.0, 0.5), keep=THETA_NAMES)
-    assert abs(r["theta1"][-1] - est.theta()[0]) > 1e-3
+    r = simulate(ctrl, FREE_ARM, est, sinusoid, 0.5, q0=(0.0, 0.5), keep=THETA_HAT_KEYS)
+    assert abs(r["theta1_hat"][-1] - est.theta()[0]) > 1e-3
 
 
 # --- bad input -----------------------------------------------------------------------------
@@ -580,12 +579,12 @@ def test_gains_are_frozen_and_normalised() -> None:
 
 
 def test_signals_names() -> None:
-    """signals() exposes Δq, the sliding variables and every θ̂ component by THETA_NAMES."""
+    """signals() exposes Δq, the sliding variables and every θ̂ component by THETA_HAT_KEYS."""
     est = FREE_ARM.with_error(ERR25)
     expected = {
         "pd": {"delta_q1", "delta_q2"},
-        "slotine_li": {"s1", "s2", *THETA_NAMES},
-        "parra_vega_free": {"S_q1", "S_r2", "S_d1", "int_sat1", "enhanced_active", *THETA_NAMES,
+        "slotine_li": {"s1", "s2", *THETA_HAT_KEYS},
+        "parra_vega_free": {"S_q1", "S_r2", "S_d1", "int_sat1", "enhanced_active", *THETA_HAT_KEYS,
                             "p_m1", "p_m2", "p_b1", "p_b2"},
     }
     for name, keys in expected.items():
