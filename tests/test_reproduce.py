@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from baselines.reproduction import execute, experiment_runs
-from baselines.reproduction_report import claims, figures, write_csv, Results
+from baselines.reproduction_report import Results, claims, figures, write_csv
 from constrained_envs.metrics import METRIC_COLUMNS
 
 ROOT = Path(__file__).resolve().parents[1]
