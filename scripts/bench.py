@@ -138,12 +138,13 @@ def _rss_mb() -> float:
     return float("nan")
 
 
-def bench_core(quick: bool) -> list[Row]:
+def bench_core(quick: bool, tasks: tuple[str, ...] = TASK_NAMES,
+               controllers: tuple[str, ...] | None = None) -> list[Row]:
     """Physics, env, controller and construction rows."""
     reps = 3 if quick else 5
     phys_steps = 3000 if quick else 20000
     rows: list[Row] = []
-    for task in TASK_NAMES:
+    for task in tasks:
         raw = median_of(lambda: raw_physics_rate(task, phys_steps), reps)
         rows.append(Row("physics", "raw_loop", task, "physics_steps_per_s", raw, "1/s", reps))
         for hz in (100, 1000):
@@ -157,8 +158,8 @@ def bench_core(quick: bool) -> list[Row]:
         rows.append(Row("construction", "env_init", task, "seconds_per_env", seconds, "s", 1))
         rows.append(Row("construction", "env_init", task, "rss_per_env", mb, "MB", 1))
     calls = 2000 if quick else 10000
-    for name in controller_names():
-        for task in TASK_NAMES:
+    for name in controllers if controllers is not None else controller_names():
+        for task in tasks:
             us = controller_call_us(name, task, calls)
             if us is None:
                 continue
@@ -166,6 +167,40 @@ def bench_core(quick: bool) -> list[Row]:
             rows.append(Row("controller", name, task, "us_per_call", us, "us", reps))
             rate = median_of(lambda: env_step_rate(task, 100, phys_steps // 10, prior=name), reps)
             rows.append(Row("controller", name, task, "hook_physics_steps_per_s", rate * 10, "1/s", reps))
+    return rows
+
+
+def training_rate(algo: str, n_envs: int, timesteps: int) -> float:
+    """SB3 training env steps/s on WallPolish with the project's config for ``algo``.
+
+    Warm-up (SAC ``learning_starts``) is shortened to a tenth of the run so the
+    figure is dominated by gradient steps, as in a real run.
+    """
+    from agents.factory import make_model, make_training_env
+    from agents.run_dir import resolve_config
+
+    cfg = resolve_config(algo, "constrained_envs/WallPolish-v0", n_timesteps=timesteps, n_envs=n_envs,
+                         vec_env="subproc" if n_envs > 1 else "dummy")
+    hyper = dict(cfg.hyperparameters)
+    if "learning_starts" in hyper:
+        hyper["learning_starts"] = timesteps // 10
+    venv = make_training_env(cfg.env_id, cfg.env_kwargs, n_envs=n_envs, normalize=cfg.normalize,
+                             vec_env=cfg.vec_env)
+    model = make_model(algo, venv, hyper)
+    t0 = time.perf_counter()
+    model.learn(total_timesteps=timesteps)
+    rate = model.num_timesteps / (time.perf_counter() - t0)
+    venv.close()
+    return rate
+
+
+def bench_training(quick: bool) -> list[Row]:
+    """SAC and PPO training throughput with 1 and 2 envs (one repeat each: minutes per figure)."""
+    rows = []
+    for algo, steps in (("sac", 600 if quick else 3000), ("ppo", 4096 if quick else 16384)):
+        for n_envs in (1, 2):
+            rate = training_rate(algo, n_envs, steps)
+            rows.append(Row("training", algo, "WallPolish", f"env_steps_per_s_{n_envs}env", rate, "1/s", 1))
     return rows
 
 
@@ -218,10 +253,15 @@ def render_markdown(rows: list[Row], quick: bool) -> str:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--quick", action="store_true", help="few steps and repeats (smoke test)")
+    parser.add_argument("--tasks", nargs="+", default=list(TASK_NAMES), choices=TASK_NAMES)
+    parser.add_argument("--controllers", nargs="+", choices=controller_names(), help="default: all")
+    parser.add_argument("--no-training", action="store_true", help="skip the SB3 training rows")
     parser.add_argument("--out", type=Path, default=ROOT / "results" / "bench")
     parser.add_argument("--doc", type=Path, default=ROOT / "docs" / "benchmarks.md")
     args = parser.parse_args(argv)
-    rows = bench_core(args.quick)
+    rows = bench_core(args.quick, tuple(args.tasks), tuple(args.controllers) if args.controllers else None)
+    if not args.no_training:
+        rows += bench_training(args.quick)
     for r in rows:
         print(f"{r.group:12s} {r.name:22s} {r.task:17s} {r.metric:26s} {r.value:12.4g} {r.unit}")
     write_outputs(rows, args.out, args.doc, args.quick)
