@@ -50,9 +50,9 @@ class Row:
     repeats: int
 
 
-def median_of(fn: Callable[[], float], repeats: int) -> float:
-    """Median of ``repeats`` calls of ``fn`` (each returns one measurement)."""
-    return statistics.median(fn() for _ in range(repeats))
+def median_of(repeats: int, fn: Callable[..., float], *args: object, **kwargs: object) -> float:
+    """Median of ``repeats`` calls ``fn(*args, **kwargs)`` (each returns one measurement)."""
+    return statistics.median(fn(*args, **kwargs) for _ in range(repeats))
 
 
 def raw_physics_rate(task: str, steps: int) -> float:
@@ -145,11 +145,11 @@ def bench_core(quick: bool, tasks: tuple[str, ...] = TASK_NAMES,
     phys_steps = 3000 if quick else 20000
     rows: list[Row] = []
     for task in tasks:
-        raw = median_of(lambda: raw_physics_rate(task, phys_steps), reps)
+        raw = median_of(reps, raw_physics_rate, task, phys_steps)
         rows.append(Row("physics", "raw_loop", task, "physics_steps_per_s", raw, "1/s", reps))
         for hz in (100, 1000):
             n = phys_steps // (1000 // hz)
-            rate = median_of(lambda: env_step_rate(task, hz, n), reps)
+            rate = median_of(reps, env_step_rate, task, hz, n)
             sub = 1000 // hz
             rows.append(Row("env", f"env_step_{hz}hz", task, "env_steps_per_s", rate, "1/s", reps))
             rows.append(Row("env", f"env_step_{hz}hz", task, "physics_steps_per_s", rate * sub, "1/s", reps))
@@ -165,7 +165,7 @@ def bench_core(quick: bool, tasks: tuple[str, ...] = TASK_NAMES,
                 continue
             us = statistics.median([us] + [controller_call_us(name, task, calls) for _ in range(reps - 1)])
             rows.append(Row("controller", name, task, "us_per_call", us, "us", reps))
-            rate = median_of(lambda: env_step_rate(task, 100, phys_steps // 10, prior=name), reps)
+            rate = median_of(reps, env_step_rate, task, 100, phys_steps // 10, prior=name)
             rows.append(Row("controller", name, task, "hook_physics_steps_per_s", rate * 10, "1/s", reps))
     return rows
 
