@@ -163,6 +163,22 @@ def y_theta(
 # ---------------------------------------------------------------------------
 
 
+class JointErrorController(BaseController):
+    """A fixed-gain joint-space controller whose signals are its last errors.
+
+    Subclasses store ``self._e = (Δq1, Δq2, Δdq1, Δdq2)`` in ``torque`` and set
+    ``self._called``; ``_reset`` must clear both.
+    """
+
+    _called = False
+
+    def signals(self) -> dict[str, float]:
+        if not self._called:
+            return {}
+        e1, e2, de1, de2 = self._e
+        return {"delta_q1": e1, "delta_q2": e2, "delta_dq1": de1, "delta_dq2": de2}
+
+
 @dataclass(frozen=True)
 class PDGains:
     """Gains of :class:`PD`.
@@ -182,12 +198,11 @@ class PDGains:
 
 
 @register
-class PD(BaseController):
+class PD(JointErrorController):
     """Joint PD, optionally with gravity compensation (SPEC §3.1, seed 004 Example 1)."""
 
     name = "pd"
     Gains = PDGains
-    _called = False
 
     def _reset(self, context: ControllerContext) -> None:
         g = self.gains
@@ -214,12 +229,6 @@ class PD(BaseController):
         self._called = True
         return np.array((u1, u2))
 
-    def signals(self) -> dict[str, float]:
-        if not self._called:
-            return {}
-        e1, e2, de1, de2 = self._e
-        return {"delta_q1": e1, "delta_q2": e2, "delta_dq1": de1, "delta_dq2": de2}
-
 
 @dataclass(frozen=True)
 class PDFFGains:
@@ -234,7 +243,7 @@ class PDFFGains:
 
 
 @register
-class PDFeedForward(BaseController):
+class PDFeedForward(JointErrorController):
     """PD + full-dynamics feed-forward with the fixed estimated model (seed 004 eq. (3)).
 
     ``u = Ĥ(q) ddq_d + Ĉ(q, dq) dq_d + B̂0 dq_d + Ĝ(q) − K_P Δq − K_D Δdq``
@@ -243,7 +252,6 @@ class PDFeedForward(BaseController):
 
     name = "pd_ff"
     Gains = PDFFGains
-    _called = False
 
     def _reset(self, context: ControllerContext) -> None:
         g = self.gains
@@ -272,12 +280,6 @@ class PDFeedForward(BaseController):
             (ff1 - self._kp1 * e1 - self._kd1 * de1, ff2 - self._kp2 * e2 - self._kd2 * de2)
         )
 
-    def signals(self) -> dict[str, float]:
-        if not self._called:
-            return {}
-        e1, e2, de1, de2 = self._e
-        return {"delta_q1": e1, "delta_q2": e2, "delta_dq1": de1, "delta_dq2": de2}
-
 
 @dataclass(frozen=True)
 class ComputedTorqueGains:
@@ -297,7 +299,7 @@ class ComputedTorqueGains:
 
 
 @register
-class ComputedTorque(BaseController):
+class ComputedTorque(JointErrorController):
     """Computed torque with the fixed estimated model (SPEC §3.1, seed 000 §6).
 
     ``u = Ĥ(q) (ddq_d − K_V Δdq − K_P Δq) + Ĉ(q, dq) dq + B̂0 dq + Ĝ(q)``
@@ -306,7 +308,6 @@ class ComputedTorque(BaseController):
 
     name = "computed_torque"
     Gains = ComputedTorqueGains
-    _called = False
 
     def _reset(self, context: ControllerContext) -> None:
         g = self.gains
@@ -332,9 +333,3 @@ class ComputedTorque(BaseController):
         self._e = (e1, e2, de1, de2)
         self._called = True
         return np.array((u1, u2))
-
-    def signals(self) -> dict[str, float]:
-        if not self._called:
-            return {}
-        e1, e2, de1, de2 = self._e
-        return {"delta_q1": e1, "delta_q2": e2, "delta_dq1": de1, "delta_dq2": de2}
