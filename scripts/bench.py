@@ -204,6 +204,30 @@ def bench_training(quick: bool) -> list[Row]:
     return rows
 
 
+def evaluation_rate(workers: int, seeds: int) -> float:
+    """Evaluation episodes/s: every baseline on every task it serves (agents/evaluation.run_jobs)."""
+    import tempfile
+
+    from agents.evaluation import parse_policy, plan_jobs, run_jobs
+
+    specs = [parse_policy(name) for name in controller_names()]
+    jobs, _ = plan_jobs(specs, list(TASK_NAMES), list(range(seeds)), 1, "nominal")
+    with tempfile.TemporaryDirectory() as out:
+        t0 = time.perf_counter()
+        report = run_jobs(jobs, out, workers=workers, progress=False)
+        elapsed = time.perf_counter() - t0
+    return report.written / elapsed
+
+
+def bench_evaluation(quick: bool) -> list[Row]:
+    """Evaluation throughput with 1 and 2 worker processes and the scaling ratio."""
+    seeds = 1 if quick else 2
+    one, two = evaluation_rate(1, seeds), evaluation_rate(2, seeds)
+    return [Row("evaluation", "baselines", "all", "episodes_per_s_1worker", one, "1/s", 1),
+            Row("evaluation", "baselines", "all", "episodes_per_s_2workers", two, "1/s", 1),
+            Row("evaluation", "baselines", "all", "scaling_2_over_1", two / one, "x", 1)]
+
+
 def machine_description() -> str:
     cpu = "unknown CPU"
     try:
@@ -255,13 +279,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--quick", action="store_true", help="few steps and repeats (smoke test)")
     parser.add_argument("--tasks", nargs="+", default=list(TASK_NAMES), choices=TASK_NAMES)
     parser.add_argument("--controllers", nargs="+", choices=controller_names(), help="default: all")
-    parser.add_argument("--no-training", action="store_true", help="skip the SB3 training rows")
+    parser.add_argument("--no-training", action="store_true", help="skip the SB3 training and evaluation rows")
     parser.add_argument("--out", type=Path, default=ROOT / "results" / "bench")
     parser.add_argument("--doc", type=Path, default=ROOT / "docs" / "benchmarks.md")
     args = parser.parse_args(argv)
     rows = bench_core(args.quick, tuple(args.tasks), tuple(args.controllers) if args.controllers else None)
     if not args.no_training:
-        rows += bench_training(args.quick)
+        rows += bench_training(args.quick) + bench_evaluation(args.quick)
     for r in rows:
         print(f"{r.group:12s} {r.name:22s} {r.task:17s} {r.metric:26s} {r.value:12.4g} {r.unit}")
     write_outputs(rows, args.out, args.doc, args.quick)
