@@ -242,12 +242,29 @@ def test_rgb_render_shows_the_scene():
     env.close()
 
 
-def test_many_envs_leak_no_clients():
+def _rss_mb() -> float:
+    for line in open("/proc/self/status"):
+        if line.startswith("VmRSS:"):
+            return float(line.split()[1]) / 1024.0
+    raise RuntimeError("no VmRSS")
+
+
+def test_many_envs_leak_no_clients_and_no_memory():
     import pybullet
 
-    ids = []
-    for _ in range(200):
-        env = ConstrainedArmEnv("FreeMotion")
-        ids.append(env.sim.client_id)
-        env.close()
+    def cycle(n):
+        ids = []
+        for _ in range(n):
+            env = ConstrainedArmEnv("FreeMotion")
+            env.reset(seed=0)
+            env.step(np.zeros(2))
+            ids.append(env.sim.client_id)
+            env.close()
+        return ids
+
+    cycle(20)  # warm-up: allocator pools, imports
+    rss0 = _rss_mb()
+    ids = cycle(200)
+    growth = _rss_mb() - rss0
     assert not any(pybullet.isConnected(physicsClientId=i) for i in ids)
+    assert growth < 30.0, f"RSS grew by {growth:.1f} MB over 200 envs (one live env is ~17 MB)"
