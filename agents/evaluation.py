@@ -298,14 +298,14 @@ def _run_baseline(spec: PolicySpec, env_id: str, reset_seed: int, record_trace: 
         controller = make_controller(spec.controller, task=task, gain_set=spec.gain_set)
     except ValueError as exc:
         raise NotApplicable(f"cannot build {spec.label} for {task}: {exc}") from None
-    env = gym.make(env_id, prior=controller, residual_scale=0.0, record_trace=record_trace,
-                   disable_env_checker=True)
+    try:  # the env resets the prior once at construction: a task it cannot serve fails here
+        env = gym.make(env_id, prior=controller, residual_scale=0.0, record_trace=record_trace,
+                       disable_env_checker=True)
+    except ValueError as exc:  # e.g. a force controller on a task without a surface
+        raise NotApplicable(str(exc)) from None
     try:
         t0 = time.perf_counter()
-        try:
-            env.reset(seed=reset_seed)
-        except ValueError as exc:  # e.g. a force controller on a task without a surface
-            raise NotApplicable(str(exc)) from None
+        env.reset(seed=reset_seed)
         zero = np.zeros(2)
         while True:
             *_, terminated, truncated, info = env.step(zero)

@@ -47,7 +47,7 @@ class ControllerPolicy:
 
     ``ControllerPolicy(controller, env)``; ``controller`` is an instance or a
     registry name (built with the gains of the env's task). The controller is
-    reset with ``task.context(control period)`` when ``predict`` sees
+    reset with ``env.controller_context(control period)`` when ``predict`` sees
     ``episode_start`` true, the first physics step of an episode, or the
     env's clock going back (a new episode).
     """
@@ -73,7 +73,7 @@ class ControllerPolicy:
     def reset(self) -> None:
         """Reset the controller with the env task's context at the control period."""
         base = self.env.unwrapped
-        self.controller.reset(base.task.context(self.control_period))
+        self.controller.reset(base.controller_context(self.control_period))
         self._last_k = None
 
     def predict(

@@ -13,6 +13,8 @@ from gymnasium import spaces
 from constrained_envs.interfaces import Controller, Measurement
 from constrained_envs.metrics import Trace, episode_metrics
 from constrained_envs.model.constraints import PlaneConstraint
+from constrained_envs.scenarios import Scenario, load_scenario
+from constrained_envs.scenarios.runtime import EpisodePlan, base_contact, needs_loop, plan_episode
 from constrained_envs.sim import ArmSimulation, ContactModel
 from constrained_envs.tasks import Task, make_task
 
@@ -70,6 +72,7 @@ class ConstrainedArmEnv(gym.Env):
     6-7   task_error              (x − x_d) / 0.1 m, tool centre
     8-9   task_error_rate         (dx − dx_d) / 0.5 m/s
     10-11 force                   sensed force on the tool (env-step mean) / 50 N
+                                  (with a scenario's sensor model)
     12    desired_force           f_d / 50 N
     13    force_error             (f_n − f_d) / 50 N (env-step mean)
     14    force_error_integral    ∫(f_n − f_d) dt / 10 N s
@@ -115,8 +118,43 @@ class ConstrainedArmEnv(gym.Env):
     matching ``max_episode_steps`` too (``env.unwrapped.max_steps`` is the
     right value).
 
+    ``scenario`` (default ``None`` = ``"nominal"``: today's env, bit for bit):
+    a name of :func:`constrained_envs.scenarios.scenario_names`, a YAML path, a
+    dict or a :class:`~constrained_envs.scenarios.Scenario`. Its values (numbers
+    or ``[low, high]`` ranges) are drawn from ``np_random`` at every reset and
+    applied (units, frames and timing in :mod:`constrained_envs.scenarios`):
+
+    * ``model_error.<m1|m2|lc1|lc2|I1|I2|b1|b2>`` (fractions): the prior's
+      estimated model (``ControllerContext.model``, see ``controller_context``);
+      replaces the task's ``model_error`` unless ``base: task``;
+    * ``payload.mass`` (kg) at ``payload.position`` (m from joint 2 on link 2,
+      default l2), ``payload.jump_mass`` (kg) from ``payload.jump_time`` (s) or
+      ``jump_time_fraction``: a point mass in the simulation only;
+    * ``contact.friction`` μ, ``contact.stiffness`` (N/m), ``contact.damping``
+      (N s/m, default critical); ``surface.offset`` (m, away from the robot),
+      ``surface.tilt`` (rad, planes): the physical surface only;
+    * ``sensor.force_cutoff`` (Hz, first-order low-pass), ``force_delay``
+      (physics steps), ``force_bias_x/z`` (N), ``force_noise`` (N std),
+      ``force_resolution`` (N), ``encoder_noise`` (rad std on q),
+      ``velocity_noise`` (rad/s std on dq, default 0);
+    * ``disturbance.step|impulse|sinusoid.torque1/2`` (N m) with ``time`` (s) /
+      ``time_fraction``, ``duration`` (s), ``frequency`` (Hz), ``phase`` (rad):
+      joint torque added after the clip, not counted as effort;
+    * ``actuator.torque_scale``: the applied torque is clipped at
+      ``torque_scale · torque_limit``.
+
+    The prior's :class:`Measurement` and the observation (q, dq, force, force
+    error, φ', task error) are built from the *sensed* readings with the
+    *nominal* surface; the trace, ``episode_metrics``, reward, terminations and
+    ``info`` keep the *true* state (``info["sensed"]`` holds the readings). The
+    reset info and the last info hold ``info["scenario"] = {"name": str,
+    "values": {flat drawn values}}``; ``episode_metrics`` holds ``scenario``
+    and ``scenario_values``. With ``record_trace`` a scenario acting in the
+    loop adds ``sensed_q``, ``sensed_dq``, ``sensed_force``, ``sensed_f_n`` and
+    ``tau_disturbance`` to ``info["trace"]``.
+
     ## Version History
-    * v0: initial release.
+    * v0: initial release; ``scenario`` perturbations (the default changes nothing).
     """
 
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 25}
@@ -131,6 +169,7 @@ class ConstrainedArmEnv(gym.Env):
         residual_scale: float | None = None,
         render_mode: str | None = None,
         record_trace: bool = False,
+        scenario: str | dict | Scenario | None = None,
         **task_overrides: Any,
     ) -> None:
         self.task = task if isinstance(task, Task) else make_task(task, **task_overrides)
@@ -151,15 +190,28 @@ class ConstrainedArmEnv(gym.Env):
         dim = OBS_DIM + (2 if self.prior is not None else 0)
         self.observation_space = spaces.Box(-np.inf, np.inf, (dim,), np.float32)
 
+        self.scenario = load_scenario(scenario)
+        #: The active scenario (None when it changes nothing: the nominal env, bit for bit).
+        self._scn = None if self.scenario.is_nominal else self.scenario
+        #: True when the scenario acts inside the physics loop (sensors, disturbances, ...).
+        self._scn_loop = self._scn is not None and needs_loop(self._scn)
+        n_phys = self.max_steps * self.substeps
         contact = ContactModel(**self.task.config.contact)
+        payload_position = None
+        if self._scn is not None:
+            contact = base_contact(self._scn, self.task.config.contact)
+            payload_position = self._check_scenario(self._scn, n_phys)
         self.sim = ArmSimulation(self.task.arm, self.task.surface, dt=self.dt,
                                  tool_radius=self.task.config.tool_radius, contact=contact,
-                                 gui=render_mode == "human")
-        n_phys = self.max_steps * self.substeps
+                                 gui=render_mode == "human", payload_position=payload_position)
+        self._base_contact = contact
         self.reference = self.task.reference_table(np.arange(n_phys + 1) * self.dt)
         self._trace = Trace(n_phys + 1)
         self._limit = self.task.torque_limit
         self._surface = self.task.surface
+        self._estimated_arm = self.task.estimated_arm  # the controllers' model; a scenario may redraw it
+        if self.prior is not None:  # a controller that cannot serve this task fails here, not at reset
+            self.prior.reset(self.controller_context())
         # A plane's normal is constant: read it once (the hot path needs it every physics step).
         self._surface_normal = tuple(self._surface.normal) if isinstance(self._surface, PlaneConstraint) else None
         # A plane the tool must not touch is checked at every physics step: (n_x, n_z, distance).
@@ -167,57 +219,140 @@ class ConstrainedArmEnv(gym.Env):
             if self._surface_normal is not None and not self.task.contact_desired else None
         if self._surface is not None and not self.task.contact_desired and self._collision_plane is None:
             raise ValueError("collision checking supports plane surfaces only")
+        self._nominal_surface = self._surface
+        self._nominal_normal = self._surface_normal
+        self._scenario_info = {"name": self.scenario.name, "values": self._model_error_values(None)}
+        self._plan: EpisodePlan | None = None
+        self._true_measurement: Measurement | None = None
+        self._sensed = np.zeros((n_phys + 1, 7)) if self._scn_loop and self.record_trace else None
         self._closed = False
         self._reset_state()
         self._done = True  # until reset()
+
+    def _check_scenario(self, scn: Scenario, n_phys: int) -> float | None:
+        """Task-dependent checks of a scenario; returns the payload position (m) or None."""
+        delay = scn.params.get("sensor.force_delay", 0)
+        high = delay[1] if isinstance(delay, tuple) else delay
+        if high > n_phys:
+            raise ValueError(f"scenario {scn.name!r}: sensor.force_delay ({high} physics steps) is longer than "
+                             f"the episode ({n_phys} physics steps)")
+        cutoff = scn.params.get("sensor.force_cutoff")
+        if cutoff is not None and (cutoff[1] if isinstance(cutoff, tuple) else cutoff) >= self.sim_hz / 2:
+            raise ValueError(f"scenario {scn.name!r}: sensor.force_cutoff must be below the Nyquist "
+                             f"frequency {self.sim_hz / 2} Hz")
+        if scn.has("surface") and "surface.tilt" in scn.params and self.task.surface is not None \
+                and not isinstance(self.task.surface, PlaneConstraint):
+            raise ValueError(f"scenario {scn.name!r}: surface.tilt applies to plane surfaces only, "
+                             f"not to {self.task.name}'s {type(self.task.surface).__name__}")
+        if not scn.has("payload"):
+            return None
+        position = scn.params.get("payload.position", self.task.arm.l2)
+        if position > self.task.arm.l2:
+            raise ValueError(f"scenario {scn.name!r}: payload.position {position} m is beyond link 2 "
+                             f"(l2 = {self.task.arm.l2} m)")
+        return float(position)
+
+    def _model_error_values(self, error: dict[str, float] | None) -> dict[str, float]:
+        error = self.task.config.model_error if error is None else error
+        return {f"model_error.{k}": float(v) for k, v in sorted(error.items())}
+
+    def scenario_info(self) -> dict[str, Any]:
+        """``{"name": scenario name, "values": {flat drawn values}}`` of the current episode (a copy)."""
+        return {"name": self._scenario_info["name"], "values": dict(self._scenario_info["values"])}
+
+    def controller_context(self, dt: float | None = None):
+        """The :class:`ControllerContext` of this episode (estimated model, nominal
+        constraint) at period ``dt`` (default: the physics step)."""
+        return self.task.context(self.dt if dt is None else dt, model=self._estimated_arm)
 
     # --- gymnasium API ------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         q0, dq0 = self.task.initial_state()
+        if self._scn is not None:
+            self._apply_scenario()
         self.sim.reset(q0, dq0)
         self._reset_state()
         self._done = False
         if self.prior is not None:
-            self.prior.reset(self.task.context(self.dt))
+            self.prior.reset(self.controller_context())
         m = self._measurement = self._measure(0.0)
         self._trace.append((0.0, *m.q, *m.dq, *m.force, m.normal_force, 0.0, 0.0, 0.0))
+        if self._scn_loop:
+            self._true_measurement = m
+            m = self._measurement = self._sense_reset(m)
         self._prior_tau = self._prior_torque(0) if self.prior is not None else np.zeros(2)
         kin = self._kinematics()
-        return self._observation(m.force, m.normal_force, kin), self._info(kin, {})
+        kin_true = self._kinematics(self._true_measurement) if self._scn_loop else kin
+        info = self._info(kin_true, {"scenario": self.scenario_info()})
+        return self._observation(m.force, m.normal_force, kin), info
+
+    def _apply_scenario(self) -> None:
+        """Draw the scenario's values with ``np_random`` and apply them (before ``sim.reset``)."""
+        scn = self._scn
+        plan = self._plan = plan_episode(scn, scn.draw(self.np_random), task=self.task, dt=self.dt,
+                                         n_phys=self.max_steps * self.substeps, contact=self._base_contact,
+                                         rng=self.np_random)
+        self._estimated_arm = self.task.arm.with_error(plan.model_error)
+        if plan.contact is not None:
+            self.sim.set_contact(plan.contact)
+        if plan.surface is not None and plan.surface is not self._nominal_surface:
+            self.sim.set_surface(plan.surface)
+        elif self._nominal_surface is not None:
+            self.sim.set_surface(self._nominal_surface)
+        surface = self._surface = plan.surface
+        self._surface_normal = tuple(surface.normal) if isinstance(surface, PlaneConstraint) else None
+        if self._collision_plane is not None:
+            self._collision_plane = (*surface.normal, surface.distance)
+        if plan.payload_mass is not None:
+            self.sim.set_payload_mass(plan.payload_mass)
+        lim = self._limit * plan.torque_scale
+        self._applied_limit = (float(lim[0]), float(lim[1]))
+        if plan.contact is not None and plan.contact.compliant and "contact.damping" not in plan.values:
+            m_eff = plan.contact.effective_mass or self.sim.normal_effective_mass(self.task.initial_state()[0])
+            plan.values["contact.damping"] = plan.contact.resolved_damping(m_eff)
+        self._scenario_info = {"name": self.scenario.name, "values": dict(plan.values)}
 
     def step(self, action):
         if self._done:
             raise RuntimeError("the episode has ended (or never started): call reset() before step()")
         a = _check_action(action)
         start = self._k
-        st = self._run_physics(a)
+        st = self._run_physics_scenario(a) if self._scn_loop else self._run_physics(a)
         n = self._k - start
-        force, f_n = np.array((st[1] / n, st[2] / n)), st[3] / n
+        f_n = st[3] / n
         self._steps += 1
         unstable = not st[6]
         if self.prior is not None and not unstable:
             self._prior_tau = self._prior_torque(self._k)
         kin = self._kinematics()
+        if self._scn_loop:  # the env judges the true state; the observation is sensed
+            kin_true = self._kinematics(self._true_measurement)
+            force, f_n_obs = np.array((st[8] / n, st[9] / n)), st[10] / n
+        else:
+            kin_true, force, f_n_obs = kin, np.array((st[1] / n, st[2] / n)), f_n
         self._collisions = st[5]
-        reason = "unstable" if unstable else self._termination(st[4], f_n, kin)
-        terms = self._reward_terms(f_n, st[7] / n, reason, kin)
+        reason = "unstable" if unstable else self._termination(st[4], f_n, kin_true)
+        terms = self._reward_terms(f_n, st[7] / n, reason, kin_true)
         reward = float(sum(terms.values()))
         terminated = reason is not None
         truncated = not terminated and self._steps >= self.max_steps
-        info = self._info(kin, {"reward_terms": terms, "contact_normal_force": st[0] / n,
-                                "normal_force_step_mean": f_n})
+        info = self._info(kin_true, {"reward_terms": terms, "contact_normal_force": st[0] / n,
+                                     "normal_force_step_mean": f_n})
         info["termination"] = reason
         self._return += reward
         if terminated or truncated:
             info["episode_metrics"] = self._episode_metrics(reason)
+            info["scenario"] = self.scenario_info()
             if self.record_trace:
                 info["trace"] = {k: v.copy() for k, v in self._trace.arrays().items()}
+                if self._scn_loop:
+                    info["trace"].update(self._scenario_trace())
             self._done = True
         if unstable:
             obs = np.zeros(self.observation_space.shape, np.float32)
         else:
-            obs = self._observation(force, f_n, kin)
+            obs = self._observation(force, f_n_obs, kin)
         return obs, reward, terminated, truncated, info
 
     def _run_physics(self, a: tuple[float, float]) -> tuple:
@@ -275,6 +410,162 @@ class ConstrainedArmEnv(gym.Env):
         self._k = k
         return contact, fx_sum, fz_sum, fn_sum, w_max, collisions, finite, effort
 
+    def _run_physics_scenario(self, a: tuple[float, float]) -> tuple:
+        """:meth:`_run_physics` with a scenario acting inside the loop.
+
+        Per physics step: the payload change at its step; the command clipped at
+        ``torque_scale · limit``; the disturbance torque added (not clipped, not
+        in the trace's ``tau``); the true readings into the trace; the sensed
+        reading (:meth:`_sense`) into the prior's :class:`Measurement`. Returns
+        the sums of :meth:`_run_physics` (true state) plus the sensed
+        ``(force x, force z, normal force)`` sums.
+        """
+        sim, trace, dt, prior, plan = self.sim, self._trace, self.dt, self.prior, self._plan
+        lim0, lim1 = float(self._limit[0]), float(self._limit[1])
+        L0, L1 = self._applied_limit
+        scale = self.residual_scale if prior is not None else 1.0
+        u0, u1 = scale * lim0 * a[0], scale * lim1 * a[1]
+        t0, t1 = min(max(u0, -L0), L0), min(max(u1, -L1), L1)
+        saturated = float(t0 != u0 or t1 != u1)
+        plane = self._collision_plane
+        l1, l2 = self.task.arm.l1, self.task.arm.l2
+        jump = plan.jump_step
+        k0 = self._k
+        self._load_rows(k0, self.substeps)
+        dist = self._dist_rows
+        sensed = self._sensed
+        contact = fx_sum = fz_sum = fn_sum = effort = w_max = sx_sum = sz_sum = sn_sum = 0.0
+        collisions, finite = 0, True
+        k = self._k
+        row = s = None
+        for _ in range(self.substeps):
+            if prior is not None:
+                p = self._prior_tau if k == self._prior_k else self._prior_torque(k)
+                c0, c1 = float(p[0]) + u0, float(p[1]) + u1
+                t0, t1 = min(max(c0, -L0), L0), min(max(c1, -L1), L1)
+                saturated = float(t0 != c0 or t1 != c1)
+            if k == jump:
+                sim.set_payload_mass(plan.jump_mass)
+            if dist is not None:
+                d0, d1 = dist[k - k0]
+                sim.step((t0 + d0, t1 + d1))
+            else:
+                sim.step((t0, t1))
+            k += 1
+            q1, q2, w1, w2, fx, fz = sim.readings()
+            fn = self._normal_force(q1, q2, fx, fz)
+            row = (k * dt, q1, q2, w1, w2, fx, fz, fn, t0, t1, saturated)
+            trace.append(row)
+            contact += sim.contact_normal_force()
+            fx_sum += fx
+            fz_sum += fz
+            fn_sum += fn
+            effort += (t0 / lim0) ** 2 + (t1 / lim1) ** 2
+            w_max = max(w_max, abs(w1), abs(w2))
+            if plane is not None:
+                n0, n1, c = plane
+                x, z = l1 * math.cos(q1) + l2 * math.cos(q1 + q2), l1 * math.sin(q1) + l2 * math.sin(q1 + q2)
+                collisions += n0 * x + n1 * z - c >= 0.0
+            s = self._sense(k, q1, q2, w1, w2, fx, fz)
+            sx_sum += s[5]
+            sz_sum += s[6]
+            sn_sum += s[7]
+            if sensed is not None:
+                sensed[k] = s[1:]
+            if prior is not None:
+                self._measurement = _measurement_from_row(s)
+            if not (math.isfinite(q1) and math.isfinite(q2) and math.isfinite(w1) and math.isfinite(w2)):
+                finite = False
+                break
+        if row is not None:
+            self._true_measurement = _measurement_from_row(row)
+            if prior is None:
+                self._measurement = _measurement_from_row(s)
+        self._k = k
+        return (contact, fx_sum, fz_sum, fn_sum, w_max, collisions, finite, effort, sx_sum, sz_sum, sn_sum)
+
+    def _load_rows(self, k: int, n: int) -> None:
+        """Plain-float rows of the precomputed tables for physics steps ``k .. k + n − 1``
+        (disturbance) and readings ``k + 1 .. k + n`` (noise)."""
+        plan = self._plan
+        self._dist_rows = plan.disturbance[k:k + n].tolist() if plan.disturbance is not None else None
+        self._rows_start = k + 1
+        for name in ("force_noise", "encoder_noise", "velocity_noise"):
+            table = getattr(plan, name)
+            setattr(self, f"_{name}_rows", table[k + 1:k + 1 + n].tolist() if table is not None else None)
+
+    def _sense(self, k: int, q1: float, q2: float, w1: float, w2: float, fx: float, fz: float) -> tuple:
+        """The sensed row ``(t, q1, q2, dq1, dq2, fx, fz, f_n)`` after physics step ``k`` from the
+        true readings: force low-pass → delay → bias → noise → quantisation; encoder noise on q,
+        velocity noise on dq; ``f_n`` with the nominal surface at the sensed q."""
+        plan = self._plan
+        alpha = plan.alpha
+        if alpha is not None:
+            yx, yz = self._filtered
+            yx += alpha * (fx - yx)
+            yz += alpha * (fz - yz)
+            self._filtered = (yx, yz)
+        else:
+            yx, yz = fx, fz
+        d = plan.delay
+        if d:
+            buf = self._delay_buffer
+            buf[k % (d + 1)] = (yx, yz)
+            yx, yz = buf[(k - d) % (d + 1)]
+        bx, bz = plan.bias
+        yx += bx
+        yz += bz
+        j = k - self._rows_start
+        if self._force_noise_rows is not None:
+            nx, nz = self._force_noise_rows[j]
+            yx += nx
+            yz += nz
+        r = plan.resolution
+        if r:
+            yx, yz = round(yx / r) * r, round(yz / r) * r
+        if self._encoder_noise_rows is not None:
+            e1, e2 = self._encoder_noise_rows[j]
+            q1, q2 = q1 + e1, q2 + e2
+        if self._velocity_noise_rows is not None:
+            v1, v2 = self._velocity_noise_rows[j]
+            w1, w2 = w1 + v1, w2 + v2
+        return (k * self.dt, q1, q2, w1, w2, yx, yz, self._nominal_normal_force(q1, q2, yx, yz))
+
+    def _sense_reset(self, m: Measurement) -> Measurement:
+        """Initialise the sensor states with the reset reading and return the sensed reset measurement."""
+        fx, fz = float(m.force[0]), float(m.force[1])
+        self._filtered = (fx, fz)
+        self._delay_buffer = [(fx, fz)] * (self._plan.delay + 1)
+        self._load_rows(-1, 1)  # the reset reading is row 0
+        s = self._sense(0, float(m.q[0]), float(m.q[1]), float(m.dq[0]), float(m.dq[1]), fx, fz)
+        if self._sensed is not None:
+            self._sensed[0] = s[1:]
+        return _measurement_from_row(s)
+
+    def _nominal_normal_force(self, q1: float, q2: float, fx: float, fz: float) -> float:
+        """``f_n = −∇φ·F`` with the controllers' (nominal) surface; 0 without one."""
+        if self._nominal_surface is None:
+            return 0.0
+        if self._nominal_normal is not None:
+            n0, n1 = self._nominal_normal
+        else:
+            n0, n1 = self._nominal_surface.gradient(self._tool_position(np.array((q1, q2))))
+        return -(n0 * fx + n1 * fz)
+
+    def _scenario_trace(self) -> dict[str, np.ndarray]:
+        """Extra trace arrays of a scenario episode: sensed readings and the disturbance torque."""
+        n = self._trace.length
+        out = {}
+        if self._sensed is not None:
+            b = self._sensed[:n]
+            out.update({"sensed_q": b[:, 0:2].copy(), "sensed_dq": b[:, 2:4].copy(),
+                        "sensed_force": b[:, 4:6].copy(), "sensed_f_n": b[:, 6].copy()})
+        if self._plan.disturbance is not None:
+            d = np.zeros((n, 2))  # row k: the disturbance during the step that led to row k
+            d[1:] = self._plan.disturbance[: n - 1]
+            out["tau_disturbance"] = d
+        return out
+
     def render(self):
         if self.render_mode == "rgb_array":
             k = min(self._k, len(self.reference.t) - 1)
@@ -322,9 +613,11 @@ class ConstrainedArmEnv(gym.Env):
         q1, q12 = float(q[0]), float(q[0] + q[1])
         return np.array([a.l1 * math.cos(q1) + a.l2 * math.cos(q12), a.l1 * math.sin(q1) + a.l2 * math.sin(q12)])
 
-    def _kinematics(self) -> dict[str, Any]:
-        """Tool position/velocity, tracking errors and constraint value at the current row."""
-        m, ref, k, arm = self._measurement, self.reference, self._k, self.task.arm
+    def _kinematics(self, m: Measurement | None = None) -> dict[str, Any]:
+        """Tool position/velocity, tracking errors and constraint value at the current row
+        of measurement ``m`` (default: the sensed :attr:`_measurement`)."""
+        ref, k, arm = self.reference, self._k, self.task.arm
+        m = self._measurement if m is None else m
         q1, q2 = m.q
         w1, w12 = m.dq[0], m.dq[0] + m.dq[1]
         c1, s1, c12, s12 = math.cos(q1), math.sin(q1), math.cos(q1 + q2), math.sin(q1 + q2)
@@ -383,8 +676,11 @@ class ConstrainedArmEnv(gym.Env):
         return np.array(values, dtype=np.float32)
 
     def _info(self, kin: dict[str, Any], extra: dict[str, Any]) -> dict[str, Any]:
-        """Privileged state for controllers' logs and metrics (SI units, motion-plane frame)."""
+        """Privileged state for controllers' logs and metrics (SI units, motion-plane frame).
+        With a scenario acting in the loop these are the true values and ``sensed`` holds the readings."""
         k, m, ref = self._k, self._measurement, self.reference
+        if self._scn_loop:
+            s, m = m, self._true_measurement
         info = {
             "time": k * self.dt, "q": m.q, "dq": m.dq,
             "tool_position": kin["p"], "tool_velocity": kin["dp"],
@@ -399,13 +695,19 @@ class ConstrainedArmEnv(gym.Env):
         }
         if self.prior is not None:
             info["prior_signals"] = self.prior.signals()
+        if self._scn_loop:
+            info["sensed"] = {"q": s.q, "dq": s.dq, "force": s.force, "normal_force": s.normal_force}
         info.update(extra)
         return info
 
     def _episode_metrics(self, reason: str | None) -> dict[str, Any]:
-        metrics = episode_metrics(self.task, self._trace.arrays())
+        if self._scn is None:
+            metrics = episode_metrics(self.task, self._trace.arrays())
+        else:
+            metrics = episode_metrics(self.task, self._trace.arrays(), surface=self._surface)
         metrics.update({"steps": self._steps, "return": self._return + 0.0,
-                        "termination": reason or "time_limit"})
+                        "termination": reason or "time_limit", "scenario": self._scenario_info["name"],
+                        "scenario_values": dict(self._scenario_info["values"])})
         return metrics
 
 

@@ -28,6 +28,8 @@ chattering                 mean ``|τ_k − τ_{k−1}|`` per physics step (N m)
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from constrained_envs.model.kinematics import forward_kinematics_batch
@@ -41,6 +43,8 @@ METRIC_COLUMNS = (
     "out_of_contact_frac", "collision_steps", "first_collision_time", "min_clearance",
     "constraint_violation_max", "torque_rms", "torque_saturation_frac", "chattering",
 )
+
+_TASK_SURFACE = object()
 
 #: Normal force (N) below which the tool counts as out of contact.
 CONTACT_THRESHOLD = 1e-3
@@ -80,8 +84,12 @@ class Trace:
 TRACE_COLUMNS = ("t", "q1", "q2", "dq1", "dq2", "fx", "fz", "f_n", "tau1", "tau2", "saturated")
 
 
-def episode_metrics(task: Task, trace: dict[str, np.ndarray]) -> dict[str, float | None]:
-    """SPEC §5 metrics of one episode from a trace dict (keys as :meth:`Trace.arrays`)."""
+def episode_metrics(task: Task, trace: dict[str, np.ndarray], surface: Any = _TASK_SURFACE) -> dict[str, float | None]:
+    """SPEC §5 metrics of one episode from a trace dict (keys as :meth:`Trace.arrays`).
+
+    ``surface`` is the true physical surface for the clearance and collision
+    columns (default ``task.surface``; a scenario's moved or tilted surface).
+    """
     t, q, f_n, tau = trace["t"], trace["q"], trace["f_n"], trace["tau"]
     n = len(t)
     ref = task.reference_table(t)
@@ -102,7 +110,9 @@ def episode_metrics(task: Task, trace: dict[str, np.ndarray]) -> dict[str, float
         out.update({k: nan for k in ("force_err_rms", "force_err_max", "force_err_rms_post",
                                      "force_err_max_post", "out_of_contact_frac")})
     out["force_max"] = float(np.max(f_n)) if n else 0.0
-    surface, constraint = task.surface, task.controller_constraint
+    constraint = task.controller_constraint
+    if surface is _TASK_SURFACE:
+        surface = task.surface
     if surface is not None and not task.contact_desired:
         clearance = -surface.surface_values(x)
         hits = np.flatnonzero(clearance <= 0.0)

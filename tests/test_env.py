@@ -268,3 +268,8 @@ def test_many_envs_leak_no_clients_and_no_memory():
     growth = _rss_mb() - rss0
     assert not any(pybullet.isConnected(physicsClientId=i) for i in ids)
     assert growth < 30.0, f"RSS grew by {growth:.1f} MB over 200 envs (one live env is ~17 MB)"
+
+
+def test_prior_that_cannot_serve_the_task_fails_at_construction():
+    with pytest.raises(ValueError, match="constraint"):
+        ConstrainedArmEnv("FreeMotion", prior="parra_vega_force")

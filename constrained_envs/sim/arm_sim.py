@@ -20,12 +20,12 @@ import weakref
 import numpy as np
 import pybullet
 
-from constrained_envs.model.constraints import Constraint
+from constrained_envs.model.constraints import Constraint, PlaneConstraint
 from constrained_envs.model.dynamics import mass_matrix
 from constrained_envs.model.params import ArmParams
 from constrained_envs.sim.contact import ContactModel
 from constrained_envs.sim.render import PlaneCamera
-from constrained_envs.sim.scene import create_surface
+from constrained_envs.sim.scene import create_surface, plane_pose
 from constrained_envs.sim.urdf import arm_urdf
 
 # Hot-path functions bound once (attribute look-ups on the module cost ~50 ns each).
@@ -41,6 +41,8 @@ DEFAULT_CONTACT = ContactModel()
 _ARM_JOINTS = (0, 1)
 _ALL_JOINTS = (0, 1, 2)
 TOOL_JOINT = 2
+#: Link index of the optional payload (``payload_position`` given).
+PAYLOAD_LINK = 3
 #: Index of ``normalForce`` in a ``getContactPoints`` entry.
 _NORMAL_FORCE = 9
 
@@ -59,6 +61,11 @@ class ArmSimulation:
     default 0: PyBullet accepts a massless tool) is split off the model's link 2
     exactly; with a massive tool :meth:`tool_force` removes the tool weight
     but not the tool's inertial force ``m_t a``.
+
+    ``payload_position`` (m from joint 2 along link 2, default ``None``: no
+    payload link) adds a massless point-mass link on link 2 (before the force
+    sensor) whose mass :meth:`set_payload_mass` sets. Scenario hooks:
+    :meth:`set_contact`, :meth:`set_surface`, :meth:`set_payload_mass`.
     """
 
     def __init__(
@@ -71,6 +78,7 @@ class ArmSimulation:
         contact: ContactModel = DEFAULT_CONTACT,
         gui: bool = False,
         tool_mass: float = 0.0,
+        payload_position: float | None = None,
     ) -> None:
         if not math.isfinite(dt) or dt <= 0:
             raise ValueError(f"dt must be finite and > 0, got {dt}")
@@ -82,7 +90,10 @@ class ArmSimulation:
         self.tool_radius = float(tool_radius)
         self.contact = contact
         self.tool_mass = float(tool_mass)
-        urdf = arm_urdf(params, tool_radius=self.tool_radius, tool_mass=self.tool_mass)
+        self.payload_position = None if payload_position is None else float(payload_position)
+        self.payload_mass = 0.0
+        urdf = arm_urdf(params, tool_radius=self.tool_radius, tool_mass=self.tool_mass,
+                        payload_position=self.payload_position)
 
         self._cid = pybullet.connect(pybullet.GUI if gui else pybullet.DIRECT)
         if self._cid < 0:
@@ -118,7 +129,8 @@ class ArmSimulation:
             pybullet.configureDebugVisualizer(pybullet.COV_ENABLE_GUI, 0, **kw)
             reach = self.params.l1 + self.params.l2
             pybullet.resetDebugVisualizerCamera(2.2 * reach, 0.0, 0.0, (0.0, 0.0, 0.0), **kw)
-        for link in (-1, *_ALL_JOINTS):
+        links = (-1, *_ALL_JOINTS) if self.payload_position is None else (-1, *_ALL_JOINTS, PAYLOAD_LINK)
+        for link in links:
             pybullet.changeDynamics(
                 self._body, link, linearDamping=0.0, angularDamping=0.0, jointDamping=0.0, **kw
             )
@@ -129,16 +141,69 @@ class ArmSimulation:
 
         self._surface_id = -1
         if self.surface is not None:
-            half_height = 2.0 * (self.params.l1 + self.params.l2) + 1.0
-            self._surface_id = create_surface(cid, self.surface, self.tool_radius, half_height)
-            pybullet.changeDynamics(
-                self._surface_id, -1, lateralFriction=1.0, rollingFriction=0.0,
-                spinningFriction=0.0, restitution=0.0, **kw,
-            )
+            self._create_surface_body()
         pybullet.changeDynamics(
             self._body, TOOL_JOINT, lateralFriction=self.contact.friction, rollingFriction=0.0,
             spinningFriction=0.0, restitution=0.0, **kw,
         )
+
+    def _create_surface_body(self) -> None:
+        kw = {"physicsClientId": self._cid}
+        half_height = 2.0 * (self.params.l1 + self.params.l2) + 1.0
+        self._surface_id = create_surface(self._cid, self.surface, self.tool_radius, half_height)
+        pybullet.changeDynamics(
+            self._surface_id, -1, lateralFriction=1.0, rollingFriction=0.0,
+            spinningFriction=0.0, restitution=0.0, **kw,
+        )
+
+    # ------------------------------------------------------------ scenario hooks
+    def set_contact(self, contact: ContactModel) -> None:
+        """Change the tool-surface contact (friction now; stiffness/damping at the next
+        :meth:`reset`). Hard and compliant contact cannot be swapped after construction
+        (PyBullet keeps a body's contact stiffness once set): ``ValueError``."""
+        if not isinstance(contact, ContactModel):
+            raise TypeError(f"contact must be a ContactModel, got {type(contact).__name__}")
+        if contact.compliant != self.contact.compliant:
+            raise ValueError("set_contact cannot switch between hard and compliant contact; "
+                             "build the ArmSimulation with the right kind")
+        if contact.friction != self.contact.friction:
+            pybullet.changeDynamics(self._body, TOOL_JOINT, lateralFriction=contact.friction, **self._kw)
+        self.contact = contact
+        self._applied_damping = None
+
+    def set_surface(self, surface: Constraint) -> None:
+        """Move the physical surface to ``surface`` (same type as built): a plane's box is
+        moved and turned, a sphere is rebuilt with the new radius. Takes effect at the
+        next :meth:`reset` (which refreshes the contacts)."""
+        if self.surface is None or type(surface) is not type(self.surface):
+            raise ValueError(f"set_surface needs a {type(self.surface).__name__}, got {type(surface).__name__}")
+        if surface == self.surface:
+            return
+        if isinstance(surface, PlaneConstraint):
+            pos, orn = plane_pose(surface, self.tool_radius)
+            pybullet.resetBasePositionAndOrientation(self._surface_id, pos, orn, **self._kw)
+            self.surface = surface
+        else:
+            if surface.radius <= self.tool_radius:
+                raise ValueError(f"CircleConstraint.radius {surface.radius} m must exceed the tool radius")
+            pybullet.removeBody(self._surface_id, **self._kw)
+            self.surface = surface
+            self._create_surface_body()
+            self._applied_damping = None
+
+    def set_payload_mass(self, mass: float) -> None:
+        """Set the payload's point mass (kg; needs ``payload_position``). Takes effect at
+        the next :meth:`step` (``calculateMassMatrix`` / ``calculateInverseDynamics`` keep
+        the URDF's payload mass 0: PyBullet caches their model at load time)."""
+        if self.payload_position is None:
+            raise ValueError("this ArmSimulation has no payload link (payload_position=None)")
+        mass = float(mass)
+        if not math.isfinite(mass) or mass < 0:
+            raise ValueError(f"payload mass must be finite and >= 0 (kg), got {mass}")
+        if mass != self.payload_mass:
+            pybullet.changeDynamics(self._body, PAYLOAD_LINK, mass=mass, localInertiaDiagonal=(0.0, 0.0, 0.0),
+                                    **self._kw)
+            self.payload_mass = mass
 
     def _set_contact_damping(self, q: np.ndarray) -> None:
         """Apply the compliant contact's stiffness/damping (hard contact: nothing to do)."""

@@ -40,6 +40,14 @@ def _about_minus_y(angle: float) -> tuple[float, float, float, float]:
     return (0.0, -math.sin(angle / 2), 0.0, math.cos(angle / 2))
 
 
+def plane_pose(surface: PlaneConstraint, tool_radius: float) -> tuple[tuple, tuple]:
+    """World position and orientation of the wall box of ``surface`` (its face lies
+    ``tool_radius`` beyond the tool-centre plane)."""
+    nx, nz = surface.normal
+    centre = surface.distance + tool_radius + WALL_THICKNESS / 2
+    return (centre * nx, 0.0, centre * nz), _about_minus_y(math.atan2(nz, nx))
+
+
 def create_surface(cid: int, surface: Constraint, tool_radius: float, half_height: float) -> int:
     """Create the static body of ``surface`` in client ``cid`` and return its id.
 
@@ -47,10 +55,7 @@ def create_surface(cid: int, surface: Constraint, tool_radius: float, half_heigh
     (choose it larger than the arm's reach).
     """
     if isinstance(surface, PlaneConstraint):
-        nx, nz = surface.normal
-        face = surface.distance + tool_radius
-        centre = face + WALL_THICKNESS / 2
-        orn = _about_minus_y(math.atan2(nz, nx))
+        pos, orn = plane_pose(surface, tool_radius)
         col = pybullet.createCollisionShape(
             pybullet.GEOM_BOX,
             halfExtents=(WALL_THICKNESS / 2, WALL_HALF_DEPTH, half_height),
@@ -63,7 +68,6 @@ def create_surface(cid: int, surface: Constraint, tool_radius: float, half_heigh
             rgbaColor=_SURFACE_RGBA,
             physicsClientId=cid,
         )
-        pos = (centre * nx, 0.0, centre * nz)
     elif isinstance(surface, CircleConstraint):
         radius = surface.radius - tool_radius
         if radius <= 0:

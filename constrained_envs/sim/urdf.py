@@ -111,10 +111,21 @@ def _rod_visual(length: float, rgba: str, material: str) -> str:
     )
 
 
-def arm_urdf(params: ArmParams, tool_radius: float = 0.01, tool_mass: float = 0.0) -> str:
-    """URDF text of the arm (see module docstring for frames and links)."""
+def arm_urdf(
+    params: ArmParams, tool_radius: float = 0.01, tool_mass: float = 0.0,
+    payload_position: float | None = None,
+) -> str:
+    """URDF text of the arm (see module docstring for frames and links).
+
+    ``payload_position`` (m, along link 2 from joint 2) adds a massless
+    ``payload`` link on a fixed joint (``payload_joint``, index 3) of link 2 at
+    that distance; :meth:`ArmSimulation.set_payload_mass` gives it a point mass.
+    ``None`` (default) writes the arm without it.
+    """
     if not math.isfinite(tool_radius) or tool_radius <= 0:
         raise ValueError(f"tool_radius must be finite and > 0, got {tool_radius}")
+    if payload_position is not None and not (math.isfinite(payload_position) and payload_position >= 0):
+        raise ValueError(f"payload_position must be finite and >= 0 (m), got {payload_position}")
     s = split_link2(params, tool_mass)
     r = _f(tool_radius)
     return (
@@ -166,5 +177,20 @@ def arm_urdf(params: ArmParams, tool_radius: float = 0.01, tool_mass: float = 0.
         f'      <geometry><sphere radius="{r}"/></geometry>\n'
         "    </collision>\n"
         "  </link>\n"
-        "</robot>\n"
+        + (_payload_urdf(payload_position) if payload_position is not None else "")
+        + "</robot>\n"
+    )
+
+
+def _payload_urdf(position: float) -> str:
+    """A massless point-mass link on a fixed joint of link 2, ``position`` m from joint 2."""
+    return (
+        '  <joint name="payload_joint" type="fixed">\n'
+        '    <parent link="link2"/>\n'
+        '    <child link="payload"/>\n'
+        f'    <origin xyz="{_f(position)} 0 0" rpy="0 0 0"/>\n'
+        "  </joint>\n"
+        '  <link name="payload">\n'
+        + _inertial(0.0, 0.0, 0.0)
+        + "  </link>\n"
     )

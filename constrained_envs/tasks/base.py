@@ -171,11 +171,14 @@ class Task(ABC):
         """Reference at one time ``t`` (s)."""
         return self.reference_table(np.array([float(t)])).at(0)
 
-    def context(self, dt: float) -> ControllerContext:
-        """What a controller is given for one episode at physics step ``dt`` (s)."""
+    def context(self, dt: float, model: ArmParams | None = None) -> ControllerContext:
+        """What a controller is given for one episode at physics step ``dt`` (s).
+
+        ``model`` replaces the task's :attr:`estimated_arm` (a scenario's model error).
+        """
         return ControllerContext(
             task=self.name,
-            model=self.estimated_arm,
+            model=self.estimated_arm if model is None else model,
             constraint=self.controller_constraint,
             dt=dt,
             torque_limit=self.torque_limit.copy(),

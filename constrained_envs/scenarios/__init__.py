@@ -1,0 +1,197 @@
+"""Scenario perturbations: what differs between the real arm and the controllers' view.
+
+A scenario is applied by :class:`~constrained_envs.env.ConstrainedArmEnv`
+(``scenario=<name | dict | path | Scenario>``) at every ``reset``: each field
+holds a number or a ``[low, high]`` range drawn uniformly with the env's
+``np_random`` (so ``reset(seed=s)`` gives the same draw). The drawn values are
+reported, never given to a controller: ``info["scenario"] = {"name": ...,
+"values": {"sensor.force_noise": 0.5, ...}}`` in the reset info and in the last
+info of an episode, and ``episode_metrics["scenario"]`` /
+``episode_metrics["scenario_values"]`` hold the same.
+
+Sections and fields (SI units; frames: motion plane ``(x, z)``, joints as SPEC §1):
+
+``model_error`` (fractions)
+    ``m1, m2, lc1, lc2, I1, I2, b1, b2``: the controllers' estimated model is
+    ``true · (1 + e)`` (``ControllerContext.model``); the simulated arm is never
+    changed. The section *replaces* the task's ``model_error`` unless it holds
+    ``base: task`` (then it extends it, scenario keys win). Applied at reset.
+``payload``
+    ``mass`` (kg): a point mass on link 2 at ``position`` (m from joint 2 along
+    link 2; default ``l2``, the tool centre; a fixed number, because it is a
+    joint origin of the URDF), mounted *before* the force sensor (the sensor
+    does not read its weight). ``jump_mass`` (kg) from ``jump_time`` (s) or
+    ``jump_time_fraction`` (of the task duration) on: the mass is changed
+    (``changeDynamics``) before the first physics step at or after that time.
+    Controllers are not told (their model is the task's link 2).
+``contact``
+    ``friction`` μ ∈ [0, 10], ``stiffness`` (N/m, > 0: compliant contact),
+    ``damping`` (N s/m, default critical ``2 sqrt(k m_eff)``); unset fields keep
+    the task's ``contact``. Set with ``changeDynamics`` at reset.
+``surface``
+    ``offset`` (m, |·| ≤ 0.2): the physical surface moves along its normal away
+    from the robot (wall: ``x_w + offset``; circle: radius ``r − offset``);
+    ``tilt`` (rad, planes only): the wall turns (about −y, the sense of q) about
+    the point of the offset wall nearest the tool's start. The env's collision
+    check, clearance, true normal force and metrics use this true surface; the
+    controllers' constraint and the observation's φ keep the nominal one.
+``sensor``
+    Force reading (per axis, motion-plane frame), in this order: first-order
+    low-pass ``force_cutoff`` (Hz; ``y += α (f − y)``, ``α = 1 − exp(−2π f_c dt)``),
+    delay ``force_delay`` (physics steps, ≤ the episode's steps), bias
+    ``force_bias_x``/``force_bias_z`` (N), Gaussian ``force_noise`` (std, N),
+    quantisation ``force_resolution`` (N, round to the nearest multiple). The
+    sensed normal force is ``−∇φ·f`` with the *nominal* surface at the sensed q.
+    ``encoder_noise`` (rad, std) on q; ``velocity_noise`` (rad/s, std, default 0:
+    dq is the simulator's joint velocity, i.e. a clean tachometer) on dq. The
+    noise of the whole episode is drawn at reset, after the ranges.
+``disturbance`` (joint torques, N m, added to the applied torque inside the
+physics loop, after the clip; not seen by controllers, not counted as control
+effort; ``info["trace"]["tau_disturbance"]`` with ``record_trace``)
+    ``step``: ``torque1, torque2`` from ``time``/``time_fraction`` for
+    ``duration`` (default: to the end); ``impulse``: the same with ``duration``
+    default 0.01 s; ``sinusoid``: ``torque1, torque2`` amplitudes,
+    ``frequency`` (Hz), ``phase`` (rad) from ``time`` (default 0):
+    ``τ_d = A sin(2π f (t − t0) + phase)``. The three add up.
+``actuator``
+    ``torque_scale`` (> 0): the applied torque is clipped at
+    ``torque_scale · torque_limit`` (weaker actuators for < 1); the action
+    scaling, the reward's effort term and the controllers' ``torque_limit`` stay
+    nominal; ``saturated`` is judged against the scaled limit.
+
+What controllers and policies see: the :class:`~constrained_envs.interfaces.Measurement`
+passed to a prior (and ``env._measurement``) and the observation are built from
+the *sensed* q, dq and force; ``ControllerContext`` holds the estimated model and
+the nominal constraint. The trace, ``episode_metrics``, the reward, the
+terminations and ``info`` (``q``, ``force``, ``normal_force``, ``clearance``…)
+use the *true* state. With a scenario, ``info["sensed"]`` holds the sensed
+``q, dq, force, normal_force`` for logs.
+
+Files: ``configs/scenarios/<suite>.yaml`` holds ``description`` and
+``scenarios: {name: body}``; a body is nested sections as above plus optional
+``include: [other, ...]`` (named scenarios, merged in order, then the body's own
+keys override, section by section and key by key). The file stem is the suite
+name; :func:`suite_members` lists its scenarios, :func:`scenario_names` all of
+them. Unknown names, sections or fields, negative standard deviations or
+stiffnesses, impossible friction coefficients, delays longer than the episode:
+``ValueError`` naming the field.
+"""
+
+from __future__ import annotations
+
+import copy
+from collections.abc import Mapping
+from functools import cache
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from constrained_envs.scenarios.spec import FIELDS, SECTIONS, Field, Scenario
+
+SCENARIO_DIR = Path(__file__).resolve().parents[2] / "configs" / "scenarios"
+
+
+@cache
+def _registry(directory: str = str(SCENARIO_DIR)) -> tuple[dict[str, tuple[str, dict]], dict[str, tuple[str, ...]]]:
+    """(name -> (suite, body), suite -> member names) from the scenario files."""
+    scenarios: dict[str, tuple[str, dict]] = {}
+    suites: dict[str, tuple[str, ...]] = {}
+    for path in sorted(Path(directory).glob("*.yaml")):
+        doc = yaml.safe_load(path.read_text()) or {}
+        members = doc.get("scenarios")
+        if not isinstance(members, Mapping) or not members:
+            raise ValueError(f"{path}: expected a non-empty 'scenarios:' mapping of name -> body")
+        for name, body in members.items():
+            if name in scenarios:
+                raise ValueError(f"{path}: scenario {name!r} is also defined in suite {scenarios[name][0]!r}")
+            scenarios[str(name)] = (path.stem, dict(body or {}))
+        suites[path.stem] = tuple(str(n) for n in members)
+    return scenarios, suites
+
+
+def scenario_names() -> tuple[str, ...]:
+    """Every named scenario of ``configs/scenarios/*.yaml`` (suite order, then file order)."""
+    return tuple(_registry()[0])
+
+
+def suite_names() -> tuple[str, ...]:
+    """The suites (file stems of ``configs/scenarios/*.yaml``)."""
+    return tuple(_registry()[1])
+
+
+def suite_members(suite: str) -> tuple[str, ...]:
+    """The scenario names of ``suite`` (``ValueError`` for an unknown suite)."""
+    suites = _registry()[1]
+    if suite not in suites:
+        raise ValueError(f"unknown scenario suite {suite!r}; known: {list(suites)}")
+    return suites[suite]
+
+
+def _merge(base: dict, over: Mapping) -> dict:
+    out = dict(base)
+    for key, value in over.items():
+        if isinstance(value, Mapping) and isinstance(out.get(key), Mapping):
+            out[key] = _merge(dict(out[key]), value)
+        else:
+            out[key] = copy.deepcopy(value)
+    return out
+
+
+def _resolve(name: str, body: Mapping[str, Any], stack: tuple[str, ...]) -> dict:
+    """``body`` with its ``include`` list merged in (recursively)."""
+    if name in stack:
+        raise ValueError(f"scenario include cycle: {' -> '.join((*stack, name))}")
+    body = dict(body)
+    include = body.pop("include", None) or []
+    if isinstance(include, str):
+        include = [include]
+    merged: dict = {}
+    known = _registry()[0]
+    for other in include:
+        if other not in known:
+            raise ValueError(f"scenario {name!r} includes unknown scenario {other!r}; known: {list(known)}")
+        merged = _merge(merged, _resolve(other, known[other][1], (*stack, name)))
+    merged.pop("description", None)
+    return _merge(merged, body)
+
+
+def load_scenario(scenario: str | Path | Mapping[str, Any] | Scenario | None) -> Scenario:
+    """A :class:`Scenario` from a name of :func:`scenario_names`, a YAML path, a dict or itself.
+
+    ``None`` is ``nominal``. A dict may hold ``name`` (default ``"custom"``),
+    ``description``, ``include`` and the sections. A YAML path may be a suite
+    file with one scenario or a single scenario body (named after the file).
+    A suite name with several members is a ``ValueError`` listing them.
+    """
+    if scenario is None:
+        return Scenario()
+    if isinstance(scenario, Scenario):
+        return scenario
+    if isinstance(scenario, Mapping):
+        name = str(scenario.get("name", "custom"))
+        return Scenario.from_dict(name, _resolve(name, scenario, ()))
+    if not isinstance(scenario, (str, Path)):
+        raise ValueError(f"scenario must be a name, a path, a dict or a Scenario, got {type(scenario).__name__}")
+    known, suites = _registry()
+    text = str(scenario)
+    if text in known:
+        suite, body = known[text]
+        return Scenario.from_dict(text, _resolve(text, body, ()))
+    if text in suites:
+        raise ValueError(f"{text!r} is a scenario suite, not a scenario: its members are {list(suites[text])}")
+    path = Path(text)
+    if path.suffix in (".yaml", ".yml") and path.is_file():
+        doc = yaml.safe_load(path.read_text()) or {}
+        members = doc.get("scenarios") if isinstance(doc, Mapping) else None
+        if members is None:
+            return Scenario.from_dict(path.stem, _resolve(path.stem, doc, ()))
+        if len(members) != 1:
+            raise ValueError(f"{path} holds the scenarios {list(members)}: load one of them by name")
+        (name, body), = members.items()
+        return Scenario.from_dict(str(name), _resolve(str(name), dict(body or {}), ()))
+    raise ValueError(f"unknown scenario {text!r}; known scenarios: {list(known)}; suites: {list(suites)}")
+
+
+__all__ = ["FIELDS", "SCENARIO_DIR", "SECTIONS", "Field", "Scenario", "load_scenario", "scenario_names",
+           "suite_members", "suite_names"]

@@ -1,0 +1,170 @@
+"""Turning a scenario draw into one episode's plan (what the env applies at reset).
+
+Everything is computed once per reset (disturbance table, the whole episode's
+sensor noise, as arrays); the env converts one env step's rows to plain floats
+at a time, so its physics-step loop only indexes short lists.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from constrained_envs.model.constraints import CircleConstraint, Constraint, PlaneConstraint
+from constrained_envs.model.kinematics import tool_position
+from constrained_envs.model.params import ERROR_FIELDS
+from constrained_envs.scenarios.spec import Scenario
+from constrained_envs.sim.contact import ContactModel
+
+#: Default impulse duration (s).
+IMPULSE_DURATION = 0.01
+
+
+@dataclass
+class EpisodePlan:
+    """One episode's perturbations, resolved for the env (all per physics step ``k``)."""
+
+    values: dict[str, Any]
+    model_error: dict[str, float]
+    contact: ContactModel | None
+    surface: Constraint | None
+    payload_mass: float | None
+    jump_step: int
+    jump_mass: float
+    torque_scale: float
+    disturbance: np.ndarray | None  # (n_phys + 1, 2): torque (N m) during step k → k + 1
+    force_noise: np.ndarray | None  # (n_phys + 1, 2): noise (N) of the reading after step k
+    encoder_noise: np.ndarray | None  # (n_phys + 1, 2) rad
+    velocity_noise: np.ndarray | None  # (n_phys + 1, 2) rad/s
+    bias: tuple[float, float]
+    alpha: float | None  # low-pass gain per physics step, None = no filter
+    delay: int
+    resolution: float
+
+
+def _start_step(values: dict[str, Any], prefix: str, duration: float, dt: float,
+                default: float = 0.0) -> tuple[int, float]:
+    """First physics step at or after the start time ``<prefix>time`` / ``time_fraction``, and that time (s)."""
+    if f"{prefix}time_fraction" in values:
+        t = values[f"{prefix}time_fraction"] * duration
+    else:
+        t = values.get(f"{prefix}time", default)
+    return int(math.ceil(t / dt - 1e-9)), float(t)
+
+
+def base_contact(scenario: Scenario, task_contact: dict[str, Any]) -> ContactModel:
+    """The contact the simulation is built with: the task's, with the scenario's
+    fields at their low ends (fixes hard vs compliant; the draw sets the values)."""
+    low = {k.split(".", 1)[1]: (v[0] if isinstance(v, tuple) else v)
+           for k, v in scenario.params.items() if k.startswith("contact.")}
+    merged = {**task_contact, **low}
+    if "stiffness" in low and "damping" not in low:
+        merged["damping"] = None
+    return ContactModel(**merged)
+
+
+def true_surface(nominal: Constraint | None, values: dict[str, Any], start_point: np.ndarray) -> Constraint | None:
+    """The physical surface after ``surface.offset`` (m) and ``surface.tilt`` (rad)."""
+    offset, tilt = values.get("surface.offset", 0.0), values.get("surface.tilt", 0.0)
+    if nominal is None or (offset == 0.0 and tilt == 0.0):
+        return nominal
+    if isinstance(nominal, CircleConstraint):
+        if tilt != 0.0:
+            raise ValueError("surface.tilt applies to plane surfaces only (the circle task's is a sphere)")
+        return CircleConstraint(dependent_joint=nominal.dependent_joint, offset=0.0, radius=nominal.radius - offset)
+    if not isinstance(nominal, PlaneConstraint):
+        raise ValueError(f"surface perturbations do not support {type(nominal).__name__}")
+    n0, n1 = nominal.normal
+    c = nominal.distance + offset
+    p = np.asarray(start_point, dtype=float)
+    pivot = p - (n0 * p[0] + n1 * p[1] - c) * np.array((n0, n1))
+    ca, sa = math.cos(tilt), math.sin(tilt)
+    m0, m1 = n0 * ca - n1 * sa, n0 * sa + n1 * ca
+    return PlaneConstraint(dependent_joint=nominal.dependent_joint, offset=0.0, normal=(m0, m1),
+                           distance=m0 * float(pivot[0]) + m1 * float(pivot[1]))
+
+
+def plan_episode(scenario: Scenario, values: dict[str, Any], *, task: Any, dt: float, n_phys: int,
+                 contact: ContactModel, rng: np.random.Generator) -> EpisodePlan:
+    """Resolve one draw ``values`` of ``scenario`` for ``task`` (physics step ``dt`` s, ``n_phys``
+    steps) and draw the episode's sensor noise with ``rng``. ``contact`` is the simulation's
+    built contact (the kind of contact is fixed)."""
+    values = dict(values)
+    duration = task.config.duration
+    # Model error: replace or extend the task's.
+    own = {k.split(".", 1)[1]: v for k, v in values.items() if k.startswith("model_error.")}
+    model_error = dict(own) if scenario.model_error_base == "none" else {**task.config.model_error, **own}
+    for name in ERROR_FIELDS:
+        values.pop(f"model_error.{name}", None)
+    values.update({f"model_error.{k}": float(v) for k, v in sorted(model_error.items())})
+    # Contact.
+    new_contact = None
+    if scenario.has("contact"):
+        fields = {k.split(".", 1)[1]: v for k, v in values.items() if k.startswith("contact.")}
+        kw = {"friction": contact.friction, "stiffness": contact.stiffness,
+              "damping": contact.damping if "stiffness" not in fields else None,
+              "effective_mass": contact.effective_mass, **fields}
+        new_contact = ContactModel(**kw)
+    # Surface.
+    if scenario.has("surface"):
+        surface = true_surface(task.surface, values, tool_position(task.arm, task.initial_state()[0]))
+    else:
+        surface = task.surface
+    # Payload.
+    payload_mass, jump_step, jump_mass = None, -1, 0.0
+    if scenario.has("payload"):
+        payload_mass = float(values.get("payload.mass", 0.0))
+        if "payload.jump_mass" in values:
+            jump_step, t = _start_step(values, "payload.jump_", duration, dt)
+            jump_mass = float(values["payload.jump_mass"])
+            values["payload.jump_time"] = t
+    # Disturbance table.
+    disturbance = None
+    if scenario.has("disturbance"):
+        table = np.zeros((n_phys + 1, 2))
+        t = np.arange(n_phys + 1) * dt
+        for kind in ("step", "impulse", "sinusoid"):
+            if not scenario.has(f"disturbance.{kind}"):
+                continue
+            prefix = f"disturbance.{kind}."
+            k0, t0 = _start_step(values, prefix, duration, dt)
+            values[prefix + "time"] = t0
+            amp = np.array((values.get(prefix + "torque1", 0.0), values.get(prefix + "torque2", 0.0)))
+            if kind == "sinusoid":
+                w, ph = 2 * math.pi * values.get(prefix + "frequency", 0.0), values.get(prefix + "phase", 0.0)
+                table[k0:] += amp * np.sin(w * (t[k0:, None] - t0) + ph)
+                continue
+            dur = values.get(prefix + "duration", IMPULSE_DURATION if kind == "impulse" else None)
+            k1 = n_phys + 1 if dur is None else k0 + max(1, int(round(dur / dt)))
+            table[k0:k1] += amp
+        disturbance = table
+    # Sensors: the whole episode's noise, drawn after the ranges.
+    def noise(key: str) -> list | None:
+        std = values.get(key, 0.0)
+        return rng.normal(0.0, std, (n_phys + 1, 2)) if std > 0 else None
+
+    force_noise, encoder_noise, velocity_noise = (noise("sensor.force_noise"), noise("sensor.encoder_noise"),
+                                                  noise("sensor.velocity_noise"))
+    cutoff = values.get("sensor.force_cutoff")
+    delay = int(values.get("sensor.force_delay", 0))
+    if delay > n_phys:
+        raise ValueError(f"sensor.force_delay ({delay} physics steps) is longer than the episode ({n_phys} steps)")
+    return EpisodePlan(
+        values=values, model_error=model_error, contact=new_contact, surface=surface,
+        payload_mass=payload_mass, jump_step=jump_step, jump_mass=jump_mass,
+        torque_scale=float(values.get("actuator.torque_scale", 1.0)), disturbance=disturbance,
+        force_noise=force_noise, encoder_noise=encoder_noise, velocity_noise=velocity_noise,
+        bias=(float(values.get("sensor.force_bias_x", 0.0)), float(values.get("sensor.force_bias_z", 0.0))),
+        alpha=None if cutoff is None else 1.0 - math.exp(-2.0 * math.pi * cutoff * dt),
+        delay=delay, resolution=float(values.get("sensor.force_resolution", 0.0)),
+    )
+
+
+def needs_loop(scenario: Scenario) -> bool:
+    """True when the scenario acts inside the physics-step loop (sensors, disturbances,
+    actuator limits, a payload change, a tilted surface): the env then runs its scenario loop."""
+    return any(scenario.has(s) for s in ("sensor", "disturbance", "actuator", "surface")) \
+        or "payload.jump_mass" in scenario.params
