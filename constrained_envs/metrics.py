@@ -10,7 +10,7 @@ column                     meaning (SI units: rad, m, N, N m, s)
 =========================  ===================================================
 physics_steps, sim_time    rows of the trace and simulated seconds
 joint_err_rms/max/final    ``|q − q_d|`` (rad): RMS, max, last row
-joint_err_rms/max_post     the same after ``transient_time``
+joint_err_rms/max_post     the same after ``transient_time`` (None if the episode ended before it)
 task_err_rms/max/final     ``|x − x_d|`` of the tool centre (m)
 task_err_rms/max_post      the same after ``transient_time``
 force_err_rms/max(_post)   ``|f_n − f_d|`` (N); None when no force is desired
@@ -136,10 +136,13 @@ def episode_metrics(task: Task, trace: dict[str, np.ndarray], surface: Any = _TA
 
 
 def _error_stats(name: str, err: np.ndarray, post: np.ndarray) -> dict[str, float]:
-    tail = err[post] if np.any(post) else err[-1:]
+    """RMS and max of ``err``, and of its post-transient rows (NaN → None when the
+    episode ended before the transient time: there is no post-transient error)."""
+    tail = err[post]
+    nan = float("nan")
     return {
         f"{name}_rms": float(np.sqrt(np.mean(err**2))),
         f"{name}_max": float(np.max(err)),
-        f"{name}_rms_post": float(np.sqrt(np.mean(tail**2))),
-        f"{name}_max_post": float(np.max(tail)),
+        f"{name}_rms_post": float(np.sqrt(np.mean(tail**2))) if len(tail) else nan,
+        f"{name}_max_post": float(np.max(tail)) if len(tail) else nan,
     }

@@ -119,7 +119,11 @@ def controller_call_us(name: str, task: str, calls: int) -> float | None:
 
 
 def construction(task: str, count: int) -> tuple[float, float]:
-    """Seconds to construct one env and resident memory per live instance (MB)."""
+    """Seconds to construct one env and resident memory per live instance (MB).
+
+    One env is built and closed first, so imports and allocator pools are not counted.
+    """
+    ConstrainedArmEnv(task).close()
     gc.collect()
     rss0 = _rss_mb()
     t0 = time.perf_counter()
