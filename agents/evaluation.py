@@ -17,19 +17,34 @@ Episode ``e`` of seed ``s`` calls ``reset(seed=s·1000 + e)``. A baseline that
 cannot serve a task (``ValueError`` when built or reset, e.g. a force
 controller on a task without a surface) raises :class:`NotApplicable`;
 :func:`run_job` turns it into a *skip* record, so a sweep never crashes on it.
+
+Scenarios (:mod:`constrained_envs.scenarios`): a job runs one named scenario
+(``scenario=`` of the env, for baselines through ``gym.make`` and for agents
+as a :func:`agents.run_dir.make_eval_env` override, so an agent trained with
+domain randomisation is evaluated on that one scenario). The scenario's values
+are drawn from the episode's reset seed, so seeds differ under ranged
+scenarios. :func:`expand_scenarios` turns scenario and suite names into
+scenario names; a scenario that only perturbs the contact or the surface
+(``contact``/``surface`` sections) has no effect on a task without a surface
+and is not run there (:func:`scenario_skip_reason`; listed in ``skipped.csv``).
+The row holds the scenario's name and its drawn values
+(``scenario_values``: the flat ``episode_metrics["scenario_values"]`` dict as
+compact JSON with sorted keys, see :mod:`agents.results`).
 """
 
 from __future__ import annotations
 
+import json
 import multiprocessing
 import os
 import signal
 import sys
 import time
 import traceback
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
+from functools import cache
 from pathlib import Path
 from typing import Any
 
@@ -48,8 +63,8 @@ from agents.results import (
 from constrained_envs.metrics import METRIC_COLUMNS
 
 BASELINE, AGENT = "baseline", "agent"
-#: Scenario names accepted so far (scenario files come later).
-SCENARIOS = ("nominal",)
+#: Scenario sections that act on the tool-surface contact or the surface only (no effect without a surface).
+SURFACE_SECTIONS = ("contact", "surface")
 #: Episodes per seed: ``reset(seed=seed · EPISODE_SEED_STRIDE + episode)``.
 EPISODE_SEED_STRIDE = 1000
 ENV_PREFIX, ENV_SUFFIX = "constrained_envs/", "-v0"
@@ -129,11 +144,74 @@ def resolve_task(text: str) -> str:
     return name
 
 
+def known_scenarios() -> str:
+    """The known scenario and suite names, for error messages and ``--help``."""
+    from constrained_envs.scenarios import scenario_names, suite_names
+
+    return f"scenarios: {', '.join(scenario_names())}; suites: {', '.join(suite_names())}"
+
+
 def check_scenario(scenario: str | None) -> str:
-    scenario = "nominal" if scenario is None else scenario
-    if scenario not in SCENARIOS:
-        raise ValueError(f"unknown scenario {scenario!r}; available: {list(SCENARIOS)} (scenario files come later)")
-    return scenario
+    """A scenario name of :func:`constrained_envs.scenarios.scenario_names` (``None`` = ``nominal``)."""
+    from constrained_envs.scenarios import scenario_names, suite_members, suite_names
+
+    scenario = "nominal" if scenario is None else str(scenario)
+    if scenario in scenario_names():
+        return scenario
+    if scenario in suite_names():
+        raise ValueError(f"{scenario!r} is a scenario suite (members {list(suite_members(scenario))}): "
+                         "expand it with expand_scenarios")
+    raise ValueError(f"unknown scenario {scenario!r}; known {known_scenarios()}")
+
+
+def expand_scenarios(names: str | Sequence[str] | None) -> list[str]:
+    """Scenario names from scenario and suite names (a suite gives its members), in order, without repeats.
+
+    A name that is both a scenario and a suite (``nominal``, ``paper``) is the scenario. Unknown
+    names are a ``ValueError`` listing the known scenarios and suites.
+    """
+    from constrained_envs.scenarios import scenario_names, suite_members, suite_names
+
+    names = ["nominal"] if names is None else [names] if isinstance(names, str) else list(names)
+    if not names:
+        raise ValueError("no scenario given")
+    out: list[str] = []
+    unknown = []
+    for name in names:
+        if name in scenario_names():
+            out.append(name)
+        elif name in suite_names():
+            out += suite_members(name)
+        else:
+            unknown.append(name)
+    if unknown:
+        raise ValueError(f"unknown scenario(s) {unknown}; known {known_scenarios()}")
+    return list(dict.fromkeys(out))
+
+
+@cache
+def _task_has_surface(task: str) -> bool:
+    from constrained_envs.tasks import make_task
+
+    return make_task(task).surface is not None
+
+
+def scenario_skip_reason(task: str, scenario: str) -> str | None:
+    """Why ``scenario`` is not run on ``task`` (it only perturbs a surface the task lacks), or ``None``."""
+    from constrained_envs.scenarios import load_scenario
+
+    scn = load_scenario(scenario)
+    sections = {k.split(".", 1)[0] for k in scn.params}
+    if sections and sections <= set(SURFACE_SECTIONS) and not _task_has_surface(task):
+        return (f"scenario {scenario!r} only perturbs the {'/'.join(sorted(sections))} and task {task!r} "
+                "has no surface (no effect)")
+    return None
+
+
+def scenario_values_json(values: dict[str, Any]) -> str:
+    """The flat drawn-values dict as compact JSON with sorted keys (the ``scenario_values`` column)."""
+    return json.dumps(values, sort_keys=True, separators=(",", ":"),
+                      default=lambda v: v.item() if isinstance(v, np.generic) else str(v))
 
 
 def parse_policy(text: str) -> PolicySpec:
@@ -204,14 +282,18 @@ def check_agent(spec: PolicySpec) -> None:
 
 
 def plan_jobs(
-    specs: list[PolicySpec], tasks: list[str], seeds: list[int], episodes: int, scenario: str,
-    out_dir: str | Path | None = None, record_trace: bool = False,
+    specs: list[PolicySpec], tasks: list[str], seeds: list[int], episodes: int,
+    scenario: str | Sequence[str] = "nominal", out_dir: str | Path | None = None, record_trace: bool = False,
 ) -> tuple[list[Job], list[dict[str, str]]]:
-    """Every (policy, task, seed, episode) job, and the agent/task pairs not evaluated.
+    """Every (policy, task, seed, episode, scenario) job, and the pairs not evaluated.
 
-    Agents only run on the task they were trained on; an agent whose task is
-    not among ``tasks`` is a ``ValueError``.
+    ``scenario`` is one name or several (scenario or suite names, see
+    :func:`expand_scenarios`). Agents only run on the task they were trained
+    on; an agent whose task is not among ``tasks`` is a ``ValueError``. A
+    scenario without effect on a task (:func:`scenario_skip_reason`) is not
+    run there: it is a ``not_run`` record with its ``scenario``.
     """
+    scenarios = expand_scenarios(scenario)
     if episodes < 1 or episodes > EPISODE_SEED_STRIDE:
         raise ValueError(f"episodes must be in 1..{EPISODE_SEED_STRIDE}, got {episodes}")
     if any(s < 0 for s in seeds):
@@ -228,10 +310,15 @@ def plan_jobs(
             if spec.kind == AGENT and task != spec.task:
                 not_run.append({"policy": spec.label, "task": task, "reason": f"agent trained on {spec.task}"})
                 continue
-            for seed in seeds:
-                for e in range(episodes):
-                    jobs.append(Job(spec, task, int(seed), e, scenario,
-                                    None if out_dir is None else str(out_dir), record_trace))
+            for scn in scenarios:
+                reason = scenario_skip_reason(task, scn)
+                if reason is not None:
+                    not_run.append({"policy": spec.label, "task": task, "scenario": scn, "reason": reason})
+                    continue
+                for seed in seeds:
+                    for e in range(episodes):
+                        jobs.append(Job(spec, task, int(seed), e, scn,
+                                        None if out_dir is None else str(out_dir), record_trace))
     return jobs, not_run
 
 
@@ -244,7 +331,7 @@ def evaluate_episode(
     spec: str | PolicySpec, env_id: str, seed: int, episode: int,
     scenario: str | None = None, record_trace: bool = False,
 ) -> dict[str, Any]:
-    """Run one episode; the row is identifiers + ``episode_metrics`` + ``wall_clock_s``.
+    """Run one episode; the row is identifiers + ``scenario_values`` + ``episode_metrics`` + ``wall_clock_s``.
 
     With ``record_trace`` the dict also holds ``"trace"`` (not a CSV column):
     the env's physics-rate trace plus ``x``, ``x_d``, ``q_d``, ``task_err``
@@ -255,17 +342,21 @@ def evaluate_episode(
     scenario = check_scenario(scenario)
     task = task_name(env_id)
     if spec.kind == BASELINE:
-        info, task_obj, wall = _run_baseline(spec, env_id, episode_seed(seed, episode), record_trace)
+        info, task_obj, wall = _run_baseline(spec, env_id, episode_seed(seed, episode), record_trace, scenario)
     else:
         if env_id != spec.env_id:
             raise NotApplicable(f"agent trained on {spec.env_id}, not {env_id}")
-        info, task_obj, wall = _run_agent(spec, episode_seed(seed, episode), record_trace)
+        info, task_obj, wall = _run_agent(spec, episode_seed(seed, episode), record_trace, scenario)
     metrics = info.get("episode_metrics")
     if metrics is None:
         raise RuntimeError(f"{spec.label} on {task}: the episode ended without episode_metrics "
                            "(a TimeLimit shorter than the task duration?)")
     row: dict[str, Any] = {"policy": spec.label, "policy_kind": spec.kind, "task": task, "env_id": env_id,
-                           "seed": int(seed), "episode": int(episode), "scenario": scenario}
+                           "seed": int(seed), "episode": int(episode), "scenario": scenario,
+                           "scenario_values": scenario_values_json(metrics.get("scenario_values") or {})}
+    if metrics.get("scenario", scenario) != scenario:
+        raise RuntimeError(f"{spec.label} on {task}: the env ran scenario {metrics['scenario']!r}, "
+                           f"not {scenario!r}")
     row.update({c: metrics[c] for c in METRIC_COLUMNS})
     row.update({"steps": metrics["steps"], "return": metrics["return"],
                 "termination": metrics["termination"], "wall_clock_s": wall})
@@ -287,7 +378,8 @@ def derived_trace(task: Any, trace: dict[str, np.ndarray]) -> dict[str, np.ndarr
     return out
 
 
-def _run_baseline(spec: PolicySpec, env_id: str, reset_seed: int, record_trace: bool):
+def _run_baseline(spec: PolicySpec, env_id: str, reset_seed: int, record_trace: bool,
+                  scenario: str = "nominal"):
     import gymnasium as gym
 
     import constrained_envs  # noqa: F401  (registers the IDs)
@@ -300,7 +392,7 @@ def _run_baseline(spec: PolicySpec, env_id: str, reset_seed: int, record_trace: 
         raise NotApplicable(f"cannot build {spec.label} for {task}: {exc}") from None
     try:  # the env resets the prior once at construction: a task it cannot serve fails here
         env = gym.make(env_id, prior=controller, residual_scale=0.0, record_trace=record_trace,
-                       disable_env_checker=True)
+                       scenario=scenario, disable_env_checker=True)
     except ValueError as exc:  # e.g. a force controller on a task without a surface
         raise NotApplicable(str(exc)) from None
     try:
@@ -330,15 +422,17 @@ def _load_agent(run_dir: str) -> Any:
     return _AGENTS[run_dir]
 
 
-def _make_agent_env(loaded: Any, record_trace: bool) -> Any:
+def _make_agent_env(loaded: Any, record_trace: bool, scenario: str = "nominal") -> Any:
+    """The agent's eval env on ``scenario`` (replacing a training scenario or scenario list)."""
     from agents.run_dir import make_eval_env
 
-    return make_eval_env(loaded, record_trace=True) if record_trace else make_eval_env(loaded)
+    extra = {"record_trace": True} if record_trace else {}
+    return make_eval_env(loaded, scenario=scenario, **extra)
 
 
-def _run_agent(spec: PolicySpec, reset_seed: int, record_trace: bool):
+def _run_agent(spec: PolicySpec, reset_seed: int, record_trace: bool, scenario: str = "nominal"):
     loaded = _load_agent(spec.run_dir)
-    env = _make_agent_env(loaded, record_trace)
+    env = _make_agent_env(loaded, record_trace, scenario)
     policy = loaded.policy
     vec = _is_vec_env(env)
     try:
@@ -429,6 +523,7 @@ def run_jobs(jobs: list[Job], out_dir: str | Path, workers: int = 1, progress: b
              not_run: list[dict[str, str]] | tuple = ()) -> RunReport:
     """Evaluate ``jobs`` into ``<out_dir>/episodes.csv``, resuming: finished keys are not re-run.
 
+    Skipped (policy, task) pairs hold ``scenario = ""`` (every scenario).
     ``workers > 1`` uses a spawn-context process pool; this process writes
     each row as it arrives, so an interrupted run keeps every finished row.
     Jobs whose row exists but whose requested trace is missing are re-run for
@@ -452,7 +547,8 @@ def run_jobs(jobs: list[Job], out_dir: str | Path, workers: int = 1, progress: b
                     if res["write_row"] and writer.write(res["row"]):
                         report.written += 1
                 elif "skip" in res:
-                    skips[(policy, task)] = {"policy": policy, "task": task, "reason": res["skip"]}
+                    skips[(policy, task)] = {"policy": policy, "task": task, "scenario": "",
+                                             "reason": res["skip"]}
                 else:
                     report.errors.append({"policy": policy, "task": task, "seed": seed, "episode": episode,
                                           "scenario": scenario, "error": res["error"]})
@@ -497,8 +593,8 @@ def _progress(total: int, enabled: bool) -> Iterator[Any]:
 
 
 __all__ = [
-    "AGENT", "BASELINE", "KEY_COLUMNS", "SCENARIOS", "Job", "NotApplicable", "PolicySpec", "RunReport",
+    "AGENT", "BASELINE", "KEY_COLUMNS", "SURFACE_SECTIONS", "Job", "NotApplicable", "PolicySpec", "RunReport",
     "check_agent", "check_scenario", "derived_trace", "env_id_of", "episode_seed", "evaluate_episode",
-    "init_worker", "parse_policy", "plan_jobs", "resolve_task", "run_job", "run_jobs", "task_name",
-    "trace_only",
+    "expand_scenarios", "init_worker", "known_scenarios", "parse_policy", "plan_jobs", "resolve_task", "run_job",
+    "run_jobs", "scenario_skip_reason", "scenario_values_json", "task_name", "trace_only",
 ]

@@ -9,6 +9,13 @@
   ``force_max``, ``collision_steps`` and ``return``: one panel per task
   where the metric applies, one bar per policy (mean over episodes) with the
   95 % CI of :func:`agents.summary.mean_ci` as error bars (none when n = 1).
+  With several scenarios in the CSV the bars show the ``nominal`` rows only
+  (else the first scenario of :func:`agents.summary.scenario_order`).
+* ``degradation.png`` (several scenarios only): one heat map per task of
+  the task's headline metric (:func:`agents.summary.headline_metric`) per
+  scenario (rows) and policy (columns), coloured by log10 of the ratio to the
+  policy's nominal value (grey: not run or no nominal value), annotated with
+  the mean.
 
 A policy keeps its colour in every figure.
 """
@@ -21,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from agents.results import EPISODES_CSV, list_traces, load_trace, read_episodes
-from agents.summary import mean_ci
+from agents.summary import aggregate, headline_metric, mean_ci, scenario_order
 
 #: (column, axis label, display scale, log axis allowed)
 BAR_METRICS = (
@@ -60,7 +67,12 @@ def plot_all(out_dir: str | Path) -> list[Path]:
     colors = policy_colors(sorted(set(df["policy"]) | {p for t in traces.values() for p in t}))
     paths = [plot_timeseries(out, task, traces[task], colors) for task in sorted(traces)]
     if len(df):
-        paths += [p for m in BAR_METRICS if (p := plot_bars(out, df, m, colors)) is not None]
+        scenarios = scenario_order(df["scenario"].unique())
+        bars = df[df["scenario"] == scenarios[0]] if len(scenarios) > 1 else df
+        note = f" [scenario {scenarios[0]}]" if len(scenarios) > 1 else ""
+        paths += [p for m in BAR_METRICS if (p := plot_bars(out, bars, m, colors, note)) is not None]
+        if len(scenarios) > 1:
+            paths.append(plot_degradation(out, df, scenarios))
     return paths
 
 
@@ -137,7 +149,8 @@ def _transient_time(task: str) -> float | None:
         return None
 
 
-def plot_bars(out: Path, df: Any, metric: tuple[str, str, float, bool], colors: dict[str, Any]) -> Path | None:
+def plot_bars(out: Path, df: Any, metric: tuple[str, str, float, bool], colors: dict[str, Any],
+              note: str = "") -> Path | None:
     """``bars_<column>.png``: one panel per task where the column has values; None if none has."""
     col, label, scale, log_ok = metric
     if col not in df:
@@ -162,10 +175,53 @@ def plot_bars(out: Path, df: Any, metric: tuple[str, str, float, bool], colors: 
         ax.set_title(task, fontsize=10)
         ax.grid(True, axis="y", alpha=0.3)
     axes[0, 0].set_ylabel(label)
-    fig.suptitle(f"{col} per policy (mean, 95 % CI)", fontsize=10)
+    fig.suptitle(f"{col} per policy (mean, 95 % CI){note}", fontsize=10)
     fig.tight_layout()
     path = out / f"bars_{col}.png"
     fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_degradation(out: Path, df: Any, scenarios: list[str]) -> Path:
+    """``degradation.png``: per task, headline metric per scenario and policy, coloured by log10(ratio to nominal)."""
+    plt = _pyplot()
+    records = aggregate(df)
+    tasks = sorted({r["task"] for r in records})
+    panels = []
+    for task in tasks:
+        recs = [r for r in records if r["task"] == task]
+        col, heading, scale = headline_metric(recs)
+        policies = sorted({r["policy"] for r in recs})
+        cell = {(r["policy"], r["scenario"]): r[col][0] for r in recs if r[col][2]}
+        rows = [s for s in scenarios if any((p, s) in cell for p in policies)]
+        mean = np.array([[cell.get((p, s), np.nan) for p in policies] for s in rows], dtype=float)
+        nominal = np.array([cell.get((p, "nominal"), np.nan) for p in policies], dtype=float)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = np.where(nominal > 0, mean / nominal, np.nan)
+            logr = np.log10(ratio)
+        logr[~np.isfinite(logr)] = np.nan
+        panels.append((task, heading, scale, policies, rows, mean, logr))
+    width = max(6.0, 0.9 * max(len(p[3]) for p in panels) + 3.0)
+    heights = [0.28 * len(p[4]) + 1.6 for p in panels]
+    fig, axes = plt.subplots(len(panels), 1, figsize=(width, sum(heights)), squeeze=False,
+                             gridspec_kw={"height_ratios": heights})
+    cmap = plt.get_cmap("RdBu_r").copy()
+    cmap.set_bad("0.85")
+    for ax, (task, heading, scale, policies, rows, mean, logr) in zip(axes[:, 0], panels):
+        im = ax.imshow(np.ma.masked_invalid(logr), cmap=cmap, vmin=-1.0, vmax=1.0, aspect="auto")
+        for i in range(len(rows)):
+            for j in range(len(policies)):
+                if np.isfinite(mean[i, j]):
+                    ax.text(j, i, f"{mean[i, j] * scale:.3g}", ha="center", va="center", fontsize=6)
+        ax.set_xticks(np.arange(len(policies)), policies, rotation=30, ha="right", fontsize=7)
+        ax.set_yticks(np.arange(len(rows)), rows, fontsize=7)
+        ax.set_title(f"{task}: {heading} by scenario (annotated: mean; colour: ratio to the policy's nominal; "
+                     "grey: not run / n/a)", fontsize=8)
+        fig.colorbar(im, ax=ax, fraction=0.03, pad=0.01).set_label("log10(value / nominal)", fontsize=7)
+    fig.tight_layout()
+    path = out / "degradation.png"
+    fig.savefig(path, dpi=90)
     plt.close(fig)
     return path
 
@@ -180,4 +236,4 @@ def _applies(col: str, g: Any) -> bool:
     return True
 
 
-__all__ = ["BAR_METRICS", "plot_all", "plot_bars", "plot_timeseries", "policy_colors"]
+__all__ = ["BAR_METRICS", "plot_all", "plot_bars", "plot_degradation", "plot_timeseries", "policy_colors"]

@@ -12,7 +12,15 @@ policy_kind                      ``baseline`` or ``agent``
 task                             task name (``WallPolish``, …)
 env_id                           Gymnasium ID (``constrained_envs/WallPolish-v0``)
 seed, episode                    the episode used ``reset(seed=seed·1000 + episode)``
-scenario                         scenario name (``nominal``)
+scenario                         scenario name (``nominal``, ``friction_0.3``, …;
+                                 :func:`constrained_envs.scenarios.scenario_names`)
+scenario_values                  the scenario's values drawn for the episode:
+                                 ``episode_metrics["scenario_values"]``, a flat
+                                 ``{"section.field": value}`` dict (SI units, see
+                                 :mod:`constrained_envs.scenarios`; always holds
+                                 the controllers' ``model_error.*``) as compact
+                                 JSON with sorted keys, e.g.
+                                 ``{"contact.friction":0.3,"model_error.m1":0.25}``
 physics_steps … chattering       :data:`constrained_envs.metrics.METRIC_COLUMNS`
                                  (empty cell = not applicable)
 steps, return, termination       env steps, undiscounted return, termination reason
@@ -24,8 +32,11 @@ already in the file (a run killed mid-write leaves at most one truncated last
 line without its newline: it is cut off), skips their keys, and appends each
 new row with a single ``write`` of one complete line followed by ``fsync``, so
 an interrupted run keeps every finished row and a resumed one adds no
-duplicate. Traces (optional) are one compressed ``.npz`` per episode under
-``traces/``, written to a temporary file and moved into place.
+duplicate. A file written before the ``scenario_values`` column existed (the
+same columns without it) is upgraded in place on open: the column is added with
+empty cells (atomically), so such a directory still resumes. Traces (optional)
+are one compressed ``.npz`` per episode under ``traces/``, written to a
+temporary file and moved into place.
 """
 
 from __future__ import annotations
@@ -43,8 +54,12 @@ import numpy as np
 from constrained_envs.metrics import METRIC_COLUMNS
 
 ID_COLUMNS = ("policy", "policy_kind", "task", "env_id", "seed", "episode", "scenario")
+#: The drawn scenario values (JSON), after the identifiers; not part of the key.
+SCENARIO_VALUES_COLUMN = "scenario_values"
 TAIL_COLUMNS = ("steps", "return", "termination", "wall_clock_s")
-CSV_COLUMNS = ID_COLUMNS + tuple(METRIC_COLUMNS) + TAIL_COLUMNS
+CSV_COLUMNS = ID_COLUMNS + (SCENARIO_VALUES_COLUMN,) + tuple(METRIC_COLUMNS) + TAIL_COLUMNS
+#: The columns of files written before ``scenario_values`` (upgraded on open by :class:`ResultsWriter`).
+LEGACY_COLUMNS = ID_COLUMNS + tuple(METRIC_COLUMNS) + TAIL_COLUMNS
 KEY_COLUMNS = ("policy", "task", "seed", "episode", "scenario")
 EPISODES_CSV = "episodes.csv"
 SKIPPED_CSV = "skipped.csv"
@@ -118,26 +133,38 @@ def read_episodes(path: str | Path):
         text = text[: text.rfind(b"\n") + 1]
     if not text.strip():
         return pd.DataFrame(columns=list(CSV_COLUMNS))
-    dtypes = {c: str for c in ("policy", "policy_kind", "task", "env_id", "scenario", "termination")}
+    dtypes = {c: str for c in ("policy", "policy_kind", "task", "env_id", "scenario", SCENARIO_VALUES_COLUMN,
+                               "termination")}
     df = pd.read_csv(io.BytesIO(text), dtype=dtypes, keep_default_na=False, na_values=[""])
     for c in CSV_COLUMNS:
         if c in dtypes:
             continue
         if c in df.columns:
             df[c] = pd.to_numeric(df[c], errors="coerce")
+    if SCENARIO_VALUES_COLUMN not in df.columns:  # a legacy file
+        df.insert(list(df.columns).index("scenario") + 1 if "scenario" in df.columns else len(df.columns),
+                  SCENARIO_VALUES_COLUMN, np.nan)
     return df
 
 
-def check_header(path: Path) -> None:
-    """Raise ``ValueError`` if ``path`` has rows whose header is not :data:`CSV_COLUMNS`."""
+def _header(path: Path) -> tuple[str, ...] | None:
+    """The complete header line of ``path`` (None if empty, missing or truncated)."""
     if not path.exists() or path.stat().st_size == 0:
-        return
+        return None
     with open(path, newline="") as f:
         first = f.readline()
     if not first.endswith("\n"):
-        return  # only a truncated header: rewritten
-    header = tuple(next(csv.reader([first])))
-    if header != CSV_COLUMNS:
+        return None  # only a truncated header: rewritten
+    return tuple(next(csv.reader([first])))
+
+
+def check_header(path: Path) -> None:
+    """Raise ``ValueError`` if ``path`` has rows whose header is neither :data:`CSV_COLUMNS` nor
+    :data:`LEGACY_COLUMNS` (which :func:`upgrade_legacy` upgrades)."""
+    header = _header(path)
+    if header is None:
+        return
+    if header not in (CSV_COLUMNS, LEGACY_COLUMNS):
         extra, lacking = sorted(set(header) - set(CSV_COLUMNS)), sorted(set(CSV_COLUMNS) - set(header))
         raise ValueError(
             f"{path} was written with other columns (extra {extra}, lacking {lacking}, or another order); "
@@ -145,10 +172,27 @@ def check_header(path: Path) -> None:
         )
 
 
+def upgrade_legacy(path: Path) -> bool:
+    """Add the empty ``scenario_values`` column to a file with :data:`LEGACY_COLUMNS` (atomically).
+    True if upgraded."""
+    if _header(path) != LEGACY_COLUMNS:
+        return False
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    at = len(ID_COLUMNS)
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(CSV_COLUMNS)
+    for r in rows[1:]:
+        w.writerow(r[:at] + [""] + r[at:])
+    _atomic_write_bytes(path, buf.getvalue().encode("utf-8"))
+    return True
+
+
 class ResultsWriter:
     """Append-only, resumable writer of ``episodes.csv``.
 
-    On open: cuts a truncated last line, checks the header, reads the
+    On open: cuts a truncated last line, checks the header (upgrading a legacy one), reads the
     existing keys (:attr:`done`). :meth:`write` appends one row unless its key
     is already present (returns whether it wrote).
     """
@@ -158,6 +202,7 @@ class ResultsWriter:
         self.path.parent.mkdir(parents=True, exist_ok=True)
         repair_truncated_tail(self.path)
         check_header(self.path)
+        upgrade_legacy(self.path)
         existing = read_episodes(self.path)
         self.done: set[Key] = {row_key(r) for r in existing[list(KEY_COLUMNS)].to_dict("records")}
         self._fd = os.open(self.path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
@@ -192,24 +237,35 @@ class ResultsWriter:
         self.close()
 
 
-# --- skipped (policy, task) pairs ------------------------------------------------------------
+# --- skipped (policy, task[, scenario]) -------------------------------------------------------
+SKIPPED_COLUMNS = ("policy", "task", "scenario", "reason")
+
+
 def read_skipped(out_dir: str | Path) -> list[dict[str, str]]:
-    """Rows ``{policy, task, reason}`` of ``skipped.csv`` (empty list if none)."""
+    """Rows ``{policy, task, scenario, reason}`` of ``skipped.csv`` (empty list if none).
+
+    ``scenario`` is empty when the policy cannot serve the task at all (and in files
+    written before the column existed); otherwise the scenario not run on the task."""
     path = Path(out_dir) / SKIPPED_CSV
     if not path.exists():
         return []
     with open(path, newline="") as f:
-        return [dict(r) for r in csv.DictReader(f)]
+        return [{**dict(r), "scenario": r.get("scenario") or ""} for r in csv.DictReader(f)]
 
 
 def write_skipped(out_dir: str | Path, skipped: Iterable[Mapping[str, str]]) -> Path:
-    """Merge ``skipped`` into ``skipped.csv`` (one row per policy and task), atomically."""
+    """Merge ``skipped`` into ``skipped.csv`` (one row per policy, task and scenario), atomically."""
     path = Path(out_dir) / SKIPPED_CSV
-    merged = {(r["policy"], r["task"]): dict(r) for r in read_skipped(out_dir)}
+
+    def record(r: Mapping[str, str]) -> dict[str, str]:
+        return {"policy": r["policy"], "task": r["task"], "scenario": r.get("scenario") or "", "reason": r["reason"]}
+
+    merged = {(r["policy"], r["task"], r["scenario"]): record(r) for r in read_skipped(out_dir)}
     for r in skipped:
-        merged[(r["policy"], r["task"])] = {"policy": r["policy"], "task": r["task"], "reason": r["reason"]}
+        rec = record(r)
+        merged[(rec["policy"], rec["task"], rec["scenario"])] = rec
     buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=["policy", "task", "reason"], lineterminator="\n")
+    w = csv.DictWriter(buf, fieldnames=list(SKIPPED_COLUMNS), lineterminator="\n")
     w.writeheader()
     for k in sorted(merged):
         w.writerow(merged[k])

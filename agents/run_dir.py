@@ -16,8 +16,19 @@ Config resolution follows rl-baselines3-zoo (``rl_zoo3/exp_manager.py``
 ``read_hyperparameters``): the file's entry for the env ID, else its
 ``default`` entry (no merging: entries share blocks through YAML anchors),
 then ``--set`` overrides, then the harness-only keys (``n_timesteps``,
-``n_envs``, ``env_kwargs``, ``normalize``) are popped; the rest must be
-constructor arguments.
+``n_envs``, ``env_kwargs``, ``normalize``, ``eval_scenario``) are popped; the
+rest must be constructor arguments.
+
+Scenarios and domain randomisation: ``env_kwargs.scenario`` (a scenario or
+suite name, or a list of them; ``scripts/train.py --scenario`` sets it) goes to
+every training env, which then draws one member per reset
+(:class:`constrained_envs.env.ConstrainedArmEnv`). The training *evaluation*
+env (``EvalCallback``, ``eval/evaluations.npz``) runs the nominal env unless
+``eval_scenario`` is given (``--eval-scenario``): its learning curve then
+measures the same nominal task with and without randomisation and stays a
+deterministic single-episode evaluation. ``make_eval_env`` (used by
+``scripts/evaluate.py``) keeps ``env_kwargs``, scenario included, unless
+overridden (the evaluation harness always overrides it with the job's scenario).
 """
 
 from __future__ import annotations
@@ -59,7 +70,7 @@ CONFIG_FILE, MODEL_FILE, VECNORMALIZE_FILE = "config.yaml", "model.zip", "vecnor
 COMMAND_FILE, SUMMARY_FILE = "command.txt", "summary.yaml"
 CHECKPOINT_DIR, EVAL_DIR, TENSORBOARD_DIR = "checkpoints", "eval", "tensorboard"
 #: Keys of a zoo entry the harness uses itself (popped before the constructor).
-HARNESS_KEYS = ("n_timesteps", "n_envs", "env_kwargs", "normalize")
+HARNESS_KEYS = ("n_timesteps", "n_envs", "env_kwargs", "normalize", "eval_scenario")
 #: Zoo keys this harness does not implement (an error, never silently ignored).
 UNSUPPORTED_ZOO_KEYS = ("frame_stack", "env_wrapper", "vec_env_wrapper", "callback", "monitor_kwargs",
                         "noise_type", "noise_std")
@@ -73,7 +84,9 @@ class RunConfig:
     ``hyperparameters`` are the SB3 constructor arguments as configured
     (YAML values: schedules as ``lin_<x>`` strings); ``sb3_defaults`` records
     the remaining constructor defaults of the SB3 version used (informational).
-    Frequencies are in total env steps.
+    Frequencies are in total env steps. ``eval_scenario`` is the training
+    evaluation env's ``scenario`` (``None``: nominal, whatever
+    ``env_kwargs.scenario`` holds).
     """
 
     algo: str
@@ -93,6 +106,7 @@ class RunConfig:
     overrides: list[str] = field(default_factory=list)
     sb3_defaults: dict[str, Any] = field(default_factory=dict)
     versions: dict[str, str] = field(default_factory=dict)
+    eval_scenario: str | list[str] | None = None
 
     def to_dict(self) -> dict[str, Any]:
         return dataclasses.asdict(self)
@@ -223,8 +237,14 @@ def resolve_config(
     checkpoint_freq: int | None = None,
     torch_threads: int = 1,
     vec_env: str = "dummy",
+    scenario: Iterable[str] | None = None,
+    eval_scenario: Iterable[str] | None = None,
 ) -> RunConfig:
-    """Validate everything and return the run's :class:`RunConfig` (nothing is built or written)."""
+    """Validate everything and return the run's :class:`RunConfig` (nothing is built or written).
+
+    ``scenario`` (names) sets ``env_kwargs.scenario`` (one name as a string, several as a list);
+    giving it and ``env_kwargs.scenario`` (config or ``--set``) is a ``ValueError``. ``eval_scenario``
+    likewise sets the config's ``eval_scenario``."""
     cls = algo_class(algo)
     check_env_id(env_id)
     path = Path(config) if config is not None else default_config_path(algo)
@@ -238,6 +258,19 @@ def resolve_config(
     if not isinstance(env_kwargs, Mapping):
         raise ValueError(f"env_kwargs must be a mapping, got {env_kwargs!r}")
     env_kwargs = dict(env_kwargs)
+    if scenario is not None:
+        if "scenario" in env_kwargs:
+            raise ValueError(f"give --scenario or env_kwargs.scenario ({env_kwargs['scenario']!r}), not both")
+        env_kwargs["scenario"] = _scenario_value(scenario)
+    if "scenario" in env_kwargs:
+        check_scenario_value("env_kwargs.scenario", env_kwargs["scenario"])
+    evaluation_scenario = harness.get("eval_scenario")
+    if eval_scenario is not None:
+        if evaluation_scenario is not None:
+            raise ValueError(f"give --eval-scenario or eval_scenario ({evaluation_scenario!r}), not both")
+        evaluation_scenario = _scenario_value(eval_scenario)
+    if evaluation_scenario is not None:
+        check_scenario_value("eval_scenario", evaluation_scenario)
     hyper = entry
     if algo in RESIDUAL_ALGOS:
         _check_prior(algo, env_kwargs)
@@ -261,9 +294,36 @@ def resolve_config(
         checkpoint_freq=_positive_int("checkpoint_freq", checkpoint_freq if checkpoint_freq is not None
                                       else min(10000, total)),
         torch_threads=_positive_int("torch_threads", torch_threads), vec_env=vec_env,
+        eval_scenario=evaluation_scenario,
         config_file=str(path), overrides=overrides, sb3_defaults=_sb3_defaults(cls, hyper),
         versions=_versions(),
     )
+
+
+def _scenario_value(names: Iterable[str]) -> str | list[str]:
+    names = [str(n) for n in names]
+    if not names:
+        raise ValueError("--scenario needs at least one scenario or suite name")
+    return names[0] if len(names) == 1 else names
+
+
+def check_scenario_value(what: str, value: Any) -> None:
+    """``ValueError`` naming ``what`` and the known names if the env would reject ``value`` as ``scenario=``."""
+    from constrained_envs.env import load_scenarios
+
+    try:
+        load_scenarios(value)
+    except ValueError as exc:
+        raise ValueError(f"{what}: {exc}") from None
+
+
+def eval_env_kwargs(config: RunConfig) -> dict[str, Any]:
+    """The training evaluation env's kwargs: ``env_kwargs`` with ``scenario`` = ``eval_scenario``
+    (removed, i.e. nominal, when that is ``None``)."""
+    kwargs = {k: v for k, v in config.env_kwargs.items() if k != "scenario"}
+    if config.eval_scenario is not None:
+        kwargs["scenario"] = config.eval_scenario
+    return kwargs
 
 
 def _check_prior(algo: str, env_kwargs: Mapping[str, Any]) -> None:
@@ -454,7 +514,9 @@ __all__ = [
     "config_yaml",
     "default_config_path",
     "default_run_dir",
+    "check_scenario_value",
     "env_name",
+    "eval_env_kwargs",
     "load_agent",
     "load_config",
     "make_eval_env",

@@ -1,4 +1,4 @@
-"""``summary.md``: per policy and task, mean and 95 % CI of the headline metrics, terminations.
+"""``summary.md``: per policy, task and scenario, mean and 95 % CI of the headline metrics, terminations.
 
 Read from ``episodes.csv`` (:mod:`agents.results`) with pandas. The 95 %
 confidence interval of a mean over ``n`` episodes is ``mean ± t_{0.975, n−1} ·
@@ -6,6 +6,14 @@ s / √n`` (Student t, ``s`` the sample standard deviation); with ``n = 1``
 there is no interval and the table says so. Post-transient errors and
 termination counts stand beside the return (SPEC §7: a return alone hides
 early terminations).
+
+With several scenarios in the CSV the summary opens with a *degradation*
+section: per task, the task's headline metric (:func:`headline_metric`:
+``collision_steps`` where contact must be avoided, ``force_err_rms_post``
+where a force is desired, else ``task_err_rms_post``) per scenario (rows,
+nominal first) and policy (columns), with the ratio to the policy's nominal
+value; the per-task tables then have a scenario column (policy × task ×
+scenario).
 """
 
 from __future__ import annotations
@@ -65,10 +73,13 @@ def mean_ci(values: Iterable[float]) -> tuple[float, float | None, int]:
 
 
 def aggregate(df: Any) -> list[dict[str, Any]]:
-    """One record per (task, policy): n, termination counts and ``(mean, ci, n)`` per headline metric."""
+    """One record per (task, policy, scenario): n, termination counts and ``(mean, ci, n)`` per headline metric."""
     records = []
-    for (task, policy), g in df.groupby(["task", "policy"], sort=True):
-        rec: dict[str, Any] = {"task": task, "policy": policy, "policy_kind": g["policy_kind"].iloc[0],
+    if "scenario" not in df:
+        df = df.assign(scenario="nominal")
+    for (task, policy, scenario), g in df.groupby(["task", "policy", "scenario"], sort=True):
+        rec: dict[str, Any] = {"task": task, "policy": policy, "scenario": scenario,
+                               "policy_kind": g["policy_kind"].iloc[0],
                                "episodes": len(g), "terminations": g["termination"].value_counts().to_dict()}
         for col, _, _ in HEADLINE_METRICS:
             rec[col] = mean_ci(g[col].tolist()) if col in g else (math.nan, None, 0)
@@ -90,8 +101,12 @@ def write_summary(out_dir: str | Path, csv_path: str | Path | None = None, title
              "deterministic).", ""]
     lines += [f"- {n}" for n in notes] + ([""] if notes else [])
     records = aggregate(df) if len(df) else []
+    scenarios = scenario_order({r["scenario"] for r in records})
+    several = len(scenarios) > 1
+    if several:
+        lines += _degradation_section(records, scenarios)
     for task in sorted({r["task"] for r in records}):
-        lines += _task_table(task, [r for r in records if r["task"] == task])
+        lines += _task_table(task, [r for r in records if r["task"] == task], scenarios if several else None)
     lines += _skipped_section(out, df)
     lines += _errors_section(errors)
     path = out / "summary.md"
@@ -99,19 +114,92 @@ def write_summary(out_dir: str | Path, csv_path: str | Path | None = None, title
     return path
 
 
-def _task_table(task: str, records: list[dict[str, Any]]) -> list[str]:
-    records = sorted(records, key=lambda r: (r["policy_kind"] != "baseline", r["policy"]))
+def scenario_order(names: Iterable[str]) -> list[str]:
+    """``names`` with ``nominal`` first, then in :func:`constrained_envs.scenarios.scenario_names` order
+    (suite order), unknown names last (sorted)."""
+    try:
+        from constrained_envs.scenarios import scenario_names
+
+        known = {n: i for i, n in enumerate(scenario_names())}
+    except Exception:  # scenario files unreadable: alphabetical
+        known = {}
+    return sorted(set(names), key=lambda n: (n != "nominal", known.get(n, len(known)), n))
+
+
+def headline_metric(records: list[dict[str, Any]]) -> tuple[str, str, float]:
+    """The degradation metric of a task from its records: ``collision_steps`` where contact must be
+    avoided (``min_clearance`` has values), ``force_err_rms_post`` where a force is desired, else
+    ``task_err_rms_post``; as ``(column, heading, display scale)``."""
+    by_col = {c: (c, h, s) for c, h, s in HEADLINE_METRICS}
+    if any(r["min_clearance"][2] for r in records):
+        return by_col["collision_steps"]
+    if any(r["force_err_rms_post"][2] for r in records):
+        return by_col["force_err_rms_post"]
+    return by_col["task_err_rms_post"]
+
+
+def _degradation_section(records: list[dict[str, Any]], scenarios: list[str]) -> list[str]:
+    out = ["## Degradation by scenario", "",
+           "Per task: its headline metric (mean over episodes) per scenario and policy; `×r` is the ratio "
+           "to the policy's nominal value (none when nominal is 0 or missing). `*`: some episodes ended before "
+           "the time limit (collision, force limit, workspace, unstable; counts in the per-task tables); `n/a "
+           "(reason)`: every episode ended before the metric's window. `–`: not run (the policy cannot serve "
+           "the task, or the scenario has no effect on it).", ""]
+    for task in sorted({r["task"] for r in records}):
+        recs = [r for r in records if r["task"] == task]
+        col, heading, scale = headline_metric(recs)
+        policies = sorted({r["policy"] for r in recs},
+                          key=lambda p: (next(r["policy_kind"] for r in recs if r["policy"] == p) != "baseline", p))
+        cell = {(r["policy"], r["scenario"]): r[col] for r in recs}
+        ends = {(r["policy"], r["scenario"]): r["terminations"] for r in recs}
+        n = sorted({r["episodes"] for r in recs})
+        out += [f"### {task}: {heading}", "", f"Episodes per cell: {', '.join(map(str, n))}.", "",
+                "| scenario | " + " | ".join(f"`{p}`" for p in policies) + " |",
+                "|---|" + "---|" * len(policies)]
+        for scn in [s for s in scenarios if any((p, s) in cell for p in policies)]:
+            cells = []
+            for p in policies:
+                if (p, scn) not in cell:
+                    cells.append("–")
+                    continue
+                mean, _, k = cell[(p, scn)]
+                text = _cell(mean, None, k, scale)
+                early = {t: c for t, c in ends[(p, scn)].items() if t != "time_limit"}
+                if text == "n/a" and early:
+                    text += f" ({max(early, key=early.get)})"
+                nominal = cell.get((p, "nominal"))
+                if scn != "nominal" and nominal is not None and nominal[2] and math.isfinite(mean) \
+                        and math.isfinite(nominal[0]) and nominal[0] > 0:
+                    text += f" ×{_ratio(mean / nominal[0])}"
+                if early and not text.startswith("n/a"):
+                    text += " *"
+                cells.append(text)
+            out.append(f"| {scn} | " + " | ".join(cells) + " |")
+        out.append("")
+    return out
+
+
+def _ratio(r: float) -> str:
+    return f"{r:.2f}" if r < 10 else f"{r:.0f}"
+
+
+def _task_table(task: str, records: list[dict[str, Any]], scenarios: list[str] | None = None) -> list[str]:
+    rank = {s: i for i, s in enumerate(scenarios or [])}
+    records = sorted(records, key=lambda r: (r["policy_kind"] != "baseline", r["policy"],
+                                             rank.get(r["scenario"], len(rank))))
     cols = [(c, h, s) for c, h, s in HEADLINE_METRICS if any(r[c][2] for r in records)]
     if all(r["force_max"][0] == 0 for r in records):  # no surface, nothing touched
         cols = [m for m in cols if m[0] != "force_max"]
     if not any(r["min_clearance"][2] for r in records):
         cols = [m for m in cols if m[0] not in CLEARANCE_METRICS]
-    head = ["policy", "kind", "n"] + [h for _, h, _ in cols] + ["terminations"]
+    head = ["policy", "kind"] + (["scenario"] if scenarios else []) + ["n"] + [h for _, h, _ in cols] \
+        + ["terminations"]
     out = [f"## {task}{_transient_note(task)}", "",
            "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in records:
         n = r["episodes"]
-        cells = [f"`{r['policy']}`", r["policy_kind"], f"{n}" if n > 1 else "1 (no CI)"]
+        cells = [f"`{r['policy']}`", r["policy_kind"]] + ([r["scenario"]] if scenarios else []) \
+            + [f"{n}" if n > 1 else "1 (no CI)"]
         cells += [_cell(*r[c], scale=s) for c, _, s in cols]
         cells.append(", ".join(f"{k}: {v}" for k, v in sorted(r["terminations"].items())))
         out.append("| " + " | ".join(cells) + " |")
@@ -138,21 +226,37 @@ def _transient_note(task: str) -> str:
 
 def _skipped_section(out: Path, df: Any) -> list[str]:
     have = set(zip(df["policy"], df["task"])) if len(df) else set()
-    skipped = [s for s in read_skipped(out) if (s["policy"], s["task"]) not in have]
-    if not skipped:
-        return []
-    lines = ["## Skipped", "", "Policies that cannot serve a task (no rows for the pair):", "",
-             "| policy | task | reason |", "|---|---|---|"]
-    lines += [f"| `{s['policy']}` | {s['task']} | {_md(s['reason'])} |" for s in skipped]
-    return lines + [""]
+    have3 = set(zip(df["policy"], df["task"], df["scenario"])) if len(df) else set()
+    records = read_skipped(out)
+    skipped = [s for s in records if not s["scenario"] and (s["policy"], s["task"]) not in have]
+    by_scenario: dict[tuple[str, str], tuple[str, list[str]]] = {}
+    for s in records:
+        if s["scenario"] and (s["policy"], s["task"], s["scenario"]) not in have3:
+            by_scenario.setdefault((s["task"], s["scenario"]), (s["reason"], []))[1].append(s["policy"])
+    lines: list[str] = []
+    if skipped:
+        lines += ["## Skipped", "", "Policies that cannot serve a task (no rows for the pair):", "",
+                  "| policy | task | reason |", "|---|---|---|"]
+        lines += [f"| `{s['policy']}` | {s['task']} | {_md(s['reason'])} |" for s in skipped]
+        lines.append("")
+    if by_scenario:
+        lines += ["## Scenarios not run", "", "Scenarios without effect on a task (not evaluated there):", "",
+                  "| task | scenario | policies | reason |", "|---|---|---|---|"]
+        rank = {n: i for i, n in enumerate(scenario_order({k[1] for k in by_scenario}))}
+        for (task, scn) in sorted(by_scenario, key=lambda k: (k[0], rank[k[1]])):
+            reason, policies = by_scenario[(task, scn)]
+            lines.append(f"| {task} | {scn} | {len(policies)} | {_md(reason)} |")
+        lines.append("")
+    return lines
 
 
 def _errors_section(errors: Iterable[Mapping[str, Any]]) -> list[str]:
     errors = list(errors)
     if not errors:
         return []
-    lines = ["## Failed episodes (this run)", "", "| policy | task | seed | episode | error |", "|---|---|---|---|---|"]
-    lines += [f"| `{e['policy']}` | {e['task']} | {e['seed']} | {e['episode']} | "
+    lines = ["## Failed episodes (this run)", "", "| policy | task | scenario | seed | episode | error |",
+             "|---|---|---|---|---|---|"]
+    lines += [f"| `{e['policy']}` | {e['task']} | {e.get('scenario', '')} | {e['seed']} | {e['episode']} | "
               f"{_md(e['error'])} |" for e in errors]
     return lines + [""]
 

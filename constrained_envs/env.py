@@ -13,7 +13,7 @@ from gymnasium import spaces
 from constrained_envs.interfaces import Controller, Measurement
 from constrained_envs.metrics import Trace, episode_metrics
 from constrained_envs.model.constraints import PlaneConstraint
-from constrained_envs.scenarios import Scenario, load_scenario
+from constrained_envs.scenarios import Scenario, load_scenario, scenario_names, suite_members, suite_names
 from constrained_envs.scenarios.runtime import EpisodePlan, base_contact, needs_loop, plan_episode
 from constrained_envs.sim import ArmSimulation, ContactModel
 from constrained_envs.tasks import Task, make_task
@@ -153,6 +153,19 @@ class ConstrainedArmEnv(gym.Env):
     loop adds ``sensed_q``, ``sensed_dq``, ``sensed_force``, ``sensed_f_n`` and
     ``tau_disturbance`` to ``info["trace"]``.
 
+    Domain randomisation: ``scenario`` may also be a list or tuple of scenarios
+    (names, paths, dicts or :class:`Scenario` objects; a suite name, in the list
+    or alone, expands to :func:`~constrained_envs.scenarios.suite_members`). At
+    every reset one member of the expanded list (a repeated entry counts twice)
+    is chosen uniformly with ``np_random`` (before its
+    values are drawn, so ``reset(seed=s)`` gives the same member and draw) and
+    applied as above; ``info["scenario"]["name"]`` names the chosen member and
+    ``env.scenario`` is it (``env.scenarios`` holds all). The members share one
+    simulation: they must agree on hard vs compliant contact and on the payload
+    position (``ValueError`` otherwise); members without a payload then run with
+    a zero payload mass. A single scenario (or a list of one) behaves exactly as
+    a single scenario, with no extra draw.
+
     ## Version History
     * v0: initial release; ``scenario`` perturbations (the default changes nothing).
     """
@@ -169,7 +182,7 @@ class ConstrainedArmEnv(gym.Env):
         residual_scale: float | None = None,
         render_mode: str | None = None,
         record_trace: bool = False,
-        scenario: str | dict | Scenario | None = None,
+        scenario: str | dict | Scenario | list | tuple | None = None,
         **task_overrides: Any,
     ) -> None:
         self.task = task if isinstance(task, Task) else make_task(task, **task_overrides)
@@ -190,7 +203,10 @@ class ConstrainedArmEnv(gym.Env):
         dim = OBS_DIM + (2 if self.prior is not None else 0)
         self.observation_space = spaces.Box(-np.inf, np.inf, (dim,), np.float32)
 
-        self.scenario = load_scenario(scenario)
+        #: Every scenario of this env (one, or the members drawn from at each reset).
+        self.scenarios = load_scenarios(scenario)
+        #: The scenario of the current episode (the first member until the first reset).
+        self.scenario = self.scenarios[0]
         #: The active scenario (None when it changes nothing: the nominal env, bit for bit).
         self._scn = None if self.scenario.is_nominal else self.scenario
         #: True when the scenario acts inside the physics loop (sensors, disturbances, ...).
@@ -198,7 +214,9 @@ class ConstrainedArmEnv(gym.Env):
         n_phys = self.max_steps * self.substeps
         contact = ContactModel(**self.task.config.contact)
         payload_position = None
-        if self._scn is not None:
+        if len(self.scenarios) > 1:
+            contact, payload_position = self._check_members(n_phys)
+        elif self._scn is not None:
             contact = base_contact(self._scn, self.task.config.contact)
             payload_position = self._check_scenario(self._scn, n_phys)
         self.sim = ArmSimulation(self.task.arm, self.task.surface, dt=self.dt,
@@ -224,7 +242,8 @@ class ConstrainedArmEnv(gym.Env):
         self._scenario_info = {"name": self.scenario.name, "values": self._model_error_values(None)}
         self._plan: EpisodePlan | None = None
         self._true_measurement: Measurement | None = None
-        self._sensed = np.zeros((n_phys + 1, 7)) if self._scn_loop and self.record_trace else None
+        any_loop = any(not m.is_nominal and needs_loop(m) for m in self.scenarios)
+        self._sensed = np.zeros((n_phys + 1, 7)) if any_loop and self.record_trace else None
         self._closed = False
         self._reset_state()
         self._done = True  # until reset()
@@ -252,6 +271,23 @@ class ConstrainedArmEnv(gym.Env):
                              f"(l2 = {self.task.arm.l2} m)")
         return float(position)
 
+    def _check_members(self, n_phys: int) -> tuple[ContactModel, float | None]:
+        """Checks of a list of scenarios sharing one simulation; returns its contact and payload position."""
+        task_contact = ContactModel(**self.task.config.contact)
+        self._member_contacts = tuple(base_contact(m, self.task.config.contact) if m.has("contact")
+                                      else task_contact for m in self.scenarios)
+        kinds = {c.compliant for c in self._member_contacts}
+        if len(kinds) > 1:
+            raise ValueError("the scenarios of a list must agree on hard vs compliant contact (one simulation): "
+                             + ", ".join(f"{m.name}: {'compliant' if c.compliant else 'hard'}"
+                                         for m, c in zip(self.scenarios, self._member_contacts)))
+        positions = {m.name: self._check_scenario(m, n_phys) for m in self.scenarios if not m.is_nominal}
+        payload = {p for p in positions.values() if p is not None}
+        if len(payload) > 1:
+            raise ValueError(f"the scenarios of a list must share one payload.position (m): "
+                             f"{ {k: v for k, v in positions.items() if v is not None} }")
+        return self._member_contacts[0], (payload.pop() if payload else None)
+
     def _model_error_values(self, error: dict[str, float] | None) -> dict[str, float]:
         error = self.task.config.model_error if error is None else error
         return {f"model_error.{k}": float(v) for k, v in sorted(error.items())}
@@ -269,7 +305,14 @@ class ConstrainedArmEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         q0, dq0 = self.task.initial_state()
-        if self._scn is not None:
+        if len(self.scenarios) > 1:  # domain randomisation: choose this episode's member
+            i = int(self.np_random.integers(len(self.scenarios)))
+            self.scenario = self.scenarios[i]
+            self._scn = None if self.scenario.is_nominal else self.scenario
+            self._scn_loop = self._scn is not None and needs_loop(self._scn)
+            self._base_contact = self._member_contacts[i]
+            self._apply_scenario(self.scenario)
+        elif self._scn is not None:
             self._apply_scenario()
         self.sim.reset(q0, dq0)
         self._reset_state()
@@ -287,15 +330,21 @@ class ConstrainedArmEnv(gym.Env):
         info = self._info(kin_true, {"scenario": self.scenario_info()})
         return self._observation(m.force, m.normal_force, kin), info
 
-    def _apply_scenario(self) -> None:
-        """Draw the scenario's values with ``np_random`` and apply them (before ``sim.reset``)."""
-        scn = self._scn
+    def _apply_scenario(self, scn: Scenario | None = None) -> None:
+        """Draw the scenario's values with ``np_random`` and apply them (before ``sim.reset``).
+
+        ``scn`` (default the active scenario) is a list member: the simulation's contact and
+        payload, which a previous member may have changed, are restored where it sets none."""
+        member = scn is not None
+        scn = self._scn if scn is None else scn
         plan = self._plan = plan_episode(scn, scn.draw(self.np_random), task=self.task, dt=self.dt,
                                          n_phys=self.max_steps * self.substeps, contact=self._base_contact,
                                          rng=self.np_random)
         self._estimated_arm = self.task.arm.with_error(plan.model_error)
         if plan.contact is not None:
             self.sim.set_contact(plan.contact)
+        elif member:
+            self.sim.set_contact(self._base_contact)
         if plan.surface is not None and plan.surface is not self._nominal_surface:
             self.sim.set_surface(plan.surface)
         elif self._nominal_surface is not None:
@@ -306,12 +355,14 @@ class ConstrainedArmEnv(gym.Env):
             self._collision_plane = (*surface.normal, surface.distance)
         if plan.payload_mass is not None:
             self.sim.set_payload_mass(plan.payload_mass)
+        elif member and self.sim.payload_position is not None:
+            self.sim.set_payload_mass(0.0)
         lim = self._limit * plan.torque_scale
         self._applied_limit = (float(lim[0]), float(lim[1]))
         if plan.contact is not None and plan.contact.compliant and "contact.damping" not in plan.values:
             m_eff = plan.contact.effective_mass or self.sim.normal_effective_mass(self.task.initial_state()[0])
             plan.values["contact.damping"] = plan.contact.resolved_damping(m_eff)
-        self._scenario_info = {"name": self.scenario.name, "values": dict(plan.values)}
+        self._scenario_info = {"name": scn.name, "values": dict(plan.values)}
 
     def step(self, action):
         if self._done:
@@ -724,6 +775,23 @@ def _check_rates(sim_hz: int, control_hz: int) -> tuple[int, int]:
     if sim_hz % control_hz:
         raise ValueError(f"sim_hz ({sim_hz}) must be a multiple of control_hz ({control_hz})")
     return int(sim_hz), int(control_hz)
+
+
+def load_scenarios(scenario: Any) -> tuple[Scenario, ...]:
+    """The env's scenarios (``scenario=`` of :class:`ConstrainedArmEnv`): one for a single scenario,
+    the members of a suite name, or the expanded entries of a list (``ValueError`` for unknown names)."""
+    def expand(item: Any) -> list[Scenario]:
+        if isinstance(item, str) and item not in scenario_names() and item in suite_names():
+            return [load_scenario(m) for m in suite_members(item)]
+        return [load_scenario(item)]
+
+    if isinstance(scenario, (list, tuple)):
+        if not scenario:
+            raise ValueError("scenario list is empty")
+        members = [m for item in scenario for m in expand(item)]
+    else:
+        members = expand(scenario)
+    return tuple(members)
 
 
 def _check_action(action: Any) -> tuple[float, float]:

@@ -1,7 +1,7 @@
 """The project's main job: every baseline on every task, then SAC, PPO and residual SAC.
 
     python scripts/compare.py [--budget small|full|smoke] [--skip-training] [--out results/compare]
-                              [--workers 2] [--no-progress]
+                              [--workers 2] [--scenario nominal friction ...] [--no-progress]
 
 1. Every registered baseline on all five tasks (a baseline that cannot serve
    a task is listed as skipped), plus ``name@paper`` wherever the baseline's
@@ -13,9 +13,12 @@
    ``configs/agents/residual_sac.yaml``: ``parra_vega_force`` on WallPolish,
    ``parra_vega_fine`` on FineMotion) into ``<out>/runs/<algo>/<Task>_<seed>``.
    A finished run (``model.zip``) is reused, an interrupted one resumed.
-3. Evaluates everything into ``<out>/episodes.csv``, ``summary.md`` (post-transient
-   errors and termination counts beside returns) and ``*.png``; traces of the
-   first episode of each policy and task go to ``<out>/traces/`` for the plots.
+3. Evaluates everything (on each scenario of ``--scenario``: scenario or suite
+   names, default ``nominal``; agents keep training on the nominal env, their
+   config's ``env_kwargs``) into ``<out>/episodes.csv``, ``summary.md`` (post-transient
+   errors and termination counts beside returns; with several scenarios a
+   degradation table) and ``*.png``; traces of the first episode of each policy
+   and task (on the first scenario) go to ``<out>/traces/`` for the plots.
 
 Budgets (embedded defaults, :data:`BUDGETS`): ``small`` fits in 30 min on 2
 cores with one process per core; ``full`` uses the step counts SPEC §7 calls a
@@ -41,6 +44,8 @@ from agents.evaluation import (  # noqa: E402
     Job,
     PolicySpec,
     env_id_of,
+    expand_scenarios,
+    known_scenarios,
     parse_policy,
     plan_jobs,
     run_jobs,
@@ -81,13 +86,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--skip-training", action="store_true", help="evaluate the baselines only")
     p.add_argument("--out", type=Path, default=ROOT / "results" / "compare", help="output directory")
     p.add_argument("--workers", type=int, default=2, help="processes (default 2: one per core)")
+    p.add_argument("--scenario", "--scenarios", dest="scenario", nargs="+", default=["nominal"],
+                   help="evaluation scenario or suite names (a suite expands to its members; default nominal); "
+                        + known_scenarios())
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
     return p
 
 
 # --- baselines ---------------------------------------------------------------------------------
-def baseline_jobs(budget: Budget, out: Path) -> tuple[list[Job], list[dict[str, str]]]:
-    """Every baseline on every task, and ``name@paper`` where the gain file has labelled sets."""
+def baseline_jobs(budget: Budget, out: Path, scenarios: list[str] | tuple[str, ...] = ("nominal",),
+                  ) -> tuple[list[Job], list[dict[str, str]]]:
+    """Every baseline on every task and scenario, and ``name@paper`` where the gain file has labelled sets."""
     from baselines import controller_names, load_gains
 
     jobs, not_run = [], []
@@ -98,7 +107,8 @@ def baseline_jobs(budget: Budget, out: Path) -> tuple[list[Job], list[dict[str, 
         if paper_tasks:
             pairs.append((parse_policy(f"{name}@paper"), paper_tasks))
         for spec, spec_tasks in pairs:
-            j, n = plan_jobs([spec], spec_tasks, list(budget.eval_seeds), budget.episodes, "nominal", out_dir=out)
+            j, n = plan_jobs([spec], spec_tasks, list(budget.eval_seeds), budget.episodes, list(scenarios),
+                             out_dir=out)
             jobs += j
             not_run += n
     return jobs, not_run
@@ -167,22 +177,26 @@ def train_all(budget: Budget, out: Path, workers: int) -> list[str]:
     return failures
 
 
-def agent_jobs(budget: Budget, out: Path) -> list[Job]:
-    """Jobs for every finished training run (on its own task)."""
-    jobs = []
+def agent_jobs(budget: Budget, out: Path, scenarios: list[str] | tuple[str, ...] = ("nominal",),
+               ) -> tuple[list[Job], list[dict[str, str]]]:
+    """Jobs for every finished training run (on its own task, every scenario), and the scenarios not run."""
+    jobs, not_run = [], []
     for _, task, _, run_dir in training_runs(budget, out):
         if not (run_dir / "model.zip").is_file():
             continue
         spec: PolicySpec = parse_policy(str(run_dir))
-        jobs += plan_jobs([spec], [task], list(budget.eval_seeds), budget.episodes, "nominal", out_dir=out)[0]
-    return jobs
+        j, n = plan_jobs([spec], [task], list(budget.eval_seeds), budget.episodes, list(scenarios), out_dir=out)
+        jobs += j
+        not_run += n
+    return jobs, not_run
 
 
 # --- main --------------------------------------------------------------------------------------
 def with_first_traces(jobs: list[Job], budget: Budget) -> list[Job]:
-    """Record the trace of the first episode of each policy and task only (for the plots)."""
+    """Record the trace of the first episode of each policy and task only, on the first scenario (plots)."""
     first = budget.eval_seeds[0]
-    return [replace(j, record_trace=j.seed == first and j.episode == 0) for j in jobs]
+    scenario = jobs[0].scenario if jobs else "nominal"
+    return [replace(j, record_trace=j.seed == first and j.episode == 0 and j.scenario == scenario) for j in jobs]
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -196,27 +210,31 @@ def main(argv: list[str] | None = None) -> int:
         if out.exists() and not out.is_dir():
             raise ValueError(f"--out {out} exists and is not a directory")
         check_header(out / EPISODES_CSV)
-        jobs, not_run = baseline_jobs(budget, out)
+        scenarios = expand_scenarios(args.scenario)
+        jobs, not_run = baseline_jobs(budget, out, scenarios)
     except ValueError as exc:
         parser.error(str(exc))
     t0 = time.perf_counter()
     progress = not args.no_progress
-    print(f"evaluating {len({j.spec.label for j in jobs})} baseline policies on {len(task_names())} tasks")
+    print(f"evaluating {len({j.spec.label for j in jobs})} baseline policies on {len(task_names())} tasks "
+          f"and {len(scenarios)} scenario(s)")
     report = run_jobs(with_first_traces(jobs, budget), out, workers=args.workers, progress=progress,
                       not_run=not_run)
     errors = list(report.errors)
     train_failures: list[str] = []
     if not args.skip_training:
         train_failures = train_all(budget, out, args.workers)
-        ajobs = agent_jobs(budget, out)
+        ajobs, anot_run = agent_jobs(budget, out, scenarios)
         print(f"evaluating {len({j.spec.label for j in ajobs})} trained agents")
-        errors += run_jobs(with_first_traces(ajobs, budget), out, workers=args.workers, progress=progress).errors
+        errors += run_jobs(with_first_traces(ajobs, budget), out, workers=args.workers, progress=progress,
+                           not_run=anot_run).errors
     from agents.plots import plot_all
     from agents.summary import write_summary
 
     notes = [f"budget `{args.budget}`: training steps {budget.timesteps}, training seeds "
              f"{list(budget.train_seeds)}, evaluation seeds {list(budget.eval_seeds)} x {budget.episodes} "
              f"episode(s)" + (" (training skipped)" if args.skip_training else ""),
+             f"scenarios: {', '.join(scenarios)}",
              "agents are evaluated on the task they were trained on; `residual_sac` runs on its prior "
              "(configs/agents/residual_sac.yaml)"]
     notes += [f"FAILED: {f}" for f in train_failures]
@@ -224,7 +242,8 @@ def main(argv: list[str] | None = None) -> int:
     pngs = plot_all(out)
     print(f"done in {time.perf_counter() - t0:.0f} s: {out / EPISODES_CSV}, {summary}, {len(pngs)} plots")
     for e in errors:
-        print(f"FAILED {e['policy']} on {e['task']} seed {e['seed']} episode {e['episode']}: {e['error']}",
+        print(f"FAILED {e['policy']} on {e['task']} ({e['scenario']}) seed {e['seed']} episode {e['episode']}: "
+              f"{e['error']}",
               file=sys.stderr)
     return 1 if errors or train_failures else 0
 

@@ -2,12 +2,16 @@
 
     python scripts/evaluate.py --policies pd parra_vega_force runs/sac/WallPolish_0 \\
         --tasks WallPolish FineMotion --seeds 0 1 --episodes 2 --out results/eval \\
-        [--workers 2] [--traces] [--scenario nominal] [--no-plots] [--no-progress]
+        [--workers 2] [--traces] [--scenario nominal friction sensor_noise] [--no-plots] [--no-progress]
 
 A policy is a baseline name (``name@paper`` for the paper gain set) or a run
-directory; tasks are task names (or env IDs). Writes ``<out>/episodes.csv``
+directory; tasks are task names (or env IDs). ``--scenario`` takes one or more
+scenario names or suite names (a suite runs each of its members; names of
+``configs/scenarios/*.yaml``, default ``nominal``); every (policy, task, seed,
+episode, scenario) is one job, and a scenario that only perturbs a surface is
+not run on a task without one. Writes ``<out>/episodes.csv``
 (one row per episode, see :mod:`agents.results`), ``summary.md``, ``*.png``,
-``skipped.csv`` when a baseline cannot serve a task, and with ``--traces``
+``skipped.csv`` when a baseline cannot serve a task (or a scenario is not run), and with ``--traces``
 one ``traces/*.npz`` per episode. Rerunning the same command resumes: finished
 episodes are not re-run. Bad input exits with status 2 before anything is
 written; status 1 when some episodes failed (the others are kept).
@@ -25,9 +29,9 @@ if str(ROOT) not in sys.path:  # run as a script: make the repository importable
 
 from agents.evaluation import (  # noqa: E402
     AGENT,
-    SCENARIOS,
     check_agent,
-    check_scenario,
+    expand_scenarios,
+    known_scenarios,
     parse_policy,
     plan_jobs,
     resolve_task,
@@ -49,7 +53,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", type=Path, default=Path("results/eval"), help="output directory")
     p.add_argument("--workers", type=int, default=1, help="worker processes (default: 1)")
     p.add_argument("--traces", action="store_true", help="save a physics-rate trace per episode (plots)")
-    p.add_argument("--scenario", default="nominal", help=f"scenario name (available: {', '.join(SCENARIOS)})")
+    p.add_argument("--scenario", "--scenarios", dest="scenario", nargs="+", default=["nominal"],
+                   help="scenario or suite names (a suite expands to its members; default nominal); "
+                        + known_scenarios())
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     return p
@@ -57,7 +63,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def prepare(args: argparse.Namespace):
     """Validate every input (``ValueError`` with a clear message); writes nothing."""
-    scenario = check_scenario(args.scenario)
+    scenarios = expand_scenarios(args.scenario)
     tasks = list(dict.fromkeys(resolve_task(t) for t in args.tasks))
     specs = [parse_policy(p) for p in args.policies]
     if len(set(args.seeds)) != len(args.seeds):
@@ -67,7 +73,7 @@ def prepare(args: argparse.Namespace):
     if args.out.exists() and not args.out.is_dir():
         raise ValueError(f"--out {args.out} exists and is not a directory")
     check_header(args.out / EPISODES_CSV)
-    jobs, not_run = plan_jobs(specs, tasks, list(args.seeds), args.episodes, scenario,
+    jobs, not_run = plan_jobs(specs, tasks, list(args.seeds), args.episodes, scenarios,
                               out_dir=args.out, record_trace=args.traces)
     for spec in specs:
         if spec.kind == AGENT:
@@ -90,7 +96,10 @@ def main(argv: list[str] | None = None) -> int:
         return 130
     from agents.summary import write_summary
 
-    summary = write_summary(args.out, errors=report.errors)
+    scenarios = list(dict.fromkeys(j.scenario for j in jobs))
+    notes = [f"this run: seeds {list(args.seeds)} x {args.episodes} episode(s); scenarios "
+             f"{', '.join(args.scenario)} ({len(scenarios)} scenarios; drawn values per row in `scenario_values`)"]
+    summary = write_summary(args.out, errors=report.errors, notes=notes)
     pngs = []
     if not args.no_plots:
         from agents.plots import plot_all
@@ -99,10 +108,13 @@ def main(argv: list[str] | None = None) -> int:
     ran = report.written
     rate = f", {ran / report.seconds:.2f} episodes/s" if ran and report.seconds > 0 else ""
     print(f"{ran} episodes evaluated ({report.already_done} already in the CSV){rate}; "
-          f"{len(report.skipped)} policy/task pairs skipped; {len(report.errors)} failed")
+          f"{len(report.skipped)} policy/task pairs skipped; "
+          f"{sum(1 for n in not_run if n.get('scenario'))} policy/task/scenario triples not run (no effect); "
+          f"{len(report.errors)} failed")
     print(f"wrote {args.out / EPISODES_CSV}, {summary}" + (f" and {len(pngs)} plots" if pngs else ""))
     for e in report.errors:
-        print(f"FAILED {e['policy']} {e['task']} seed {e['seed']} episode {e['episode']}: {e['error']}",
+        print(f"FAILED {e['policy']} {e['task']} {e['scenario']} seed {e['seed']} episode {e['episode']}: "
+              f"{e['error']}",
               file=sys.stderr)
     return 1 if report.errors else 0
 

@@ -4,6 +4,7 @@
     python scripts/train.py --algo sac --env constrained_envs/WallPolish-v0 --timesteps 5000 \
         --set policy_kwargs.net_arch=[64,64] --set learning_rate=1e-3
     python scripts/train.py --algo sac --env constrained_envs/WallPolish-v0 --resume
+    python scripts/train.py --algo sac --env constrained_envs/WallPolish-v0 --scenario friction sensor_noise
 
 Hyperparameters come from ``configs/agents/<algo>.yaml`` (rl-baselines3-zoo
 format: the env's entry, else ``default``), then ``--set key=value``
@@ -13,6 +14,15 @@ directory ``runs/<algo>/<EnvName>_<seed>/`` is created; its layout is
 described in :mod:`agents.run_dir`. ``--resume`` continues from the latest
 checkpoint to the same total number of env steps. Exit codes: 0 done,
 2 bad input (message on stderr, nothing written), 1 training failed.
+
+Domain randomisation: ``--scenario NAME [NAME ...]`` (scenario or suite names
+of ``configs/scenarios``) sets ``env_kwargs.scenario`` (recorded in
+``config.yaml``; the same as ``--set env_kwargs.scenario=friction`` or
+``--set 'env_kwargs.scenario=[friction, sensor_noise]'``): every training env
+then draws one member uniformly at each reset. The evaluation env of the
+training run (``eval/evaluations.npz``) stays nominal unless
+``--eval-scenario`` is given, so learning curves compare across runs with and
+without randomisation (see :mod:`agents.run_dir`).
 """
 
 from __future__ import annotations
@@ -44,6 +54,7 @@ from agents.run_dir import (  # noqa: E402
     append_command,
     config_yaml,
     default_run_dir,
+    eval_env_kwargs,
     load_config,
     resolve_config,
 )
@@ -61,6 +72,11 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override a config key; YAML value, dotted keys nest (repeatable):\n"
                         "  --set policy_kwargs.net_arch=[64,64] --set env_kwargs.residual_scale=0.1")
+    p.add_argument("--scenario", nargs="+", metavar="NAME",
+                   help="domain randomisation: scenario or suite names drawn uniformly at every reset\n"
+                        "(sets env_kwargs.scenario; a suite expands to its members)")
+    p.add_argument("--eval-scenario", nargs="+", metavar="NAME",
+                   help="scenario(s) of the training evaluation env (default: nominal)")
     p.add_argument("--run-dir", type=Path, help="run directory (default runs/<algo>/<EnvName>_<seed>)")
     p.add_argument("--runs-root", type=Path, default=Path("runs"), help="root of the default run directory")
     p.add_argument("--resume", action="store_true", help="continue from the latest checkpoint to the same total")
@@ -95,7 +111,8 @@ def _train_new(args: argparse.Namespace, command: list[str]) -> int:
         args.algo, args.env, config=args.config, overrides=args.overrides, seed=seed,
         n_timesteps=args.timesteps, n_envs=args.n_envs, eval_freq=args.eval_freq,
         n_eval_episodes=args.eval_episodes, checkpoint_freq=args.checkpoint_freq,
-        torch_threads=args.torch_threads, vec_env=args.vec_env,
+        torch_threads=args.torch_threads, vec_env=args.vec_env, scenario=args.scenario,
+        eval_scenario=args.eval_scenario,
     )
     run_dir = args.run_dir or default_run_dir(config.algo, config.env_id, config.seed, args.runs_root)
     if run_dir.exists() and not run_dir.is_dir():
@@ -120,14 +137,17 @@ def _train_new(args: argparse.Namespace, command: list[str]) -> int:
     run_dir.mkdir(parents=True, exist_ok=True)
     (run_dir / CONFIG_FILE).write_text(config_text)
     append_command(run_dir, command)
-    print(f"training {config.algo} on {config.env_id} for {config.n_timesteps} steps into {run_dir}")
+    scenario = config.env_kwargs.get("scenario")
+    print(f"training {config.algo} on {config.env_id} for {config.n_timesteps} steps into {run_dir}"
+          + (f" (scenarios {scenario!r} drawn at every reset)" if scenario is not None else ""))
     return _learn(model, config, run_dir, env, eval_env, args, fresh=True)
 
 
 def _resume(args: argparse.Namespace, command: list[str]) -> int:
-    if args.overrides or args.config or args.timesteps is not None or args.n_envs is not None or args.overwrite:
-        raise ValueError("--resume uses the run's config.yaml: --config, --set, --timesteps, --n-envs and "
-                         "--overwrite are not allowed with it")
+    if args.overrides or args.config or args.timesteps is not None or args.n_envs is not None or args.overwrite \
+            or args.scenario or args.eval_scenario:
+        raise ValueError("--resume uses the run's config.yaml: --config, --set, --timesteps, --n-envs, --scenario, "
+                         "--eval-scenario and --overwrite are not allowed with it")
     algo_class(args.algo)
     run_dir = args.run_dir or default_run_dir(args.algo, args.env, 0 if args.seed is None else args.seed,
                                               args.runs_root)
@@ -175,8 +195,10 @@ def _make_envs(config: RunConfig, wrap_normalize: bool = True):
                                 normalize=normalize, gamma=gamma, vec_env=config.vec_env)
     except TypeError as exc:  # e.g. an env keyword the env does not take
         raise ValueError(f"cannot make {config.env_id} with env_kwargs {config.env_kwargs}: {exc}") from exc
-    eval_env = make_training_env(config.env_id, config.env_kwargs, n_envs=1, seed=config.seed + EVAL_SEED_OFFSET,
-                                 normalize=config.normalize, gamma=gamma, eval_env=True)
+    # the evaluation env is nominal unless eval_scenario is set (agents.run_dir.eval_env_kwargs)
+    eval_env = make_training_env(config.env_id, eval_env_kwargs(config), n_envs=1,
+                                 seed=config.seed + EVAL_SEED_OFFSET, normalize=config.normalize, gamma=gamma,
+                                 eval_env=True)
     return env, eval_env
 
 
