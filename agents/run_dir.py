@@ -309,7 +309,7 @@ def _scenario_value(names: Iterable[str]) -> str | list[str]:
 
 def check_scenario_value(what: str, value: Any) -> None:
     """``ValueError`` naming ``what`` and the known names if the env would reject ``value`` as ``scenario=``."""
-    from constrained_envs.env import load_scenarios
+    from constrained_envs.scenarios import load_scenarios
 
     try:
         load_scenarios(value)

@@ -93,3 +93,9 @@ class Controller(Protocol):
 
     def signals(self) -> dict[str, float]:
         """Internal signals of the last call for logging (sliding surfaces, estimates, ...)."""
+
+
+def measurement_from_row(row: tuple[float, ...]) -> Measurement:
+    """A :class:`Measurement` from the first eight trace columns."""
+    t, q1, q2, w1, w2, fx, fz, fn = row[:8]
+    return Measurement(t, np.array((q1, q2)), np.array((w1, w2)), np.array((fx, fz)), fn)

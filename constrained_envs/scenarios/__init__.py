@@ -193,5 +193,22 @@ def load_scenario(scenario: str | Path | Mapping[str, Any] | Scenario | None) ->
     raise ValueError(f"unknown scenario {text!r}; known scenarios: {list(known)}; suites: {list(suites)}")
 
 
-__all__ = ["FIELDS", "SCENARIO_DIR", "SECTIONS", "Field", "Scenario", "load_scenario", "scenario_names",
-           "suite_members", "suite_names"]
+__all__ = ["FIELDS", "SCENARIO_DIR", "SECTIONS", "Field", "Scenario", "load_scenario", "load_scenarios",
+           "scenario_names", "suite_members", "suite_names"]
+
+
+def load_scenarios(scenario: Any) -> tuple[Scenario, ...]:
+    """The env's scenarios (``scenario=`` of :class:`ConstrainedArmEnv`): one for a single scenario,
+    the members of a suite name, or the expanded entries of a list (``ValueError`` for unknown names)."""
+    def expand(item: Any) -> list[Scenario]:
+        if isinstance(item, str) and item not in scenario_names() and item in suite_names():
+            return [load_scenario(m) for m in suite_members(item)]
+        return [load_scenario(item)]
+
+    if isinstance(scenario, (list, tuple)):
+        if not scenario:
+            raise ValueError("scenario list is empty")
+        members = [m for item in scenario for m in expand(item)]
+    else:
+        members = expand(scenario)
+    return tuple(members)
