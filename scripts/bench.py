@@ -199,12 +199,13 @@ def training_rate(algo: str, n_envs: int, timesteps: int) -> float:
 
 
 def bench_training(quick: bool) -> list[Row]:
-    """SAC and PPO training throughput with 1 and 2 envs (one repeat each: minutes per figure)."""
+    """SAC and PPO training throughput with 1 and 2 envs (median of 3 repeats; 1 with ``--quick``)."""
+    reps = 1 if quick else 3
     rows = []
     for algo, steps in (("sac", 600 if quick else 3000), ("ppo", 4096 if quick else 16384)):
         for n_envs in (1, 2):
-            rate = training_rate(algo, n_envs, steps)
-            rows.append(Row("training", algo, "WallPolish", f"env_steps_per_s_{n_envs}env", rate, "1/s", 1))
+            rate = median_of(reps, training_rate, algo, n_envs, steps)
+            rows.append(Row("training", algo, "WallPolish", f"env_steps_per_s_{n_envs}env", rate, "1/s", reps))
     return rows
 
 
@@ -224,12 +225,12 @@ def evaluation_rate(workers: int, seeds: int) -> float:
 
 
 def bench_evaluation(quick: bool) -> list[Row]:
-    """Evaluation throughput with 1 and 2 worker processes and the scaling ratio."""
-    seeds = 1 if quick else 2
-    one, two = evaluation_rate(1, seeds), evaluation_rate(2, seeds)
-    return [Row("evaluation", "baselines", "all", "episodes_per_s_1worker", one, "1/s", 1),
-            Row("evaluation", "baselines", "all", "episodes_per_s_2workers", two, "1/s", 1),
-            Row("evaluation", "baselines", "all", "scaling_2_over_1", two / one, "x", 1)]
+    """Evaluation throughput with 1 and 2 worker processes and the scaling ratio (median of 3 repeats)."""
+    seeds, reps = (1, 1) if quick else (2, 3)
+    one, two = median_of(reps, evaluation_rate, 1, seeds), median_of(reps, evaluation_rate, 2, seeds)
+    return [Row("evaluation", "baselines", "all", "episodes_per_s_1worker", one, "1/s", reps),
+            Row("evaluation", "baselines", "all", "episodes_per_s_2workers", two, "1/s", reps),
+            Row("evaluation", "baselines", "all", "scaling_2_over_1", two / one, "x", reps)]
 
 
 def machine_description() -> str:
