@@ -1,35 +1,20 @@
-"""Policy specs and the evaluation episode loop (one CSV row per episode, SPEC §5).
+"""The evaluation episode loop and the job runner (one CSV row per episode, SPEC §5).
 
-A *policy spec* is a string:
-
-* a baseline name from :func:`baselines.controller_names` (``pd``,
-  ``parra_vega_force``), optionally ``name@paper`` / ``name@stable`` for a
-  labelled gain set of ``configs/baselines/<name>.yaml``. Baselines run
-  through the env's per-physics-step hook (``prior=controller,
-  residual_scale=0``), so they act at ``sim_hz`` as designed;
-* a trained run directory (``runs/sac/WallPolish_0``: ``model.zip`` and
-  ``config.yaml`` with ``algo``, ``env_id``, ``env_kwargs``, ``seed``), loaded
-  with :func:`agents.run_dir.load_agent` and run with ``predict`` on
-  :func:`agents.run_dir.make_eval_env` (observations normalised as in
-  training), deterministically. An agent is evaluated on its own task only.
+What is evaluated (policy specs, tasks, scenarios, the job list) is :mod:`agents.specs`.
+Baselines run through the env's per-physics-step hook (``prior=controller,
+residual_scale=0``), so they act at ``sim_hz`` as designed; agents are loaded with
+:func:`agents.run_dir.load_agent` and run deterministically with ``predict`` on
+:func:`agents.run_dir.make_eval_env` (observations normalised as in training).
 
 Episode ``e`` of seed ``s`` calls ``reset(seed=s·1000 + e)``. A baseline that
-cannot serve a task (``ValueError`` when built or reset, e.g. a force
-controller on a task without a surface) raises :class:`NotApplicable`;
-:func:`run_job` turns it into a *skip* record, so a sweep never crashes on it.
-
-Scenarios (:mod:`constrained_envs.scenarios`): a job runs one named scenario
-(``scenario=`` of the env, for baselines through ``gym.make`` and for agents
-as a :func:`agents.run_dir.make_eval_env` override, so an agent trained with
-domain randomisation is evaluated on that one scenario). The scenario's values
-are drawn from the episode's reset seed, so seeds differ under ranged
-scenarios. :func:`expand_scenarios` turns scenario and suite names into
-scenario names; a scenario that only perturbs the contact or the surface
-(``contact``/``surface`` sections) has no effect on a task without a surface
-and is not run there (:func:`scenario_skip_reason`; listed in ``skipped.csv``).
-The row holds the scenario's name and its drawn values
-(``scenario_values``: the flat ``episode_metrics["scenario_values"]`` dict as
-compact JSON with sorted keys, see :mod:`agents.results`).
+cannot serve a task (``ValueError`` when built, e.g. a force controller on a task
+without a surface) raises :class:`~agents.specs.NotApplicable`; :func:`run_job`
+turns it into a *skip* record, so a sweep never crashes on it. A job runs one
+named scenario (``scenario=`` of the env, for agents as a ``make_eval_env``
+override, so an agent trained with domain randomisation is evaluated on that
+one scenario); its values are drawn from the episode's reset seed. The row holds
+the scenario's name and its drawn values (``scenario_values``: compact JSON with
+sorted keys, see :mod:`agents.results`).
 """
 
 from __future__ import annotations
@@ -41,10 +26,9 @@ import signal
 import sys
 import time
 import traceback
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
-from functools import cache
 from pathlib import Path
 from typing import Any
 
@@ -52,214 +36,33 @@ import numpy as np
 
 from agents.results import (
     EPISODES_CSV,
-    KEY_COLUMNS,
-    Key,
     ResultsWriter,
     remove_stale_temporaries,
     save_trace,
     trace_path,
     write_skipped,
 )
+from agents.specs import (
+    BASELINE,
+    EPISODE_SEED_STRIDE,
+    Job,
+    NotApplicable,
+    PolicySpec,
+    check_scenario,
+    env_id_of,
+    parse_policy,
+    task_name,
+)
 from constrained_envs.metrics import METRIC_COLUMNS
 
-BASELINE, AGENT = "baseline", "agent"
-#: Scenario sections that act on the tool-surface contact or the surface only (no effect without a surface).
-SURFACE_SECTIONS = ("contact", "surface")
-#: Episodes per seed: ``reset(seed=seed · EPISODE_SEED_STRIDE + episode)``.
-EPISODE_SEED_STRIDE = 1000
-ENV_PREFIX, ENV_SUFFIX = "constrained_envs/", "-v0"
 #: Thread-count variables set to 1 for worker processes (one process per core).
 THREAD_VARIABLES = ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS")
-
-
-class NotApplicable(Exception):
-    """The policy cannot serve this task (reported as skipped, not as a failure)."""
-
-
-@dataclass(frozen=True)
-class PolicySpec:
-    """A parsed policy spec; ``label`` is the CSV ``policy`` value.
-
-    Baselines: ``controller`` and ``gain_set`` (``None`` = the file's default).
-    Agents: ``run_dir`` (absolute), ``algo`` and the training ``env_id``.
-    """
-
-    text: str
-    label: str
-    kind: str
-    controller: str | None = None
-    gain_set: str | None = None
-    run_dir: str | None = None
-    algo: str | None = None
-    env_id: str | None = None
-
-    @property
-    def task(self) -> str | None:
-        """The task an agent was trained on (``None`` for a baseline)."""
-        return task_name(self.env_id) if self.env_id else None
-
-
-@dataclass(frozen=True)
-class Job:
-    """One episode to evaluate; ``write_row=False`` re-runs a finished episode for its trace only."""
-
-    spec: PolicySpec
-    task: str
-    seed: int
-    episode: int
-    scenario: str = "nominal"
-    out_dir: str | None = None
-    record_trace: bool = False
-    write_row: bool = True
-
-    @property
-    def key(self) -> Key:
-        return (self.spec.label, self.task, self.seed, self.episode, self.scenario)
-
-
-# --- specs, tasks, scenarios -----------------------------------------------------------------
-def task_names() -> tuple[str, ...]:
-    from constrained_envs.tasks import TASK_NAMES
-
-    return tuple(TASK_NAMES)
-
-
-def env_id_of(task: str) -> str:
-    return f"{ENV_PREFIX}{task}{ENV_SUFFIX}"
-
-
-def task_name(env_id: str) -> str:
-    """``constrained_envs/WallPolish-v0`` -> ``WallPolish`` (``ValueError`` if not one of ours)."""
-    name = env_id.removeprefix(ENV_PREFIX).removesuffix(ENV_SUFFIX)
-    if env_id != env_id_of(name) or name not in task_names():
-        raise ValueError(f"unknown env id {env_id!r}; known: {[env_id_of(t) for t in task_names()]}")
-    return name
-
-
-def resolve_task(text: str) -> str:
-    """A task name from ``WallPolish``, ``WallPolish-v0`` or ``constrained_envs/WallPolish-v0``."""
-    name = text.removeprefix(ENV_PREFIX).removesuffix(ENV_SUFFIX)
-    if name not in task_names():
-        raise ValueError(f"unknown task {text!r}; known: {list(task_names())}")
-    return name
-
-
-def known_scenarios() -> str:
-    """The known scenario and suite names, for error messages and ``--help``."""
-    from constrained_envs.scenarios import scenario_names, suite_names
-
-    return f"scenarios: {', '.join(scenario_names())}; suites: {', '.join(suite_names())}"
-
-
-def check_scenario(scenario: str | None) -> str:
-    """A scenario name of :func:`constrained_envs.scenarios.scenario_names` (``None`` = ``nominal``)."""
-    from constrained_envs.scenarios import scenario_names, suite_members, suite_names
-
-    scenario = "nominal" if scenario is None else str(scenario)
-    if scenario in scenario_names():
-        return scenario
-    if scenario in suite_names():
-        raise ValueError(f"{scenario!r} is a scenario suite (members {list(suite_members(scenario))}): "
-                         "expand it with expand_scenarios")
-    raise ValueError(f"unknown scenario {scenario!r}; known {known_scenarios()}")
-
-
-def expand_scenarios(names: str | Sequence[str] | None) -> list[str]:
-    """Scenario names from scenario and suite names (a suite gives its members), in order, without repeats.
-
-    A name that is both a scenario and a suite (``nominal``, ``paper``) is the scenario. Unknown
-    names are a ``ValueError`` listing the known scenarios and suites.
-    """
-    from constrained_envs.scenarios import scenario_names, suite_members, suite_names
-
-    names = ["nominal"] if names is None else [names] if isinstance(names, str) else list(names)
-    if not names:
-        raise ValueError("no scenario given")
-    out: list[str] = []
-    unknown = []
-    for name in names:
-        if name in scenario_names():
-            out.append(name)
-        elif name in suite_names():
-            out += suite_members(name)
-        else:
-            unknown.append(name)
-    if unknown:
-        raise ValueError(f"unknown scenario(s) {unknown}; known {known_scenarios()}")
-    return list(dict.fromkeys(out))
-
-
-@cache
-def _task_has_surface(task: str) -> bool:
-    from constrained_envs.tasks import make_task
-
-    return make_task(task).surface is not None
-
-
-def scenario_skip_reason(task: str, scenario: str) -> str | None:
-    """Why ``scenario`` is not run on ``task`` (it only perturbs a surface the task lacks), or ``None``."""
-    from constrained_envs.scenarios import load_scenario
-
-    scn = load_scenario(scenario)
-    sections = {k.split(".", 1)[0] for k in scn.params}
-    if sections and sections <= set(SURFACE_SECTIONS) and not _task_has_surface(task):
-        return (f"scenario {scenario!r} only perturbs the {'/'.join(sorted(sections))} and task {task!r} "
-                "has no surface (no effect)")
-    return None
 
 
 def scenario_values_json(values: dict[str, Any]) -> str:
     """The flat drawn-values dict as compact JSON with sorted keys (the ``scenario_values`` column)."""
     return json.dumps(values, sort_keys=True, separators=(",", ":"),
                       default=lambda v: v.item() if isinstance(v, np.generic) else str(v))
-
-
-def parse_policy(text: str) -> PolicySpec:
-    """A :class:`PolicySpec` from a baseline name (``name[@gain_set]``) or a run directory.
-
-    Raises ``ValueError`` naming the known baselines for an unknown name, and
-    saying what is missing for a run directory that is not usable.
-    """
-    from baselines import controller_names
-    from baselines.base import GAIN_SETS
-
-    name, at, gain_set = text.partition("@")
-    known = controller_names()
-    if name in known:
-        if at and gain_set not in GAIN_SETS:
-            raise ValueError(f"unknown gain set {gain_set!r} in {text!r}; known: {list(GAIN_SETS)}")
-        return PolicySpec(text=text, label=text, kind=BASELINE, controller=name, gain_set=gain_set or None)
-    path = Path(text).expanduser()
-    if os.sep in text or "/" in text or path.exists():
-        return _parse_run_dir(text, path)
-    raise ValueError(
-        f"unknown policy {text!r}: not a baseline (known: {', '.join(known)}; "
-        f"'name@paper' for a paper gain set) and not an existing run directory"
-    )
-
-
-def _parse_run_dir(text: str, path: Path) -> PolicySpec:
-    import yaml
-
-    if not path.is_dir():
-        raise ValueError(f"run directory {text!r} does not exist")
-    missing = [f for f in ("model.zip", "config.yaml") if not (path / f).is_file()]
-    if missing:
-        raise ValueError(f"run directory {text!r} lacks {missing} (not a finished training run?)")
-    try:
-        config = yaml.safe_load((path / "config.yaml").read_text())
-    except yaml.YAMLError as exc:
-        raise ValueError(f"{path / 'config.yaml'} is not valid YAML: {exc}") from None
-    if not isinstance(config, dict) or not {"algo", "env_id"} <= set(config):
-        raise ValueError(f"{path / 'config.yaml'} must hold at least 'algo' and 'env_id'")
-    env_id = str(config["env_id"])
-    try:
-        task_name(env_id)
-    except ValueError as exc:
-        raise ValueError(f"run directory {text!r} was trained on an incompatible env: {exc}") from None
-    full = path.resolve()
-    return PolicySpec(text=text, label=f"{full.parent.name}/{full.name}", kind=AGENT,
-                      run_dir=str(full), algo=str(config["algo"]), env_id=env_id)
 
 
 def check_agent(spec: PolicySpec) -> None:
@@ -279,47 +82,6 @@ def check_agent(spec: PolicySpec) -> None:
                              f"{tuple(want.shape)}, its eval env gives {tuple(have.shape)}")
     finally:
         env.close()
-
-
-def plan_jobs(
-    specs: list[PolicySpec], tasks: list[str], seeds: list[int], episodes: int,
-    scenario: str | Sequence[str] = "nominal", out_dir: str | Path | None = None, record_trace: bool = False,
-) -> tuple[list[Job], list[dict[str, str]]]:
-    """Every (policy, task, seed, episode, scenario) job, and the pairs not evaluated.
-
-    ``scenario`` is one name or several (scenario or suite names, see
-    :func:`expand_scenarios`). Agents only run on the task they were trained
-    on; an agent whose task is not among ``tasks`` is a ``ValueError``. A
-    scenario without effect on a task (:func:`scenario_skip_reason`) is not
-    run there: it is a ``not_run`` record with its ``scenario``.
-    """
-    scenarios = expand_scenarios(scenario)
-    if episodes < 1 or episodes > EPISODE_SEED_STRIDE:
-        raise ValueError(f"episodes must be in 1..{EPISODE_SEED_STRIDE}, got {episodes}")
-    if any(s < 0 for s in seeds):
-        raise ValueError(f"seeds must be >= 0, got {seeds}")
-    labels = [s.label for s in specs]
-    dupes = sorted({x for x in labels if labels.count(x) > 1})
-    if dupes:
-        raise ValueError(f"policies given twice (or two run dirs with the same label): {dupes}")
-    jobs, not_run = [], []
-    for spec in specs:
-        if spec.kind == AGENT and spec.task not in tasks:
-            raise ValueError(f"agent {spec.text!r} was trained on {spec.task}, which is not among the tasks {tasks}")
-        for task in tasks:
-            if spec.kind == AGENT and task != spec.task:
-                not_run.append({"policy": spec.label, "task": task, "reason": f"agent trained on {spec.task}"})
-                continue
-            for scn in scenarios:
-                reason = scenario_skip_reason(task, scn)
-                if reason is not None:
-                    not_run.append({"policy": spec.label, "task": task, "scenario": scn, "reason": reason})
-                    continue
-                for seed in seeds:
-                    for e in range(episodes):
-                        jobs.append(Job(spec, task, int(seed), e, scn,
-                                        None if out_dir is None else str(out_dir), record_trace))
-    return jobs, not_run
 
 
 # --- one episode -----------------------------------------------------------------------------
@@ -593,8 +355,6 @@ def _progress(total: int, enabled: bool) -> Iterator[Any]:
 
 
 __all__ = [
-    "AGENT", "BASELINE", "KEY_COLUMNS", "SURFACE_SECTIONS", "Job", "NotApplicable", "PolicySpec", "RunReport",
-    "check_agent", "check_scenario", "derived_trace", "env_id_of", "episode_seed", "evaluate_episode",
-    "expand_scenarios", "init_worker", "known_scenarios", "parse_policy", "plan_jobs", "resolve_task", "run_job",
-    "run_jobs", "scenario_skip_reason", "scenario_values_json", "task_name", "trace_only",
+    "RunReport", "check_agent", "derived_trace", "episode_seed", "evaluate_episode", "init_worker", "run_job",
+    "run_jobs", "scenario_values_json", "trace_only",
 ]

@@ -213,7 +213,8 @@ def evaluation_rate(workers: int, seeds: int) -> float:
     """Evaluation episodes/s: every baseline on every task it serves (agents/evaluation.run_jobs)."""
     import tempfile
 
-    from agents.evaluation import parse_policy, plan_jobs, run_jobs
+    from agents.evaluation import run_jobs
+    from agents.specs import parse_policy, plan_jobs
 
     specs = [parse_policy(name) for name in controller_names()]
     jobs, _ = plan_jobs(specs, list(TASK_NAMES), list(range(seeds)), 1, "nominal")

@@ -40,7 +40,9 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:  # run as a script: make the repository importable
     sys.path.insert(0, str(ROOT))
 
-from agents.evaluation import (  # noqa: E402
+from agents.evaluation import run_jobs  # noqa: E402
+from agents.results import EPISODES_CSV, check_header  # noqa: E402
+from agents.specs import (  # noqa: E402
     Job,
     PolicySpec,
     env_id_of,
@@ -48,10 +50,8 @@ from agents.evaluation import (  # noqa: E402
     known_scenarios,
     parse_policy,
     plan_jobs,
-    run_jobs,
     task_names,
 )
-from agents.results import EPISODES_CSV, check_header  # noqa: E402
 
 ALGOS = ("sac", "residual_sac", "ppo")  # longest first: the pool starts them first
 TRAIN_TASKS = ("WallPolish", "FineMotion")

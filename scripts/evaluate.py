@@ -27,18 +27,17 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:  # run as a script: make the repository importable
     sys.path.insert(0, str(ROOT))
 
-from agents.evaluation import (  # noqa: E402
+from agents.evaluation import check_agent, run_jobs  # noqa: E402
+from agents.results import EPISODES_CSV, check_header  # noqa: E402
+from agents.specs import (  # noqa: E402
     AGENT,
-    check_agent,
     expand_scenarios,
     known_scenarios,
     parse_policy,
     plan_jobs,
     resolve_task,
-    run_jobs,
     task_names,
 )
-from agents.results import EPISODES_CSV, check_header  # noqa: E402
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -139,7 +139,7 @@ def test_zero_residual_reproduces_prior_bit_for_bit():
 def test_episode_end_metrics_and_truncation():
     env = gym.make(IDS[0], duration=0.1, max_episode_steps=10)
     env.reset(seed=0)
-    for i in range(10):
+    for i in range(10):  # noqa: B007  (i is the step count after the loop)
         obs, r, term, trunc, info = env.step(np.zeros(2))
         if term:
             break

@@ -18,8 +18,9 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-from agents.evaluation import parse_policy, plan_jobs, run_jobs  # noqa: E402
+from agents.evaluation import run_jobs  # noqa: E402
 from agents.results import CSV_COLUMNS, ResultsWriter, read_episodes, repair_truncated_tail  # noqa: E402
+from agents.specs import parse_policy, plan_jobs  # noqa: E402
 from agents.summary import mean_ci, t_critical_975  # noqa: E402
 from baselines.policy import ControllerPolicy  # noqa: E402
 from constrained_envs.env import ConstrainedArmEnv  # noqa: E402

@@ -36,7 +36,8 @@ def test_regressor_identity(arm):
     for _ in range(50):
         q, dq, v, a = rng.normal(scale=2.0, size=(4, 2))
         lhs = regressor(q, dq, v, a, arm.g) @ theta
-        rhs = mass_matrix(arm, q) @ a + coriolis_matrix(arm, q, dq) @ v + gravity_torque(arm, q) + friction_matrix(arm) @ v
+        rhs = (mass_matrix(arm, q) @ a + coriolis_matrix(arm, q, dq) @ v + gravity_torque(arm, q)
+               + friction_matrix(arm) @ v)
         np.testing.assert_allclose(lhs, rhs, atol=1e-12, rtol=1e-12)
 
 

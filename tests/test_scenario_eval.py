@@ -16,8 +16,8 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-from agents.evaluation import expand_scenarios, parse_policy, plan_jobs  # noqa: E402
 from agents.results import CSV_COLUMNS, LEGACY_COLUMNS, ResultsWriter, read_episodes  # noqa: E402
+from agents.specs import expand_scenarios, parse_policy, plan_jobs  # noqa: E402
 from constrained_envs.env import ConstrainedArmEnv  # noqa: E402
 from constrained_envs.scenarios import suite_members  # noqa: E402
 
