@@ -352,6 +352,11 @@ def derive(run: Run, task: Any, trace: dict[str, np.ndarray], signals: dict[str,
     return d
 
 
+def run_completed(row: dict[str, Any] | None) -> bool:
+    """True when a run's metrics row reached the time limit without diverging."""
+    return bool(row) and row["termination"] == "time_limit" and not row["diverged"]
+
+
 def execute(run: Run, out_dir: str | Path, decimate: int = 10) -> dict[str, Any]:
     """Run, save the trace npz, return metrics row + derived numbers + decimated trace."""
     t0 = time.perf_counter()

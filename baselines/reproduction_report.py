@@ -1,4 +1,4 @@
-"""Claims, verdicts, metrics.csv, figures and REPORT.md of the paper reproduction.
+"""Claims, verdicts, metrics.csv and REPORT.md of the paper reproduction (figures: reproduction_figures).
 
 Verdict rules (explicit; applied to the ideal and the PyBullet run separately):
 
@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 
 from baselines.base import load_gains
-from baselines.reproduction import FIT_WINDOW, SQ_AFTER, WALL_TIMES
+from baselines.reproduction import FIT_WINDOW, SQ_AFTER, WALL_TIMES, run_completed
 from constrained_envs.metrics import METRIC_COLUMNS
 from constrained_envs.model.params import THETA_NAMES
 
@@ -137,10 +137,6 @@ class Results:
         return any(k[0] == exp for k in self.by)
 
 
-def _ok(row: dict[str, Any] | None) -> bool:
-    return bool(row) and row["termination"] == "time_limit" and not row["diverged"]
-
-
 def _row(claim, paper, mi, mp, vi, vp, reason, rule) -> dict[str, str]:
     ov = overall(vi, vp)
     return {
@@ -155,369 +151,422 @@ def _row(claim, paper, mi, mp, vi, vp, reason, rule) -> dict[str, str]:
     }
 
 
-def claims(R: Results) -> list[dict[str, str]]:
+def _claims_payload_tracking(R: Results, sims: tuple[str, str]) -> list[dict[str, str]]:
+    """Claims of the PayloadTracking experiment."""
     rows: list[dict[str, str]] = []
-    sims = ("ideal", "pybullet")
-
-    if R.has("PayloadTracking"):
-        labels = ("pd", "pd_ff", "adaptive_nosliding", "slotine_li")
-        paper = (7.5, 3.0, 0.5, 0.08)
-        names = ("PD", "PD+FF", "adaptive w/o sliding surface", "Slotine-Li (Λ=30)")
-        vals = {
-            s: [(R.d("PayloadTracking", lab, s) or {}).get("joint_err_componentwise_max_deg") for lab in labels]
-            for s in sims
-        }
-        txt = {s: " > ".join(fmt(v, ".3g", "°") for v in vals[s]) for s in sims}
-        rows.append(
-            _row(
-                "PayloadTracking: max joint error PD > PD+FF > adaptive w/o sliding > Slotine-Li",
-                "7.5° > 3° > 0.5° > 0.08°",
-                txt["ideal"],
-                txt["pybullet"],
-                v_ordering(vals["ideal"]),
-                v_ordering(vals["pybullet"]),
-                "Γ not given by seed 004 (50 I chosen); trajectory not given",
-                "ordering",
-            )
+    labels = ("pd", "pd_ff", "adaptive_nosliding", "slotine_li")
+    paper = (7.5, 3.0, 0.5, 0.08)
+    names = ("PD", "PD+FF", "adaptive w/o sliding surface", "Slotine-Li (Λ=30)")
+    vals = {
+        s: [(R.d("PayloadTracking", lab, s) or {}).get("joint_err_componentwise_max_deg") for lab in labels]
+        for s in sims
+    }
+    txt = {s: " > ".join(fmt(v, ".3g", "°") for v in vals[s]) for s in sims}
+    rows.append(
+        _row(
+            "PayloadTracking: max joint error PD > PD+FF > adaptive w/o sliding > Slotine-Li",
+            "7.5° > 3° > 0.5° > 0.08°",
+            txt["ideal"],
+            txt["pybullet"],
+            v_ordering(vals["ideal"]),
+            v_ordering(vals["pybullet"]),
+            "Γ not given by seed 004 (50 I chosen); trajectory not given",
+            "ordering",
         )
-        for i, (nm, p) in enumerate(zip(names, paper)):
-            rows.append(
-                _row(
-                    f"PayloadTracking: max joint error, {nm}",
-                    f"{p:g}°",
-                    fmt(vals["ideal"][i], ".3g", "°"),
-                    fmt(vals["pybullet"][i], ".3g", "°"),
-                    v_factor(vals["ideal"][i], p),
-                    v_factor(vals["pybullet"][i], p),
-                    "adaptive numbers scale with the unpublished Γ (SPEC §4.4: 0.5° needs Γ≈15 I, "
-                    "0.08° Γ≈50 I); point-to-point law not given (fifth-order, 1 s chosen)",
-                    "factor (max componentwise |Δq_i|)",
-                )
-            )
-    if R.has("PayloadSines"):
-        vs, ts = {}, {}
-        for s in sims:
-            vs[s], ts[s] = v_converge(R.d("PayloadSines", "slotine_li", s))
+    )
+    for i, (nm, p) in enumerate(zip(names, paper)):
         rows.append(
             _row(
-                "PayloadTracking sum-of-sines: θ̂ converges toward θ (Slotine-Li)",
-                "converge (Example 3)",
-                ts["ideal"],
-                ts["pybullet"],
-                vs["ideal"],
-                vs["pybullet"],
-                "only the task's 2 s of excitation; our sum of sines and Γ = 50 I are choices "
-                "(the paper prints neither)",
-                "converge",
-            )
-        )
-    if R.has("PayloadLine"):
-        v = {s: (R.d("PayloadLine", "slotine_li_cartesian", s) or {}).get("task_err_componentwise_max") for s in sims}
-        rows.append(
-            _row(
-                "PayloadTracking Cartesian line: max path error (x or y)",
-                "≈ 8e-4 m",
-                fmt(v["ideal"], ".3g", " m"),
-                fmt(v["pybullet"], ".3g", " m"),
-                v_factor(v["ideal"], 8e-4),
-                v_factor(v["pybullet"], 8e-4),
-                "line A→B, time law and Γ not given by seed 004 (our choices)",
-                "factor",
-            )
-        )
-    if R.has("Identification"):
-        labs = sorted({k[1] for k in R.by if k[0] == "Identification"})
-        for s in sims:
-            ds = [R.d("Identification", lab, s) for lab in labs]
-            ds = [d for d in ds if d and "theta_hat_end" in d]
-            if ds:
-                mean_end = np.mean([d["theta_hat_end"] for d in ds], axis=0)
-                agg = dict(ds[0])
-                agg["theta_hat_end"] = mean_end.tolist()
-                agg["theta_err_end"] = np.abs(mean_end - np.array(ds[0]["theta_true"])).tolist()
-                R.by[("Identification", "mean", s)] = {"derived": agg, "row": None, "run": None}
-        vs, ts = {}, {}
-        for s in sims:
-            vs[s], ts[s] = v_converge(R.d("Identification", "mean", s))
-        rows.append(
-            _row(
-                "Identification (seed 000 Remark 3): mean final θ̂ of a·sin(ωt) runs on the "
-                "WallPolish arm is a better guess than the model",
-                "best guess of θ (no number)",
-                ts["ideal"],
-                ts["pybullet"],
-                vs["ideal"],
-                vs["pybullet"],
-                "short runs (10 s) and Γ = 6 I (FreeMotion gains)",
-                "converge",
-            )
-        )
-    if R.has("IdentifiedStart"):
-        rows += _identified_rows(R)
-    if R.has("FreeMotion"):
-        d = {s: R.d("FreeMotion", "parra_vega_free", s) or {} for s in sims}
-        r = {s: d[s].get("conv_rate") for s in sims}
-        rows.append(
-            _row(
-                f"FreeMotion parra_vega_free: exponential convergence, fitted rate of log|Δq| "
-                f"over {FIT_WINDOW[0]:g}–{FIT_WINDOW[1]:g} s vs κ = 2",
-                "rate κ = 2 /s",
-                *(
-                    f"{fmt(r[s], '.3g', ' /s')} (|Δq(2 s)| {fmt(d[s].get('joint_err_at_2s_deg'), '.3g', '°')})"
-                    for s in sims
-                ),
-                v_factor(r["ideal"], 2.0),
-                v_factor(r["pybullet"], 2.0),
-                "the sat boundary layer δ and the estimates' transient set the late error",
-                "factor",
-            )
-        )
-        delta = float(load_gains("parra_vega_free", "FreeMotion", None)["delta"])
-        sq = {s: d[s].get("max_abs_Sq_after") for s in sims}
-        rows.append(
-            _row(
-                f"FreeMotion parra_vega_free: max |S_q| after {SQ_AFTER:g} s ≈ 0 "
-                f"(threshold: boundary layer δ = {delta:g})",
-                "≈ 0",
-                fmt(sq["ideal"], ".3g"),
-                fmt(sq["pybullet"], ".3g"),
-                v_below(sq["ideal"], delta),
-                v_below(sq["pybullet"], delta),
-                "reaching phase while Ĥ ≈ 0 from zero estimates (SPEC §3.3)",
-                f"below δ={delta:g}",
-            )
-        )
-        ratio, txt = {}, {}
-        for s in sims:
-            a = (R.d("FreeMotion", "parra_vega_free", s) or {}).get("joint_err_final_rad")
-            b = (R.d("FreeMotion", "slotine_li", s) or {}).get("joint_err_final_rad")
-            ratio[s] = b / a if a and b else None
-            txt[s] = f"PV {fmt(a, '.2e', ' rad')}, SL {fmt(b, '.2e', ' rad')}, ratio {fmt(ratio[s], '.3g')}"
-        rows.append(
-            _row(
-                "FreeMotion: |Δq| at 10 s, Slotine-Li / parra_vega_free",
-                "100–2000× (SPEC numpy ref.)",
-                txt["ideal"],
-                txt["pybullet"],
-                v_ratio(ratio["ideal"], 100),
-                v_ratio(ratio["pybullet"], 100),
-                "PV's final error is set by the boundary layer δ, SL's by its Λ = 4 and Γ",
-                "ratio ≥ 100",
-            )
-        )
-    if R.has("WallPolish"):
-        fmean = 20.0
-        for label, gname in (
-            ("parra_vega_force_paper", "paper β = 5"),
-            ("parra_vega_force_stable", "stable β = 0.05 (retuned/stable gains)"),
-        ):
-            d = {s: R.d("WallPolish", label, s) or {} for s in sims}
-            m = {s: R.m("WallPolish", label, s) for s in sims}
-            txt, ver = {}, {}
-            for s in sims:
-                dd = d[s]
-                if not dd:
-                    txt[s], ver[s] = "—", NOT
-                    continue
-                parts = [
-                    _series(dd, "z", "m"),
-                    _series(dd, "f", "N"),
-                ]
-                if not _ok(m[s]):
-                    parts.append(f"{m[s]['termination']} at {dd['t_end']:.3f} s")
-                txt[s] = "; ".join(parts)
-                zt, ft = 0.05 * dd["dz0"], 0.05 * fmean
-                if not _ok(m[s]):
-                    ver[s] = NOT
-                elif dd.get("dz_3s", math.inf) <= zt and dd.get("df_3s", math.inf) <= ft:
-                    ver[s] = REP
-                elif dd["dz_final"] <= zt and dd["df_final"] <= ft:
-                    ver[s] = PART
-                else:
-                    ver[s] = NOT
-            rows.append(
-                _row(
-                    f"WallPolish {gname}: Z error (from −0.2 m) and force error converge within a few "
-                    f"seconds (at {', '.join(f'{w:g}' for w in WALL_TIMES)} s; final)",
-                    "exponential, a few s",
-                    txt["ideal"],
-                    txt["pybullet"],
-                    ver["ideal"],
-                    ver["pybullet"],
-                    "sampled (one-step-late) force: the J_φ⁺ᵀΔλ term closes an algebraic loop of gain "
-                    "β·m_n ≈ 38 that only the ideal DAE solves (SPEC §3.4)"
-                    if label.endswith("paper")
-                    else "see measured values",
-                    "converge (3 s, 5 %)",
-                )
-            )
-            for key in ("S_qp", "S_qF"):
-                v = {s: d[s].get(f"max_abs_{key}") for s in sims}
-                vv = {s: v_below(v[s], 0.01) if _ok(m[s]) else NOT for s in sims}
-                rows.append(
-                    _row(
-                        f"WallPolish {gname}: max |{key}| ≈ 0 for all time (threshold δ = 0.01)",
-                        "≈ 0",
-                        fmt(v["ideal"], ".3g"),
-                        fmt(v["pybullet"], ".3g"),
-                        vv["ideal"],
-                        vv["pybullet"],
-                        "initial transient / sampled force (SPEC §3.4)",
-                        "below δ=0.01",
-                    )
-                )
-            ch = {s: (m[s]["chattering"], m[s]["torque_rms"]) if m[s] else (None, None) for s in sims}
-            vv = {s: (v_below(ch[s][0] / ch[s][1], 0.01) if _ok(m[s]) and ch[s][1] else NOT) for s in sims}
-            rows.append(
-                _row(
-                    f"WallPolish {gname}: smooth torques (chattering index / torque RMS ≤ 0.01)",
-                    "smooth",
-                    *(f"{fmt(ch[s][0], '.3g')} N m/step (RMS {fmt(ch[s][1], '.3g')})" for s in sims),
-                    vv["ideal"],
-                    vv["pybullet"],
-                    "sat boundary layer γ·dt/δ = 1 at 1 kHz (SPEC §3.4)",
-                    "below 0.01·RMS",
-                )
-            )
-            vv, txt = {}, {}
-            for s in sims:
-                dd = d[s]
-                if "m2_hat_end" in dd:
-                    txt[s] = f"{dd['m2_hat_start']:.3g} → {dd['m2_hat_end']:.3g} kg"
-                    vv[s] = REP if _ok(m[s]) and abs(dd["m2_hat_end"] - 7.0) < abs(dd["m2_hat_start"] - 7.0) else NOT
-                else:
-                    txt[s], vv[s] = "—", NOT
-            rows.append(
-                _row(
-                    f"WallPolish {gname}: m̂2 moves toward the true 7.0 kg",
-                    "toward 7.0",
-                    txt["ideal"],
-                    txt["pybullet"],
-                    vv["ideal"],
-                    vv["pybullet"],
-                    "run did not complete (diverged / force limit)",
-                    "|m̂2_end−7| < |m̂2_0−7|",
-                )
-            )
-        dd = R.d("WallPolish", "parra_vega_force_paper_delayedforce", "ideal+delayed_force")
-        mm = R.m("WallPolish", "parra_vega_force_paper_delayedforce", "ideal+delayed_force")
-        if dd:
-            v = REP if not _ok(mm) else NOT
-            rows.append(
-                _row(
-                    "WallPolish paper β = 5 with a one-step-late force diverges (SPEC §3.4 statement, "
-                    "not a paper claim; ideal column = ideal DAE with DelayedForce)",
-                    "diverges (SPEC)",
-                    f"{mm['termination']} at {dd['t_end']:.3f} s",
-                    "see β = 5 PyBullet row",
-                    v,
-                    NA,
-                    "",
-                    "reproduced iff the run does not complete",
-                )
-            )
-    if R.has("CircleConstraint"):
-        d = {s: R.d("CircleConstraint", "su_stepanenko", s) or {} for s in sims}
-        q = {s: d[s].get("q1_err_max_deg") for s in sims}
-        rows.append(
-            _row(
-                "CircleConstraint su_stepanenko: q1 tracks (max |Δq1|; threshold 5°)",
-                "tracks (no number)",
-                fmt(q["ideal"], ".3g", "°"),
-                fmt(q["pybullet"], ".3g", "°"),
-                v_below(q["ideal"], 5.0),
-                v_below(q["pybullet"], 5.0),
-                "Λ not given by seed 003 (10 chosen)",
-                "below 5°",
-            )
-        )
-        f = {s: d[s].get("force_err_max_after1s_paper_units") for s in sims}
-        fn = {s: d[s].get("force_err_max_after1s") for s in sims}
-        rows.append(
-            _row(
-                "CircleConstraint su_stepanenko: final max force error after 1 s (paper units λ of ψ)",
-                "1.5",
-                *(f"{fmt(f[s], '.3g')} ({fmt(fn[s], '.3g', ' N')})" for s in sims),
-                v_factor(f["ideal"], 1.5),
-                v_factor(f["pybullet"], 1.5),
-                "J1 = J2 = 0 taken (J = 5 contradicts the printed D_ij); the force error is only "
-                "bounded, ∝ (K_λ+1)⁻¹ (SPEC §3.6)",
-                "factor",
-            )
-        )
-    if R.has("FineMotion"):
-        for label, nm in (
-            ("parra_vega_fine_sliding", "parra_vega_fine (sliding-mode stabiliser)"),
-            ("parra_vega_fine_baumgarte", "parra_vega_fine (Baumgarte)"),
-        ):
-            m = {s: R.m("FineMotion", label, s) for s in sims}
-            vv = {s: (REP if m[s] and m[s]["collision_steps"] == 0 and _ok(m[s]) else NOT) for s in sims}
-            rows.append(
-                _row(
-                    f"FineMotion {nm}: never touches the mirror in 2 s",
-                    "never collides",
-                    *(
-                        f"collision steps {fmt(m[s]['collision_steps'], '.0f')}, min clearance "
-                        f"{_mm(m[s]['min_clearance'])}"
-                        if m[s]
-                        else "—"
-                        for s in sims
-                    ),
-                    vv["ideal"],
-                    vv["pybullet"],
-                    "estimator excursions (SPEC §3.5)",
-                    "0 collision steps",
-                )
-            )
-        first = {}
-        for label, nm, tp in (
-            ("computed_torque", "computed torque (poles −240, −250)", 0.3),
-            ("slotine_li", "Slotine-Li", 0.1),
-        ):
-            m = {s: R.m("FineMotion", label, s) for s in sims}
-            vv, txt = {}, {}
-            for s in sims:
-                ft = m[s]["first_collision_time"] if m[s] else None
-                first[(label, s)] = ft
-                txt[s] = (
-                    f"first collision {fmt(ft, '.3g', ' s')}, min clearance "
-                    f"{_mm(m[s]['min_clearance'] if m[s] else None)}"
-                )
-                vv[s] = NOT if ft is None else v_factor(ft, tp) if v_factor(ft, tp) == REP else PART
-            rows.append(
-                _row(
-                    f"FineMotion {nm}: touches the mirror",
-                    f"at t ≈ {tp:g} s",
-                    txt["ideal"],
-                    txt["pybullet"],
-                    vv["ideal"],
-                    vv["pybullet"],
-                    "from ΔZ = −0.1 m both comparisons leave the growth surface within ms; the paper's "
-                    "times are not reproduced (SPEC §4.3 measured 4 ms / 12 ms in PyBullet)",
-                    "collides; time within ×2",
-                )
-            )
-        vv, txt = {}, {}
-        for s in sims:
-            a, b = first.get(("slotine_li", s)), first.get(("computed_torque", s))
-            txt[s] = f"SL {fmt(a, '.3g', ' s')}, CT {fmt(b, '.3g', ' s')}"
-            vv[s] = REP if a is not None and b is not None and a < b else NOT
-        rows.append(
-            _row(
-                "FineMotion: Slotine-Li touches before computed torque",
-                "0.1 s < 0.3 s",
-                txt["ideal"],
-                txt["pybullet"],
-                vv["ideal"],
-                vv["pybullet"],
-                "computed torque's high gains (K_P = 60000) hit the torque limit at once",
-                "ordering",
+                f"PayloadTracking: max joint error, {nm}",
+                f"{p:g}°",
+                fmt(vals["ideal"][i], ".3g", "°"),
+                fmt(vals["pybullet"][i], ".3g", "°"),
+                v_factor(vals["ideal"][i], p),
+                v_factor(vals["pybullet"][i], p),
+                "adaptive numbers scale with the unpublished Γ (SPEC §4.4: 0.5° needs Γ≈15 I, "
+                "0.08° Γ≈50 I); point-to-point law not given (fifth-order, 1 s chosen)",
+                "factor (max componentwise |Δq_i|)",
             )
         )
     return rows
 
+def _claims_payload_sines(R: Results, sims: tuple[str, str]) -> list[dict[str, str]]:
+    """Claims of the PayloadSines experiment."""
+    rows: list[dict[str, str]] = []
+    vs, ts = {}, {}
+    for s in sims:
+        vs[s], ts[s] = v_converge(R.d("PayloadSines", "slotine_li", s))
+    rows.append(
+        _row(
+            "PayloadTracking sum-of-sines: θ̂ converges toward θ (Slotine-Li)",
+            "converge (Example 3)",
+            ts["ideal"],
+            ts["pybullet"],
+            vs["ideal"],
+            vs["pybullet"],
+            "only the task's 2 s of excitation; our sum of sines and Γ = 50 I are choices "
+            "(the paper prints neither)",
+            "converge",
+        )
+    )
+    return rows
 
-# --- outputs --------------------------------------------------------------------------------
+def _claims_payload_line(R: Results, sims: tuple[str, str]) -> list[dict[str, str]]:
+    """Claims of the PayloadLine experiment."""
+    rows: list[dict[str, str]] = []
+    v = {s: (R.d("PayloadLine", "slotine_li_cartesian", s) or {}).get("task_err_componentwise_max") for s in sims}
+    rows.append(
+        _row(
+            "PayloadTracking Cartesian line: max path error (x or y)",
+            "≈ 8e-4 m",
+            fmt(v["ideal"], ".3g", " m"),
+            fmt(v["pybullet"], ".3g", " m"),
+            v_factor(v["ideal"], 8e-4),
+            v_factor(v["pybullet"], 8e-4),
+            "line A→B, time law and Γ not given by seed 004 (our choices)",
+            "factor",
+        )
+    )
+    return rows
+
+def _claims_identification(R: Results, sims: tuple[str, str]) -> list[dict[str, str]]:
+    """Claims of the Identification experiment."""
+    rows: list[dict[str, str]] = []
+    labs = sorted({k[1] for k in R.by if k[0] == "Identification"})
+    for s in sims:
+        ds = [R.d("Identification", lab, s) for lab in labs]
+        ds = [d for d in ds if d and "theta_hat_end" in d]
+        if ds:
+            mean_end = np.mean([d["theta_hat_end"] for d in ds], axis=0)
+            agg = dict(ds[0])
+            agg["theta_hat_end"] = mean_end.tolist()
+            agg["theta_err_end"] = np.abs(mean_end - np.array(ds[0]["theta_true"])).tolist()
+            R.by[("Identification", "mean", s)] = {"derived": agg, "row": None, "run": None}
+    vs, ts = {}, {}
+    for s in sims:
+        vs[s], ts[s] = v_converge(R.d("Identification", "mean", s))
+    rows.append(
+        _row(
+            "Identification (seed 000 Remark 3): mean final θ̂ of a·sin(ωt) runs on the "
+            "WallPolish arm is a better guess than the model",
+            "best guess of θ (no number)",
+            ts["ideal"],
+            ts["pybullet"],
+            vs["ideal"],
+            vs["pybullet"],
+            "short runs (10 s) and Γ = 6 I (FreeMotion gains)",
+            "converge",
+        )
+    )
+    return rows
+
+def _claims_identified_start(R: Results, sims: tuple[str, str]) -> list[dict[str, str]]:
+    """Claims of the IdentifiedStart experiment."""
+    rows: list[dict[str, str]] = []
+    rows += _identified_rows(R)
+    return rows
+
+def _claims_free_motion(R: Results, sims: tuple[str, str]) -> list[dict[str, str]]:
+    """Claims of the FreeMotion experiment."""
+    rows: list[dict[str, str]] = []
+    d = {s: R.d("FreeMotion", "parra_vega_free", s) or {} for s in sims}
+    r = {s: d[s].get("conv_rate") for s in sims}
+    rows.append(
+        _row(
+            f"FreeMotion parra_vega_free: exponential convergence, fitted rate of log|Δq| "
+            f"over {FIT_WINDOW[0]:g}–{FIT_WINDOW[1]:g} s vs κ = 2",
+            "rate κ = 2 /s",
+            *(
+                f"{fmt(r[s], '.3g', ' /s')} (|Δq(2 s)| {fmt(d[s].get('joint_err_at_2s_deg'), '.3g', '°')})"
+                for s in sims
+            ),
+            v_factor(r["ideal"], 2.0),
+            v_factor(r["pybullet"], 2.0),
+            "the sat boundary layer δ and the estimates' transient set the late error",
+            "factor",
+        )
+    )
+    delta = float(load_gains("parra_vega_free", "FreeMotion", None)["delta"])
+    sq = {s: d[s].get("max_abs_Sq_after") for s in sims}
+    rows.append(
+        _row(
+            f"FreeMotion parra_vega_free: max |S_q| after {SQ_AFTER:g} s ≈ 0 "
+            f"(threshold: boundary layer δ = {delta:g})",
+            "≈ 0",
+            fmt(sq["ideal"], ".3g"),
+            fmt(sq["pybullet"], ".3g"),
+            v_below(sq["ideal"], delta),
+            v_below(sq["pybullet"], delta),
+            "reaching phase while Ĥ ≈ 0 from zero estimates (SPEC §3.3)",
+            f"below δ={delta:g}",
+        )
+    )
+    ratio, txt = {}, {}
+    for s in sims:
+        a = (R.d("FreeMotion", "parra_vega_free", s) or {}).get("joint_err_final_rad")
+        b = (R.d("FreeMotion", "slotine_li", s) or {}).get("joint_err_final_rad")
+        ratio[s] = b / a if a and b else None
+        txt[s] = f"PV {fmt(a, '.2e', ' rad')}, SL {fmt(b, '.2e', ' rad')}, ratio {fmt(ratio[s], '.3g')}"
+    rows.append(
+        _row(
+            "FreeMotion: |Δq| at 10 s, Slotine-Li / parra_vega_free",
+            "100–2000× (SPEC numpy ref.)",
+            txt["ideal"],
+            txt["pybullet"],
+            v_ratio(ratio["ideal"], 100),
+            v_ratio(ratio["pybullet"], 100),
+            "PV's final error is set by the boundary layer δ, SL's by its Λ = 4 and Γ",
+            "ratio ≥ 100",
+        )
+    )
+    return rows
+
+def _claims_wall_polish(R: Results, sims: tuple[str, str]) -> list[dict[str, str]]:
+    """Claims of the WallPolish experiment."""
+    rows: list[dict[str, str]] = []
+    fmean = 20.0
+    for label, gname in (
+        ("parra_vega_force_paper", "paper β = 5"),
+        ("parra_vega_force_stable", "stable β = 0.05 (retuned/stable gains)"),
+    ):
+        d = {s: R.d("WallPolish", label, s) or {} for s in sims}
+        m = {s: R.m("WallPolish", label, s) for s in sims}
+        txt, ver = {}, {}
+        for s in sims:
+            dd = d[s]
+            if not dd:
+                txt[s], ver[s] = "—", NOT
+                continue
+            parts = [
+                _series(dd, "z", "m"),
+                _series(dd, "f", "N"),
+            ]
+            if not run_completed(m[s]):
+                parts.append(f"{m[s]['termination']} at {dd['t_end']:.3f} s")
+            txt[s] = "; ".join(parts)
+            zt, ft = 0.05 * dd["dz0"], 0.05 * fmean
+            if not run_completed(m[s]):
+                ver[s] = NOT
+            elif dd.get("dz_3s", math.inf) <= zt and dd.get("df_3s", math.inf) <= ft:
+                ver[s] = REP
+            elif dd["dz_final"] <= zt and dd["df_final"] <= ft:
+                ver[s] = PART
+            else:
+                ver[s] = NOT
+        rows.append(
+            _row(
+                f"WallPolish {gname}: Z error (from −0.2 m) and force error converge within a few "
+                f"seconds (at {', '.join(f'{w:g}' for w in WALL_TIMES)} s; final)",
+                "exponential, a few s",
+                txt["ideal"],
+                txt["pybullet"],
+                ver["ideal"],
+                ver["pybullet"],
+                "sampled (one-step-late) force: the J_φ⁺ᵀΔλ term closes an algebraic loop of gain "
+                "β·m_n ≈ 38 that only the ideal DAE solves (SPEC §3.4)"
+                if label.endswith("paper")
+                else "see measured values",
+                "converge (3 s, 5 %)",
+            )
+        )
+        for key in ("S_qp", "S_qF"):
+            v = {s: d[s].get(f"max_abs_{key}") for s in sims}
+            vv = {s: v_below(v[s], 0.01) if run_completed(m[s]) else NOT for s in sims}
+            rows.append(
+                _row(
+                    f"WallPolish {gname}: max |{key}| ≈ 0 for all time (threshold δ = 0.01)",
+                    "≈ 0",
+                    fmt(v["ideal"], ".3g"),
+                    fmt(v["pybullet"], ".3g"),
+                    vv["ideal"],
+                    vv["pybullet"],
+                    "initial transient / sampled force (SPEC §3.4)",
+                    "below δ=0.01",
+                )
+            )
+        ch = {s: (m[s]["chattering"], m[s]["torque_rms"]) if m[s] else (None, None) for s in sims}
+        vv = {s: (v_below(ch[s][0] / ch[s][1], 0.01) if run_completed(m[s]) and ch[s][1] else NOT) for s in sims}
+        rows.append(
+            _row(
+                f"WallPolish {gname}: smooth torques (chattering index / torque RMS ≤ 0.01)",
+                "smooth",
+                *(f"{fmt(ch[s][0], '.3g')} N m/step (RMS {fmt(ch[s][1], '.3g')})" for s in sims),
+                vv["ideal"],
+                vv["pybullet"],
+                "sat boundary layer γ·dt/δ = 1 at 1 kHz (SPEC §3.4)",
+                "below 0.01·RMS",
+            )
+        )
+        vv, txt = {}, {}
+        for s in sims:
+            dd = d[s]
+            if "m2_hat_end" in dd:
+                txt[s] = f"{dd['m2_hat_start']:.3g} → {dd['m2_hat_end']:.3g} kg"
+                closer = abs(dd["m2_hat_end"] - 7.0) < abs(dd["m2_hat_start"] - 7.0)
+                vv[s] = REP if run_completed(m[s]) and closer else NOT
+            else:
+                txt[s], vv[s] = "—", NOT
+        rows.append(
+            _row(
+                f"WallPolish {gname}: m̂2 moves toward the true 7.0 kg",
+                "toward 7.0",
+                txt["ideal"],
+                txt["pybullet"],
+                vv["ideal"],
+                vv["pybullet"],
+                "run did not complete (diverged / force limit)",
+                "|m̂2_end−7| < |m̂2_0−7|",
+            )
+        )
+    dd = R.d("WallPolish", "parra_vega_force_paper_delayedforce", "ideal+delayed_force")
+    mm = R.m("WallPolish", "parra_vega_force_paper_delayedforce", "ideal+delayed_force")
+    if dd:
+        v = REP if not run_completed(mm) else NOT
+        rows.append(
+            _row(
+                "WallPolish paper β = 5 with a one-step-late force diverges (SPEC §3.4 statement, "
+                "not a paper claim; ideal column = ideal DAE with DelayedForce)",
+                "diverges (SPEC)",
+                f"{mm['termination']} at {dd['t_end']:.3f} s",
+                "see β = 5 PyBullet row",
+                v,
+                NA,
+                "",
+                "reproduced iff the run does not complete",
+            )
+        )
+    return rows
+
+def _claims_circle_constraint(R: Results, sims: tuple[str, str]) -> list[dict[str, str]]:
+    """Claims of the CircleConstraint experiment."""
+    rows: list[dict[str, str]] = []
+    d = {s: R.d("CircleConstraint", "su_stepanenko", s) or {} for s in sims}
+    q = {s: d[s].get("q1_err_max_deg") for s in sims}
+    rows.append(
+        _row(
+            "CircleConstraint su_stepanenko: q1 tracks (max |Δq1|; threshold 5°)",
+            "tracks (no number)",
+            fmt(q["ideal"], ".3g", "°"),
+            fmt(q["pybullet"], ".3g", "°"),
+            v_below(q["ideal"], 5.0),
+            v_below(q["pybullet"], 5.0),
+            "Λ not given by seed 003 (10 chosen)",
+            "below 5°",
+        )
+    )
+    f = {s: d[s].get("force_err_max_after1s_paper_units") for s in sims}
+    fn = {s: d[s].get("force_err_max_after1s") for s in sims}
+    rows.append(
+        _row(
+            "CircleConstraint su_stepanenko: final max force error after 1 s (paper units λ of ψ)",
+            "1.5",
+            *(f"{fmt(f[s], '.3g')} ({fmt(fn[s], '.3g', ' N')})" for s in sims),
+            v_factor(f["ideal"], 1.5),
+            v_factor(f["pybullet"], 1.5),
+            "J1 = J2 = 0 taken (J = 5 contradicts the printed D_ij); the force error is only "
+            "bounded, ∝ (K_λ+1)⁻¹ (SPEC §3.6)",
+            "factor",
+        )
+    )
+    return rows
+
+def _claims_fine_motion(R: Results, sims: tuple[str, str]) -> list[dict[str, str]]:
+    """Claims of the FineMotion experiment."""
+    rows: list[dict[str, str]] = []
+    for label, nm in (
+        ("parra_vega_fine_sliding", "parra_vega_fine (sliding-mode stabiliser)"),
+        ("parra_vega_fine_baumgarte", "parra_vega_fine (Baumgarte)"),
+    ):
+        m = {s: R.m("FineMotion", label, s) for s in sims}
+        vv = {s: (REP if m[s] and m[s]["collision_steps"] == 0 and run_completed(m[s]) else NOT) for s in sims}
+        rows.append(
+            _row(
+                f"FineMotion {nm}: never touches the mirror in 2 s",
+                "never collides",
+                *(
+                    f"collision steps {fmt(m[s]['collision_steps'], '.0f')}, min clearance "
+                    f"{_mm(m[s]['min_clearance'])}"
+                    if m[s]
+                    else "—"
+                    for s in sims
+                ),
+                vv["ideal"],
+                vv["pybullet"],
+                "estimator excursions (SPEC §3.5)",
+                "0 collision steps",
+            )
+        )
+    first = {}
+    for label, nm, tp in (
+        ("computed_torque", "computed torque (poles −240, −250)", 0.3),
+        ("slotine_li", "Slotine-Li", 0.1),
+    ):
+        m = {s: R.m("FineMotion", label, s) for s in sims}
+        vv, txt = {}, {}
+        for s in sims:
+            ft = m[s]["first_collision_time"] if m[s] else None
+            first[(label, s)] = ft
+            txt[s] = (
+                f"first collision {fmt(ft, '.3g', ' s')}, min clearance "
+                f"{_mm(m[s]['min_clearance'] if m[s] else None)}"
+            )
+            vv[s] = NOT if ft is None else v_factor(ft, tp) if v_factor(ft, tp) == REP else PART
+        rows.append(
+            _row(
+                f"FineMotion {nm}: touches the mirror",
+                f"at t ≈ {tp:g} s",
+                txt["ideal"],
+                txt["pybullet"],
+                vv["ideal"],
+                vv["pybullet"],
+                "from ΔZ = −0.1 m both comparisons leave the growth surface within ms; the paper's "
+                "times are not reproduced (SPEC §4.3 measured 4 ms / 12 ms in PyBullet)",
+                "collides; time within ×2",
+            )
+        )
+    vv, txt = {}, {}
+    for s in sims:
+        a, b = first.get(("slotine_li", s)), first.get(("computed_torque", s))
+        txt[s] = f"SL {fmt(a, '.3g', ' s')}, CT {fmt(b, '.3g', ' s')}"
+        vv[s] = REP if a is not None and b is not None and a < b else NOT
+    rows.append(
+        _row(
+            "FineMotion: Slotine-Li touches before computed torque",
+            "0.1 s < 0.3 s",
+            txt["ideal"],
+            txt["pybullet"],
+            vv["ideal"],
+            vv["pybullet"],
+            "computed torque's high gains (K_P = 60000) hit the torque limit at once",
+            "ordering",
+        )
+    )
+    return rows
+
+#: Each experiment and the function that turns its results into claim rows (report order).
+CLAIMS_BY_EXPERIMENT = (
+    ("PayloadTracking", _claims_payload_tracking),
+    ("PayloadSines", _claims_payload_sines),
+    ("PayloadLine", _claims_payload_line),
+    ("Identification", _claims_identification),
+    ("IdentifiedStart", _claims_identified_start),
+    ("FreeMotion", _claims_free_motion),
+    ("WallPolish", _claims_wall_polish),
+    ("CircleConstraint", _claims_circle_constraint),
+    ("FineMotion", _claims_fine_motion),
+)
+
+
+def claims(R: Results) -> list[dict[str, str]]:
+    """Every claim row of the experiments present in ``R``, in report order."""
+    sims = ("ideal", "pybullet")
+    rows: list[dict[str, str]] = []
+    for experiment, claims_of in CLAIMS_BY_EXPERIMENT:
+        if R.has(experiment):
+            rows += claims_of(R, sims)
+    return rows
+
+
 def _identified_rows(R: Results) -> list[dict[str, str]]:
     """Seed 000 Remark 3: does starting from the identified θ̂ improve the constrained tasks?
 
@@ -565,102 +614,6 @@ def write_csv(results: list[dict[str, Any]], path: Path) -> None:
         w.writeheader()
         for r in results:
             w.writerow({k: ("" if r["row"][k] is None else r["row"][k]) for k in cols})
-
-
-def figures(results: list[dict[str, Any]], out: Path) -> list[Path]:
-    """One PNG per experiment: errors, force vs desired, sliding surfaces, θ̂, torques."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    paths = []
-    exps = sorted({r["run"].experiment for r in results})
-    for exp in exps:
-        rs = [r for r in results if r["run"].experiment == exp]
-        labels = sorted({r["run"].label for r in rs}, key=lambda s: [r["run"].label for r in rs].index(s))
-        colors = {lab: f"C{i % 10}" for i, lab in enumerate(labels)}
-        style = {"ideal": "-", "pybullet": "--", "ideal+delayed_force": ":"}
-        fig, ax = plt.subplots(2, 3, figsize=(15, 8))
-        ax = ax.ravel()
-        # completed runs first; runs that diverged / terminated early are drawn afterwards without
-        # changing the axis limits (marked "(stopped)" in the legend)
-        rs = sorted(rs, key=lambda r: not _ok(r["row"]))
-        limits = None
-        for r in rs:
-            if limits is None and not _ok(r["row"]) and any(a.lines for a in ax):
-                limits = [a.get_ylim() if a.lines else None for a in ax]
-            p, lab, sim = r["plot"], r["run"].label, r["row"]["simulation"]
-            tag = "" if _ok(r["row"]) else " (stopped)"
-            kw = {
-                "color": colors[lab],
-                "ls": style.get(sim, "-"),
-                "lw": 1.8 if sim == "ideal" else 1.0,
-                "label": f"{lab} [{sim}]{tag}",
-            }
-            ax[0].semilogy(p["t"], np.maximum(p["joint_err"], 1e-12), **kw)
-            if np.any(p["f_d"] != 0):
-                ax[1].plot(p["t"], p["f_n"], **kw)
-                ax[1].plot(p["t"], p["f_d"], color="k", lw=0.8, ls="-.")
-            else:
-                ax[1].semilogy(p["t"], np.maximum(p["task_err"], 1e-12), **kw)
-            for j, (k, v) in enumerate(p["sliding"].items()):
-                ax[2].plot(
-                    p["t"],
-                    v,
-                    color=colors[lab],
-                    ls=style.get(sim, "-"),
-                    lw=0.8,
-                    alpha=1.0 if j == 0 else 0.5,
-                    label=f"{k} {lab} [{sim}]" if len(rs) <= 4 else None,
-                )
-            if p["theta_hat"] is not None and lab == labels[0]:
-                th, tt = p["theta_hat"], p["theta_true"]
-                for i, name in enumerate(THETA_NAMES):
-                    if (
-                        np.nanmax(np.abs(th[:, i] - th[np.isfinite(th[:, i]), i][:1])) > 1e-6
-                        if np.any(np.isfinite(th[:, i]))
-                        else False
-                    ):
-                        ax[3].plot(
-                            p["t"], th[:, i], color=f"C{i}", ls=style.get(sim, "-"), lw=1.0, label=f"{name}̂ [{sim}]"
-                        )
-                        ax[3].axhline(tt[i], color=f"C{i}", lw=0.6, ls=":")
-            ax[4].plot(p["t"], np.linalg.norm(p["tau"], axis=1), **kw)
-            if p["clearance"] is not None:
-                ax[5].plot(p["t"], p["clearance"] * 1e3, **kw)
-            else:
-                ax[5].plot(p["t"], p["tau"][:, 0], **kw)
-        if limits is not None:
-            for a, lim in zip(ax, limits):
-                if lim is not None:
-                    a.set_ylim(lim)
-        titles = [
-            "|q − q_d| (rad)",
-            "normal force f_n vs desired (N, dash-dot)"
-            if any(np.any(r["plot"]["f_d"] != 0) for r in rs)
-            else "|x − x_d| (m)",
-            "sliding surfaces",
-            f"θ̂ of {labels[0]} (dotted: true θ)",
-            "|τ| (N m)",
-            "clearance to surface (mm)" if rs[0]["plot"]["clearance"] is not None else "τ1 (N m)",
-        ]
-        for a, ttl in zip(ax, titles):
-            a.set_title(ttl, fontsize=9)
-            a.set_xlabel("t (s)", fontsize=8)
-            a.grid(alpha=0.3)
-        ax[0].legend(fontsize=6)
-        if ax[3].lines:
-            ax[3].legend(fontsize=6)
-        if ax[2].get_legend_handles_labels()[0]:
-            ax[2].legend(fontsize=6)
-        fig.suptitle(f"{exp}: solid = ideal-constraint simulation, dashed = PyBullet, dotted = ideal + late force")
-        fig.tight_layout()
-        path = out / f"{exp}.png"
-        fig.savefig(path, dpi=90)
-        plt.close(fig)
-        paths.append(path)
-    return paths
 
 
 def _theta_table(R: Results) -> list[str]:

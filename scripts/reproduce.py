@@ -20,7 +20,8 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from baselines.reproduction import execute, experiment_runs, identified_runs  # noqa: E402
-from baselines.reproduction_report import figures, write_csv, write_report  # noqa: E402
+from baselines.reproduction_figures import figures  # noqa: E402
+from baselines.reproduction_report import write_csv, write_report  # noqa: E402
 
 
 def _execute(args):

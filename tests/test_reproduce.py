@@ -10,8 +10,9 @@ from pathlib import Path
 
 import pytest
 
-from baselines.reproduction import execute, experiment_runs
-from baselines.reproduction_report import Results, claims, figures, write_csv
+from baselines.reproduction import IDENTIFIED_FOLLOW_UPS, SIMS, execute, experiment_runs
+from baselines.reproduction_figures import figures
+from baselines.reproduction_report import Results, claims, write_csv
 from constrained_envs.metrics import METRIC_COLUMNS
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -39,4 +40,6 @@ def test_full_reproduction_runs(tmp_path: Path) -> None:
     report = (tmp_path / "REPORT.md").read_text()
     assert "| claim | paper |" in report
     rows = list(csv.DictReader(open(tmp_path / "metrics.csv")))
-    assert len(rows) == sum(len(v) for v in experiment_runs().values())
+    follow_ups = 2 * len(IDENTIFIED_FOLLOW_UPS) * len(SIMS)  # from the model and from the identified θ̂
+    assert len(rows) == sum(len(v) for v in experiment_runs().values()) + follow_ups
+    assert sum(r["experiment"] == "IdentifiedStart" for r in rows) == follow_ups

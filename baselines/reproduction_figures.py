@@ -1,0 +1,113 @@
+"""Figures of the paper reproduction, in the manner of the papers' figures.
+
+One PNG per experiment: position error, force against desired, sliding
+surfaces, parameter estimates, torques and clearance, ideal and PyBullet runs
+overlaid (solid / dashed). Input: the result dicts of
+:func:`baselines.reproduction.execute`.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from baselines.reproduction import run_completed
+from constrained_envs.model.params import THETA_NAMES
+
+
+def figures(results: list[dict[str, Any]], out: Path) -> list[Path]:
+    """One PNG per experiment: errors, force vs desired, sliding surfaces, θ̂, torques."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    paths = []
+    exps = sorted({r["run"].experiment for r in results})
+    for exp in exps:
+        rs = [r for r in results if r["run"].experiment == exp]
+        labels = sorted({r["run"].label for r in rs}, key=lambda s: [r["run"].label for r in rs].index(s))
+        colors = {lab: f"C{i % 10}" for i, lab in enumerate(labels)}
+        style = {"ideal": "-", "pybullet": "--", "ideal+delayed_force": ":"}
+        fig, ax = plt.subplots(2, 3, figsize=(15, 8))
+        ax = ax.ravel()
+        # completed runs first; runs that diverged / terminated early are drawn afterwards without
+        # changing the axis limits (marked "(stopped)" in the legend)
+        rs = sorted(rs, key=lambda r: not run_completed(r["row"]))
+        limits = None
+        for r in rs:
+            if limits is None and not run_completed(r["row"]) and any(a.lines for a in ax):
+                limits = [a.get_ylim() if a.lines else None for a in ax]
+            p, lab, sim = r["plot"], r["run"].label, r["row"]["simulation"]
+            tag = "" if run_completed(r["row"]) else " (stopped)"
+            kw = {
+                "color": colors[lab],
+                "ls": style.get(sim, "-"),
+                "lw": 1.8 if sim == "ideal" else 1.0,
+                "label": f"{lab} [{sim}]{tag}",
+            }
+            ax[0].semilogy(p["t"], np.maximum(p["joint_err"], 1e-12), **kw)
+            if np.any(p["f_d"] != 0):
+                ax[1].plot(p["t"], p["f_n"], **kw)
+                ax[1].plot(p["t"], p["f_d"], color="k", lw=0.8, ls="-.")
+            else:
+                ax[1].semilogy(p["t"], np.maximum(p["task_err"], 1e-12), **kw)
+            for j, (k, v) in enumerate(p["sliding"].items()):
+                ax[2].plot(
+                    p["t"],
+                    v,
+                    color=colors[lab],
+                    ls=style.get(sim, "-"),
+                    lw=0.8,
+                    alpha=1.0 if j == 0 else 0.5,
+                    label=f"{k} {lab} [{sim}]" if len(rs) <= 4 else None,
+                )
+            if p["theta_hat"] is not None and lab == labels[0]:
+                th, tt = p["theta_hat"], p["theta_true"]
+                for i, name in enumerate(THETA_NAMES):
+                    if (
+                        np.nanmax(np.abs(th[:, i] - th[np.isfinite(th[:, i]), i][:1])) > 1e-6
+                        if np.any(np.isfinite(th[:, i]))
+                        else False
+                    ):
+                        ax[3].plot(
+                            p["t"], th[:, i], color=f"C{i}", ls=style.get(sim, "-"), lw=1.0, label=f"{name}̂ [{sim}]"
+                        )
+                        ax[3].axhline(tt[i], color=f"C{i}", lw=0.6, ls=":")
+            ax[4].plot(p["t"], np.linalg.norm(p["tau"], axis=1), **kw)
+            if p["clearance"] is not None:
+                ax[5].plot(p["t"], p["clearance"] * 1e3, **kw)
+            else:
+                ax[5].plot(p["t"], p["tau"][:, 0], **kw)
+        if limits is not None:
+            for a, lim in zip(ax, limits):
+                if lim is not None:
+                    a.set_ylim(lim)
+        titles = [
+            "|q − q_d| (rad)",
+            "normal force f_n vs desired (N, dash-dot)"
+            if any(np.any(r["plot"]["f_d"] != 0) for r in rs)
+            else "|x − x_d| (m)",
+            "sliding surfaces",
+            f"θ̂ of {labels[0]} (dotted: true θ)",
+            "|τ| (N m)",
+            "clearance to surface (mm)" if rs[0]["plot"]["clearance"] is not None else "τ1 (N m)",
+        ]
+        for a, ttl in zip(ax, titles):
+            a.set_title(ttl, fontsize=9)
+            a.set_xlabel("t (s)", fontsize=8)
+            a.grid(alpha=0.3)
+        ax[0].legend(fontsize=6)
+        if ax[3].lines:
+            ax[3].legend(fontsize=6)
+        if ax[2].get_legend_handles_labels()[0]:
+            ax[2].legend(fontsize=6)
+        fig.suptitle(f"{exp}: solid = ideal-constraint simulation, dashed = PyBullet, dotted = ideal + late force")
+        fig.tight_layout()
+        path = out / f"{exp}.png"
+        fig.savefig(path, dpi=90)
+        plt.close(fig)
+        paths.append(path)
+    return paths
