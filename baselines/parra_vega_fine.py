@@ -36,10 +36,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from baselines.base import BaseController, register
-from baselines.classic import GainValue, choice_gain, initial_estimate, initial_theta_gain, scalar_gain, vector_gain
+from baselines.base import register
+from baselines.classic import GainValue, choice_gain, initial_theta_gain, scalar_gain, vector_gain
 from baselines.parra_vega_force import (
     THETA_HAT_KEYS,
+    ConstrainedAdaptiveController,
     adaptation_gain,
     constraint_geometry,
     regressor_entries,
@@ -89,7 +90,7 @@ class ParraVegaFineGains:
 
 
 @register
-class ParraVegaFine(BaseController):
+class ParraVegaFine(ConstrainedAdaptiveController):
     """Fine-motion adaptive controller on a growth surface (seed 000, SPEC §3.5).
 
     Needs a constraint (``ValueError`` at reset otherwise). θ̂ starts at the
@@ -99,15 +100,9 @@ class ParraVegaFine(BaseController):
 
     name = "parra_vega_fine"
     Gains = ParraVegaFineGains
-    needs_constraint = True
 
     def _reset(self, context: ControllerContext) -> None:
-        self._model = context.model
-        self._surface = context.constraint
-        self._i = context.constraint.independent_joint
-        self._g = float(context.model.g)
-        self._dt = float(context.dt)
-        self._th = initial_estimate(self.gains, context)  # θ̂(t0)
+        self._reset_common(context)
         self._sliding = self.gains.stabilizer == "sliding"
         self._last: tuple[float, ...] | None = None
 

@@ -278,8 +278,26 @@ class ParraVegaForceGains:
         bool_gain(self, "integrate_force_first")
 
 
+class ConstrainedAdaptiveController(BaseController):
+    """Shared reset of the adaptive controllers on a constraint (seeds 000 and 001).
+
+    Stores the estimated model, the constraint, its independent joint, gravity,
+    the physics step and θ̂(t0) (:func:`~baselines.classic.initial_estimate`).
+    """
+
+    needs_constraint = True
+
+    def _reset_common(self, context: ControllerContext) -> None:
+        self._model = context.model
+        self._surface = context.constraint
+        self._i = context.constraint.independent_joint
+        self._g = float(context.model.g)
+        self._dt = float(context.dt)
+        self._th = initial_estimate(self.gains, context)  # θ̂(t0)
+
+
 @register
-class ParraVegaForce(BaseController):
+class ParraVegaForce(ConstrainedAdaptiveController):
     """Orthogonalised adaptive sliding-mode position-force controller (seed 001, SPEC §3.4).
 
     Needs a constraint (``ValueError`` at reset otherwise). θ̂ starts at the
@@ -289,18 +307,12 @@ class ParraVegaForce(BaseController):
 
     name = "parra_vega_force"
     Gains = ParraVegaForceGains
-    needs_constraint = True
 
     def _reset(self, context: ControllerContext) -> None:
         g = self.gains
-        self._model = context.model
-        self._surface = context.constraint
-        self._i = context.constraint.independent_joint
-        self._g = float(context.model.g)
-        self._dt = float(context.dt)
+        self._reset_common(context)
         self._kd = g.K_d
         self._gw = g.Gamma_w
-        self._th = initial_estimate(self.gains, context)  # θ̂(t0)
         self._int_sat_p = 0.0  # ∫ sat(S_qp) dt (rad/s · s)
         self._int_sat_F = 0.0  # ∫ sat(S_qF) dt (s)
         self._dF = 0.0  # ΔF = ∫ (f_n − f_d) dt (N s)
