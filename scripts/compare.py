@@ -199,6 +199,50 @@ def with_first_traces(jobs: list[Job], budget: Budget) -> list[Job]:
     return [replace(j, record_trace=j.seed == first and j.episode == 0 and j.scenario == scenario) for j in jobs]
 
 
+#: Headline errors of the agent lines: (column, unit, scale from SI).
+HEADLINE = (("task_err_rms_post", "mm", 1e3), ("force_err_rms", "N", 1.0), ("force_err_rms_post", "N", 1.0))
+
+
+def agent_verdicts(out: Path, budget: Budget) -> list[str]:
+    """One line per trained agent: its headline errors beside its prior's and the best baseline's.
+
+    Nominal scenario, means over episodes. The primary error is
+    ``force_err_rms_post`` where a force is desired, else ``task_err_rms_post``;
+    an agent worse than the best baseline on it "fails within the budget". A
+    residual agent's change against its prior is given in percent.
+    """
+    import yaml
+
+    from agents.results import read_episodes
+
+    df = read_episodes(out / EPISODES_CSV)
+    df = df[df["scenario"] == "nominal"]
+    lines = []
+    for algo, task, _, run_dir in training_runs(budget, out):
+        label = f"{algo}/{run_dir.name}"
+        rows = df[(df["policy"] == label) & (df["task"] == task)]
+        if rows.empty:
+            continue
+        base = df[(df["policy_kind"] == "baseline") & (df["task"] == task)]
+        prior = (yaml.safe_load((run_dir / "config.yaml").read_text()).get("env_kwargs") or {}).get("prior")
+        parts, primary_worse = [], False
+        headline = [h for h in HEADLINE if rows[h[0]].notna().any()]
+        for column, unit, scale in headline:
+            value = rows[column].mean()
+            means = base.groupby("policy")[column].mean().dropna()
+            best = means.idxmin()
+            text = f"{column} {value * scale:.3g} {unit} (best baseline `{best}` {means[best] * scale:.3g}"
+            if prior in means.index:
+                text += f"; prior `{prior}` {means[prior] * scale:.3g}, {value / means[prior] - 1:+.0%}"
+            parts.append(text + ")")
+            primary_worse = value > means[best]  # the last headline error is the primary one
+        verdict = (f"fails within the budget ({headline[-1][0]} worse than the best baseline)" if primary_worse
+                   else f"matches or beats the best baseline on {headline[-1][0]}")
+        ends = ", ".join(f"{k}: {v}" for k, v in rows["termination"].value_counts().items())
+        lines.append(f"`{label}` on {task}: " + "; ".join(parts) + f"; terminations {ends}; {verdict}")
+    return lines
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -238,6 +282,8 @@ def main(argv: list[str] | None = None) -> int:
              "agents are evaluated on the task they were trained on; `residual_sac` runs on its prior "
              "(configs/agents/residual_sac.yaml)"]
     notes += [f"FAILED: {f}" for f in train_failures]
+    if not args.skip_training:
+        notes += agent_verdicts(out, budget)
     summary = write_summary(out, title="Comparison of baselines and agents", errors=errors, notes=notes)
     pngs = plot_all(out)
     print(f"done in {time.perf_counter() - t0:.0f} s: {out / EPISODES_CSV}, {summary}, {len(pngs)} plots")

@@ -300,3 +300,32 @@ def test_compare_plans_every_baseline_and_resumes_training(tmp_path):
     assert "--resume" in compare.train_command(algo, task, seed, run_dir, 100)
     (run_dir / "model.zip").write_bytes(b"")
     assert compare.train_command(algo, task, seed, run_dir, 100) is None
+
+
+def test_compare_agent_verdicts_against_prior_and_best_baseline(tmp_path):
+    import pandas as pd
+
+    compare = _script("compare")
+    budget = compare.BUDGETS["smoke"]
+    runs = [r for r in compare.training_runs(budget, tmp_path) if r[0] == "residual_sac" and r[1] == "WallPolish"]
+    algo, task, _, run_dir = runs[0]
+    run_dir.mkdir(parents=True)
+    (run_dir / "config.yaml").write_text("env_kwargs: {prior: parra_vega_force, residual_scale: 0.2}\n")
+    label = f"{algo}/{run_dir.name}"
+    rows = [  # policy, kind, task err post (m), force err, force err post (N)
+        ("parra_vega_force", "baseline", 0.001, 1.0, 0.002),
+        ("slotine_li", "baseline", 0.0005, 12.0, 10.0),
+        (label, "agent", 0.001, 0.5, 0.004),
+    ]
+    df = pd.DataFrame([{"policy": p, "policy_kind": k, "task": task, "scenario": "nominal", "seed": 0, "episode": 0,
+                        "task_err_rms_post": e, "force_err_rms": f, "force_err_rms_post": fp,
+                        "termination": "time_limit"} for p, k, e, f, fp in rows])
+    df.to_csv(tmp_path / "episodes.csv", index=False)
+    (line,) = compare.agent_verdicts(tmp_path, budget)
+    assert line.startswith(f"`{label}` on WallPolish")
+    assert "prior `parra_vega_force` 1, -50%" in line  # force_err_rms: 0.5 vs the prior's 1.0
+    assert "fails within the budget (force_err_rms_post" in line  # 0.004 N > 0.002 N of the best baseline
+    df.loc[df["policy"] == label, "force_err_rms_post"] = 0.001
+    df.to_csv(tmp_path / "episodes.csv", index=False)
+    (line,) = compare.agent_verdicts(tmp_path, budget)
+    assert "matches or beats the best baseline on force_err_rms_post" in line
