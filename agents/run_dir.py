@@ -168,15 +168,20 @@ def default_run_dir(algo: str, env_id: str, seed: int, root: str | Path = "runs"
     return Path(root) / algo / f"{env_name(env_id)}_{seed}"
 
 
+def _read_yaml(path: Path, missing: str) -> Any:
+    """The YAML content of ``path``; ``ValueError(missing)`` if absent, or naming the parse error."""
+    if not path.is_file():
+        raise ValueError(missing)
+    try:
+        return yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        raise ValueError(f"{path} is not valid YAML: {exc}") from None
+
+
 def read_entry(path: str | Path, env_id: str) -> dict[str, Any]:
     """The zoo entry for ``env_id`` in ``path``, else its ``default`` entry (a copy)."""
     path = Path(path)
-    if not path.is_file():
-        raise ValueError(f"config file {path} not found")
-    try:
-        table = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        raise ValueError(f"config file {path} is not valid YAML: {exc}") from None
+    table = _read_yaml(path, f"config file {path} not found")
     if not isinstance(table, Mapping):
         raise ValueError(f"config file {path} must map env IDs (or 'default') to hyperparameters")
     key = env_id if env_id in table else "default"
@@ -403,12 +408,7 @@ def write_config(run_dir: str | Path, config: RunConfig) -> Path:
 def load_config(run_dir: str | Path) -> RunConfig:
     """The :class:`RunConfig` of ``run_dir`` (``ValueError`` with the reason if missing or invalid)."""
     path = Path(run_dir) / CONFIG_FILE
-    if not path.is_file():
-        raise ValueError(f"{run_dir} is not a run directory: no {CONFIG_FILE}")
-    try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        raise ValueError(f"{path} is not valid YAML: {exc}") from None
+    data = _read_yaml(path, f"{run_dir} is not a run directory: no {CONFIG_FILE}")
     try:
         config = RunConfig.from_dict(data)
     except (TypeError, ValueError) as exc:
