@@ -1,0 +1,1 @@
+"""Experiments built on the envs, baselines and agents: the RL-vs-adaptive study (:mod:`.study`)."""

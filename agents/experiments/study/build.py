@@ -1,0 +1,123 @@
+"""Write a study's report from its output folder: summary.md, figures and CSV exports.
+
+``make_report(study, out)`` reads only what the run stored (so it can be
+re-made at any time, and a resumed study's report covers every session):
+``episodes.csv`` (evaluation episodes), ``curves.csv`` (every learning-curve
+episode of the trials and the baselines' curve episodes), ``trials.csv``,
+``sessions.csv`` and ``summary.md`` with ``figures/*.png``.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pandas as pd
+
+from agents.experiments.study.analysis import analyse_task
+from agents.experiments.study.config import StudyConfig
+from agents.experiments.study.evaluation import evaluation_scenarios
+from agents.experiments.study.figures import iqm_bars, learning_curves, profiles
+from agents.experiments.study.report import GROUP_TITLES, unit, write_summary
+from agents.experiments.study.statistics import iqm
+from agents.experiments.study.tables import StudyResults, cube, load_results
+
+METHOD = [
+    "- Every policy runs the same evaluation episodes (`reset(seed = seed · 1000 + episode)`): the start state and "
+    "the scenario's values are drawn from that seed, so episodes differ and comparisons are paired.",
+    "- An episode's score is its headline error, or the task's `failure_value` if it ended early (collision, force "
+    "limit, unstable, workspace). A run score is the mean over the episodes of one scenario.",
+    "- IQM = interquartile mean of the run scores over runs × scenarios (`rliable.metrics.aggregate_iqm`). 95 % CIs: "
+    "rliable's stratified bootstrap (percentile), over training seeds for agents and over evaluation episodes for "
+    "baselines (one run each). Ratios: IQM(row) / IQM(reference prior), independent bootstrap of both.",
+    "- P(better than ref.): `rliable.metrics.probability_of_improvement` on negated run scores: the probability that "
+    "a training seed has a lower error than the reference prior, averaged over scenarios; CI over training seeds.",
+    "- Learning curves: deterministic evaluations of each trial on fixed curve episodes of its training distribution; "
+    "median and interquartile range over seeds. Steps to a level: the first evaluation step whose median is at or "
+    "below it.",
+]
+
+
+def _per_scenario(results: StudyResults, analyses) -> list[str]:
+    lines = ["| task | scenario | group | row | IQM | episodes ended early |", "|---|---|---|---|---|---|"]
+    df = results.episodes
+    for a in analyses:
+        u, scale = unit(a.headline)
+        for g, names in evaluation_scenarios(results.study, a.task).items():
+            for s in names:
+                for row in a.rows:
+                    c = cube(df, row.family, a.task, [s])
+                    if c is None:
+                        continue
+                    est = iqm(c, results.study.bootstrap_reps, 0)
+                    rows = df[(df["family"] == row.family) & (df["task"] == a.task) & (df["scenario"] == s)]
+                    early = int((rows["termination"] != "time_limit").sum())
+                    lines.append(f"| {a.task} | `{s}` | {GROUP_TITLES[g]} | `{row.family}` | "
+                                 f"{est.text(scale)} {u} | {early}/{len(rows)} |")
+    return lines
+
+
+def _cost(results: StudyResults, sessions: pd.DataFrame) -> list[str]:
+    t = results.trials
+    done = t[t["status"].isin(["trained", "resumed"])] if len(t) else t
+    train_cpu = float(done["cpu_s"].sum()) if len(done) else 0.0
+    curve = float(done["curve_s"].sum()) if len(done) else 0.0
+    lines = [f"- trials trained: {len(done)}; training CPU {train_cpu / 60:.1f} core-min, of which learning-curve "
+             f"evaluation {curve / 60:.1f} min"]
+    if len(sessions):
+        wall = float(sessions["wall_s"].sum())
+        eval_cpu = float(sessions["eval_cpu_s"].sum())
+        ray = float(sessions["ray_start_s"].sum())
+        cpus = float(sessions["num_cpus"].max())
+        lines += [f"- {len(sessions)} session(s): wall {wall / 60:.1f} min on {cpus:g} CPUs; Ray start "
+                  f"{ray:.1f} s; final evaluation {eval_cpu / 60:.1f} core-min",
+                  f"- overhead (Ray start + learning-curve and final evaluation + idle CPU) / training: "
+                  f"{(wall * cpus - train_cpu + curve) / max(train_cpu - curve, 1e-9):.1%}"]
+    return lines
+
+
+def make_report(study: StudyConfig, out: str | Path, *, title: str | None = None) -> Path:
+    """Write the report files of ``out`` (see the module docstring); returns ``summary.md``'s path."""
+    from agents.experiments.study.runner import session_store
+
+    out = Path(out)
+    results = load_results(study, out)
+    if results.episodes.empty:
+        raise ValueError(f"{out} holds no evaluation episodes of study {study.name!r}: run the study first")
+    analyses = [analyse_task(results, task) for task in study.tasks]
+    fig_dir = out / "figures"
+    fig_dir.mkdir(exist_ok=True)
+    learning_curves(results, analyses, fig_dir)
+    iqm_bars(analyses, fig_dir)
+    profiles(results, analyses, fig_dir)
+    with session_store(out) as store:
+        sessions = store.frame()
+    _export(results, sessions, out)
+    budgets = ["| algorithm | env steps | training seeds | curve interval |", "|---|---|---|---|"]
+    budgets += [f"| `{a}` | {p.timesteps} | {len(p.seeds)} | {p.curve_interval} |"
+                for a, p in study.algorithms.items()]
+    header = [study.description.strip(), "",
+              f"Study `{study.name}`: {len(results.episodes)} evaluation episodes "
+              f"({len(study.evaluation.seeds)} seeds × {study.evaluation.episodes} episode(s) per scenario), "
+              f"learning curves on {study.curves.episodes} fixed episodes of the training distribution.", ""]
+    header += budgets
+    failures = [f"- trial `{r['label']}` failed: {r['error']}" for r in results.trials.to_dict("records")
+                if r["status"] == "failed"] if len(results.trials) else []
+    return write_summary(out, analyses, title=title or f"Study `{study.name}`: RL vs adaptive control",
+                         header=header, per_scenario=_per_scenario(results, analyses),
+                         cost=_cost(results, sessions), failures=failures, method=METHOD)
+
+
+def _atomic_write_text(path: Path, text: str) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
+def _export(results: StudyResults, sessions: pd.DataFrame, out: Path) -> None:
+    curves = pd.concat([results.curves, results.baseline_curves], ignore_index=True)
+    for name, df in (("curves.csv", curves), ("trials.csv", results.trials), ("sessions.csv", sessions)):
+        _atomic_write_text(out / name, df.to_csv(index=False, float_format="%.17g") if len(df) else "")
+
+
+__all__ = ["make_report"]

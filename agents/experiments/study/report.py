@@ -1,0 +1,137 @@
+"""``summary.md`` of a study: verdict tables, sentences computed from the numbers, sample cost, cost of the run.
+
+Opens with one table per task (rows: best baseline, prior(s), residual SAC,
+residual PPO, SAC, PPO; columns: in-distribution and held-out; cells: IQM
+[95 % CI] and the ratio to the row's reference prior [95 % CI]), then one
+paragraph per task whose sentences are computed from those numbers: a ratio
+whose CI lies below 1 "cuts" the error, above 1 "worsens" it, else the change
+is "not resolved". Then the sample cost (env steps until the median learning
+curve reaches the prior's and the best baseline's level, or "not within" the
+budget), the per-scenario IQMs, the cost of the run and the method.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from agents.experiments.study.analysis import GROUPS, Cell, FamilyRow, TaskAnalysis
+from agents.experiments.study.statistics import Estimate
+
+GROUP_TITLES = {"in_distribution": "in-distribution", "held_out": "held-out"}
+#: Display unit and scale of a headline metric, by its name's prefix.
+UNITS = (("force_err", "N", 1.0), ("task_err", "mm", 1e3), ("joint_err", "mrad", 1e3),
+         ("min_clearance", "mm", 1e3), ("force_max", "N", 1.0))
+
+
+def unit(metric: str) -> tuple[str, float]:
+    """``(unit, scale from SI)`` of a metric column."""
+    for prefix, u, scale in UNITS:
+        if metric.startswith(prefix):
+            return u, scale
+    return "", 1.0
+
+
+def _ratio_text(r: Estimate | None) -> str:
+    return "" if r is None else f" (×{r.value:.3g} [{r.low:.3g}, {r.high:.3g}])"
+
+
+def _cell_text(cell: Cell | None, scale: float) -> str:
+    if cell is None:
+        return "not evaluated"
+    early = sum(v for k, v in cell.terminations.items() if k != "time_limit")
+    tail = f"; {early}/{cell.episodes} ended early" if early else ""
+    return cell.iqm.text(scale) + _ratio_text(cell.ratio) + tail
+
+
+def _p_text(row: FamilyRow) -> str:
+    parts = [f"{GROUP_TITLES[g]} {c.p_improve.text(digits=2)}" for g in GROUPS
+             if (c := row.cells.get(g)) is not None and c.p_improve is not None]
+    return "; ".join(parts) if parts else "—"
+
+
+def task_table(a: TaskAnalysis) -> list[str]:
+    u, scale = unit(a.headline)
+    lines = ["| row | kind | runs | in-distribution IQM [95 % CI] (× ref.) | held-out IQM [95 % CI] (× ref.) | "
+             "P(better than ref.) | ref. |", "|---|---|---|---|---|---|---|"]
+    for row in a.rows:
+        lines.append(f"| `{row.family}` | {row.kind} | {row.runs} | "
+                     f"{_cell_text(row.cells.get('in_distribution'), scale)} | "
+                     f"{_cell_text(row.cells.get('held_out'), scale)} | {_p_text(row)} | "
+                     f"{'`' + row.reference + '`' if row.reference else '—'} |")
+    return [f"Headline: `{a.headline}` [{u}] (lower is better; an episode that ends early scores the failure "
+            "value).", ""] + lines
+
+
+def _change(r: Estimate) -> str:
+    if r.high < 1:
+        return f"cuts it {1 / r.value:.2g}× [{1 / r.high:.2g}, {1 / r.low:.2g}]"
+    if r.low > 1:
+        return f"worsens it {r.value:.2g}× [{r.low:.2g}, {r.high:.2g}]"
+    return f"leaves it unresolved (×{r.value:.2g} [{r.low:.2g}, {r.high:.2g}], the CI includes 1)"
+
+
+def verdicts(a: TaskAnalysis) -> list[str]:
+    """One sentence per agent family, computed from the table's numbers."""
+    u, scale = unit(a.headline)
+    best = next((r for r in a.rows if "best baseline" in r.kind), None)
+    out = []
+    for row in a.rows:
+        if row.kind != "agent":
+            continue
+        if not row.cells:
+            out.append(f"`{row.family}`: no evaluated run (see the failures below).")
+            continue
+        parts = []
+        for g in GROUPS:
+            c = row.cells.get(g)
+            if c is None or c.ratio is None:
+                continue
+            parts.append(f"on the {GROUP_TITLES[g]} scenarios it {_change(c.ratio)} against `{row.reference}`")
+        if best is not None and best.family != row.reference:
+            for g in GROUPS:
+                c, b = row.cells.get(g), best.cells.get(g)
+                if c is None or b is None:
+                    continue
+                if c.iqm.high < b.iqm.low:
+                    parts.append(f"it beats the best baseline `{best.family}` {GROUP_TITLES[g]}")
+                elif c.iqm.low > b.iqm.high:
+                    parts.append(f"it stays above the best baseline `{best.family}` {GROUP_TITLES[g]} "
+                                 f"({c.iqm.value * scale:.3g} vs {b.iqm.value * scale:.3g} {u})")
+        cost = ("reaches its reference's curve level after "
+                f"{row.steps_to_prior} env steps" if row.steps_to_prior is not None
+                else f"does not reach its reference's curve level within {row.budget} env steps")
+        out.append(f"`{row.family}` ({row.runs} seeds): " + "; ".join(parts + [cost]) + ".")
+    return out
+
+
+def sample_cost_table(analyses: list[TaskAnalysis]) -> list[str]:
+    lines = ["| task | family | budget [env steps] | steps to the reference prior's level | "
+             "steps to the best baseline's level |", "|---|---|---|---|---|"]
+    for a in analyses:
+        for r in a.rows:
+            if r.kind != "agent":
+                continue
+            def f(s: int | None) -> str:
+                return f"{s}" if s is not None else "not within budget"
+            lines.append(f"| {a.task} | `{r.family}` | {r.budget} | {f(r.steps_to_prior)} | {f(r.steps_to_best)} |")
+    return lines
+
+
+def write_summary(out: str | Path, analyses: list[TaskAnalysis], *, title: str, header: list[str],
+                  per_scenario: list[str], cost: list[str], failures: list[str], method: list[str]) -> Path:
+    """Write ``<out>/summary.md``; returns its path."""
+    lines = [f"# {title}", ""] + header + [""]
+    for a in analyses:
+        lines += [f"## {a.task}", ""] + task_table(a) + [""] + [f"- {v}" for v in verdicts(a)] + [""]
+    lines += ["## Sample cost (learning curves on the training distribution)", ""] + sample_cost_table(analyses)
+    lines += ["", "## Per scenario (IQM over runs of the episode mean; display units as above)", ""]
+    lines += (per_scenario or ["(none)"]) + [""]
+    lines += ["## Cost of the run", ""] + cost + [""]
+    lines += ["## Failures", ""] + (failures or ["none"]) + [""]
+    lines += ["## Method", ""] + method
+    path = Path(out) / "summary.md"
+    path.write_text("\n".join(lines).rstrip() + "\n")
+    return path
+
+
+__all__ = ["GROUP_TITLES", "sample_cost_table", "task_table", "unit", "verdicts", "write_summary"]

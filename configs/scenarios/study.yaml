@@ -1,0 +1,25 @@
+# The worlds of the RL-vs-adaptive study (configs/studies/*.yaml). Every one perturbs the start
+# state, so evaluation seeds give different episodes; `randomised` is the training distribution
+# (domain randomisation); the held_out_* conditions are never seen in training.
+description: study worlds - varied start, the training randomisation, held-out delay / payload jump / friction 0.6 / push
+scenarios:
+  varied_start:
+    # rad and rad/s offsets to the task's start; on a surface the dependent joint is re-solved (start section)
+    start: {q1: [-0.03, 0.03], dq1: [-0.05, 0.05], dq2: [-0.05, 0.05]}
+  randomised:
+    include: [varied_start]
+    model_error: {m1: [-0.25, 0.25], m2: [-0.25, 0.25], I1: [-0.25, 0.25], I2: [-0.25, 0.25]}
+    contact: {friction: [0.0, 0.3]}
+    sensor: {force_noise: [0.0, 0.5]}
+  held_out_delay:
+    include: [varied_start]
+    sensor: {force_delay: 2}          # physics steps (2 ms)
+  held_out_payload_jump:
+    include: [varied_start]
+    payload: {mass: 0.5, jump_mass: 2.0, jump_time_fraction: 0.5}
+  held_out_friction_0.6:
+    include: [varied_start]
+    contact: {friction: 0.6}
+  held_out_push:
+    include: [varied_start]
+    disturbance: {step: {torque1: 5.0, torque2: 5.0, time_fraction: 0.5}}

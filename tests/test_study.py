@@ -1,0 +1,203 @@
+"""The RL-vs-adaptive study: its schema, statistics, learning curves and a tiny study through local Ray."""
+
+from __future__ import annotations
+
+import copy
+import sqlite3
+
+import numpy as np
+import pytest
+import scipy.stats
+import yaml
+
+from agents.experiments.study.config import load_study, parse_study
+from agents.experiments.study.report import _change
+from agents.experiments.study.statistics import (
+    Estimate,
+    episode_scores,
+    improvement_probability,
+    iqm,
+    ratio,
+)
+from agents.experiments.study.trials import plan_trials
+
+
+@pytest.fixture(scope="module")
+def tiny() -> dict:
+    return load_study("tiny").model_dump(mode="json")
+
+
+# --- schema ------------------------------------------------------------------------------------
+@pytest.mark.parametrize("name", ["standard", "full", "tiny"])
+def test_shipped_studies_are_valid(name):
+    study = load_study(name)
+    assert plan_trials(study)
+
+
+def test_standard_study_meets_its_budget_rules():
+    s = load_study("standard")
+    assert set(s.tasks) == {"WallPolish", "CircleConstraint", "FineMotion"}
+    for algo in ("residual_sac", "residual_ppo"):
+        assert len(s.algorithms[algo].seeds) >= 5
+    for pure, residual in (("sac", "residual_sac"), ("ppo", "residual_ppo")):
+        assert len(s.algorithms[pure].seeds) >= 3
+        assert s.algorithms[pure].timesteps >= 3 * s.algorithms[residual].timesteps
+    assert s.tasks["CircleConstraint"].priors == ["su_stepanenko", "parra_vega_force"]
+    f = load_study("full")
+    for pure, residual in (("sac", "residual_sac"), ("ppo", "residual_ppo")):
+        assert len(f.algorithms[pure].seeds) >= 5
+        assert f.algorithms[pure].timesteps >= 10 * f.algorithms[residual].timesteps
+
+
+def _with(data: dict, path: str, value) -> dict:
+    out = copy.deepcopy(data)
+    node = out
+    *head, last = path.split(".")
+    for k in head:
+        node = node[k]
+    if value is _DELETE:
+        del node[last]
+    else:
+        node[last] = value
+    return out
+
+
+_DELETE = object()
+
+
+@pytest.mark.parametrize("path, value, names", [
+    ("algorithms.dqn", {"timesteps": 10, "seeds": [0], "curve_interval": 5}, "algorithms.dqn"),
+    ("algorithms.sac.timesteps", 0, "algorithms.sac.timesteps"),
+    ("algorithms.sac.timesteps", True, "algorithms.sac.timesteps"),
+    ("algorithms.sac.timesteps", 1.5, "algorithms.sac.timesteps"),
+    ("algorithms.sac.timesteps", "300", "algorithms.sac.timesteps"),
+    ("algorithms.sac.curve_interval", 10_000, "curve_interval"),
+    ("algorithms.sac.seeds", [0, 0], "seeds"),
+    ("tasks.Juggling", None, "Juggling"),
+    ("tasks.FineMotion.priors", ["nonexistent_controller"], "tasks.FineMotion.priors"),
+    ("tasks.FineMotion.headline", "speed", "tasks.FineMotion.headline"),
+    ("tasks.FineMotion.failure_value", float("nan"), "tasks.FineMotion.failure_value"),
+    ("tasks.FineMotion.held_out", ["no_such_scenario"], "tasks.FineMotion.held_out"),
+    ("tasks.FineMotion.held_out", ["model_error_10"], "tasks.FineMotion.held_out"),
+    ("tasks.FineMotion.train_scenario", "no_such_scenario", "tasks.FineMotion.train_scenario"),
+    ("baselines", ["pd", "nope"], "baselines"),
+    ("curves.seed", 0, "curves.seed"),
+    ("evaluation.episodes", 0, "evaluation.episodes"),
+    ("evaluation", _DELETE, "evaluation"),
+    ("colour", "blue", "colour"),
+])
+def test_bad_study_is_a_value_error_naming_the_field(tiny, path, value, names):
+    data = _with(tiny, path, value)
+    if path == "tasks.Juggling":
+        data["tasks"]["Juggling"] = copy.deepcopy(tiny["tasks"]["FineMotion"])
+    with pytest.raises(ValueError, match=names.replace(".", r"\.")):
+        parse_study(data, source="t.yaml")
+
+
+def test_study_file_errors_name_the_file(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("name: [unclosed\n")
+    with pytest.raises(ValueError, match="bad.yaml"):
+        load_study(bad)
+    with pytest.raises(ValueError, match="unknown study 'nope'"):
+        load_study("nope")
+
+
+def test_trials_cover_every_algorithm_prior_and_seed():
+    s = load_study("standard")
+    trials = plan_trials(s)
+    labels = [t.label for t in trials]
+    assert len(labels) == len(set(labels))
+    n = sum(len(p.seeds) * (sum(len(t.priors) for t in s.tasks.values()) if a.startswith("residual")
+                            else len(s.tasks)) for a, p in s.algorithms.items())
+    assert len(trials) == n
+    assert {t.family for t in trials if t.task == "CircleConstraint" and t.algo == "residual_sac"} == {
+        "residual_sac[su_stepanenko]", "residual_sac[parra_vega_force]"}
+
+
+# --- statistics --------------------------------------------------------------------------------
+def test_iqm_is_rliables_interquartile_mean_with_a_ci_around_it():
+    rng = np.random.default_rng(1)
+    cube = rng.random((8, 2, 5))
+    est = iqm(cube, reps=500, seed=3)
+    assert est.value == pytest.approx(scipy.stats.trim_mean(cube.mean(axis=2), 0.25, axis=None))
+    assert est.low <= est.value <= est.high
+    assert iqm(cube, reps=500, seed=3) == est  # seeded: reproducible
+    assert "training seeds" in est.basis
+
+
+def test_baseline_ci_comes_from_its_varied_episodes():
+    varied = np.random.default_rng(2).random((1, 1, 10))
+    est = iqm(varied, reps=500, seed=0)
+    assert est.value == pytest.approx(varied.mean())
+    assert est.high - est.low > 0.05
+    assert "episodes" in est.basis
+    same = np.full((1, 1, 10), 0.7)
+    assert iqm(same, reps=200, seed=0) == Estimate(0.7, 0.7, 0.7, est.basis)
+
+
+def test_ratio_and_probability_of_improvement():
+    rng = np.random.default_rng(4)
+    prior = 1.0 + 0.1 * rng.random((1, 1, 6))
+    better = 0.5 * prior.repeat(5, axis=0) + 0.01 * rng.random((5, 1, 6))
+    r = ratio(better, prior, reps=500, seed=0)
+    assert r.high < 1 and r.value == pytest.approx(0.5, abs=0.02)
+    assert improvement_probability(better, prior, reps=200, seed=0).value == 1.0
+    assert improvement_probability(2 * better + 1, prior, reps=200, seed=0).value == 0.0
+
+
+def test_early_terminations_score_the_failure_value():
+    s = episode_scores([0.1, None, 0.2, float("nan")], ["time_limit", "time_limit", "collision", "time_limit"], 9.0)
+    assert list(s) == [0.1, 9.0, 9.0, 9.0]
+
+
+def test_verdict_words_follow_the_ci():
+    assert _change(Estimate(0.25, 0.2, 0.3, "")).startswith("cuts it 4")
+    assert _change(Estimate(2.0, 1.5, 3.0, "")).startswith("worsens it 2")
+    assert "unresolved" in _change(Estimate(0.9, 0.7, 1.1, ""))
+
+
+# --- a tiny study through the embedded local Ray -------------------------------------------------
+def _rows(path):
+    with sqlite3.connect(path) as db:
+        return db.execute("SELECT policy, task, seed, episode, scenario FROM episodes").fetchall()
+
+
+def test_tiny_study_runs_resumes_and_reports(tmp_path):
+    from agents.cli.study import main
+
+    out = tmp_path / "tiny"
+    assert main(["tiny", "--out", str(out), "--no-progress", "--num-cpus", "2"]) == 0
+    summary = (out / "summary.md").read_text()
+    assert "## FineMotion" in summary and "residual_sac[parra_vega_fine]" in summary
+    for name in ("episodes.csv", "curves.csv", "trials.csv", "figures/learning_curves.png", "figures/iqm.png",
+                 "figures/profiles.png"):
+        assert (out / name).is_file(), name
+    rows = _rows(out / "results.sqlite")
+    assert len(rows) == len(set(rows))
+    study = load_study("tiny")
+    per_policy = len(study.evaluation.seeds) * study.evaluation.episodes * 2  # two scenarios
+    assert len(rows) == per_policy * (2 + 2)  # two baselines, two trials
+    curves = yaml.safe_load((out / "study.yaml").read_text())
+    assert curves["name"] == "tiny"
+    trials_before = (out / "trials.csv").read_text()
+    # a second run trains nothing and writes no row
+    assert main(["tiny", "--out", str(out), "--no-progress", "--num-cpus", "2"]) == 0
+    assert _rows(out / "results.sqlite") == rows
+    assert (out / "trials.csv").read_text() == trials_before
+
+
+def test_a_crashing_trial_is_reported_and_the_study_goes_on(tmp_path):
+    from agents.cli.study import main
+
+    out = tmp_path / "tiny"
+    study = load_study("tiny")
+    broken = next(t for t in plan_trials(study) if t.algo == "sac")
+    ckpt = broken.run_dir(out) / "checkpoints"
+    ckpt.mkdir(parents=True)
+    (broken.run_dir(out) / "config.yaml").write_text("not: [valid\n")  # resume fails on every attempt
+    (ckpt / "rl_model_100_steps.zip").write_bytes(b"garbage")
+    assert main(["tiny", "--out", str(out), "--no-progress", "--num-cpus", "2"]) == 1
+    summary = (out / "summary.md").read_text()
+    assert f"trial `{broken.label}` failed" in summary
+    assert "residual_sac[parra_vega_fine]" in summary  # the other trial finished and was evaluated
