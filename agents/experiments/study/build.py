@@ -4,7 +4,7 @@
 re-made at any time, and a resumed study's report covers every session):
 ``episodes.csv`` (evaluation episodes), ``curves.csv`` (every learning-curve
 episode of the trials and the baselines' curve episodes), ``trials.csv``,
-``sessions.csv`` and ``summary.md`` with ``figures/*.png``.
+``sessions.csv``, ``cost.md`` (timing) and ``summary.md`` with ``figures/*.png``.
 """
 
 from __future__ import annotations
@@ -93,6 +93,8 @@ def make_report(study: StudyConfig, out: str | Path, *, title: str | None = None
     with session_store(out) as store:
         sessions = store.frame()
     _export(results, sessions, out)
+    _atomic_write_text(out / "cost.md", "\n".join([f"# Cost of study `{study.name}`", ""]
+                                                   + _cost(results, sessions)) + "\n")
     budgets = ["| algorithm | env steps | training seeds | curve interval |", "|---|---|---|---|"]
     budgets += [f"| `{a}` | {p.timesteps} | {len(p.seeds)} | {p.curve_interval} |"
                 for a, p in study.algorithms.items()]
@@ -105,7 +107,7 @@ def make_report(study: StudyConfig, out: str | Path, *, title: str | None = None
                 if r["status"] == "failed"] if len(results.trials) else []
     return write_summary(out, analyses, title=title or f"Study `{study.name}`: RL vs adaptive control",
                          header=header, per_scenario=_per_scenario(results, analyses),
-                         cost=_cost(results, sessions), failures=failures, method=METHOD)
+                         failures=failures, method=METHOD)
 
 
 def _atomic_write_text(path: Path, text: str) -> None:
@@ -115,7 +117,8 @@ def _atomic_write_text(path: Path, text: str) -> None:
 
 
 def _export(results: StudyResults, sessions: pd.DataFrame, out: Path) -> None:
-    curves = pd.concat([results.curves, results.baseline_curves], ignore_index=True)
+    curves = pd.concat([f for f in (results.curves, results.baseline_curves) if len(f)], ignore_index=True) \
+        if len(results.curves) or len(results.baseline_curves) else pd.DataFrame()
     for name, df in (("curves.csv", curves), ("trials.csv", results.trials), ("sessions.csv", sessions)):
         _atomic_write_text(out / name, df.to_csv(index=False, float_format="%.17g") if len(df) else "")
 

@@ -7,7 +7,7 @@ paragraph per task whose sentences are computed from those numbers: a ratio
 whose CI lies below 1 "cuts" the error, above 1 "worsens" it, else the change
 is "not resolved". Then the sample cost (env steps until the median learning
 curve reaches the prior's and the best baseline's level, or "not within" the
-budget), the per-scenario IQMs, the cost of the run and the method.
+budget), the per-scenario IQMs, failures and the method.
 """
 
 from __future__ import annotations
@@ -118,15 +118,16 @@ def sample_cost_table(analyses: list[TaskAnalysis]) -> list[str]:
 
 
 def write_summary(out: str | Path, analyses: list[TaskAnalysis], *, title: str, header: list[str],
-                  per_scenario: list[str], cost: list[str], failures: list[str], method: list[str]) -> Path:
-    """Write ``<out>/summary.md``; returns its path."""
+                  per_scenario: list[str], failures: list[str], method: list[str]) -> Path:
+    """Write ``<out>/summary.md`` (results only, so that a rerun reproduces it byte for byte; the run's
+    timing is in ``cost.md``); returns its path."""
     lines = [f"# {title}", ""] + header + [""]
     for a in analyses:
         lines += [f"## {a.task}", ""] + task_table(a) + [""] + [f"- {v}" for v in verdicts(a)] + [""]
     lines += ["## Sample cost (learning curves on the training distribution)", ""] + sample_cost_table(analyses)
     lines += ["", "## Per scenario (IQM over runs of the episode mean; display units as above)", ""]
     lines += (per_scenario or ["(none)"]) + [""]
-    lines += ["## Cost of the run", ""] + cost + [""]
+    lines += ["## Cost of the run", "", "Wall and CPU time of every session: [`cost.md`](cost.md).", ""]
     lines += ["## Failures", ""] + (failures or ["none"]) + [""]
     lines += ["## Method", ""] + method
     path = Path(out) / "summary.md"

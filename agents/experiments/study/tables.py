@@ -81,6 +81,7 @@ def load_results(study: StudyConfig, out: str | Path) -> StudyResults:
         if (run_dir / "curve.sqlite").exists():
             with curve_store(run_dir) as store:
                 frames.append(store.frame())
+    frames = [f for f in frames if len(f)]
     curves = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
     if len(curves):
         curves = _label_families(curves, study)
