@@ -1,4 +1,4 @@
-"""Evaluation: ControllerPolicy vs the env hook, the evaluate.py CLI end to end, resume, workers, bad input."""
+"""Evaluation: ControllerPolicy vs the env hook, the evaluate CLI end to end, resume, workers, bad input."""
 
 from __future__ import annotations
 
@@ -18,6 +18,7 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
+from agents.cli import compare, evaluate  # noqa: E402
 from agents.evaluation import run_jobs  # noqa: E402
 from agents.results import CSV_COLUMNS, ResultsWriter, read_episodes, repair_truncated_tail  # noqa: E402
 from agents.specs import parse_policy, plan_jobs  # noqa: E402
@@ -25,7 +26,7 @@ from agents.summary import mean_ci, t_critical_975  # noqa: E402
 from baselines.policy import ControllerPolicy  # noqa: E402
 from constrained_envs.env import ConstrainedArmEnv  # noqa: E402
 
-EVALUATE = ROOT / "scripts" / "evaluate.py"
+EVALUATE = [sys.executable, "-m", "agents.cli.evaluate"]
 E2E_ARGS = ["--policies", "pd", "computed_torque", "--tasks", "PayloadTracking", "FreeMotion",
             "--seeds", "0", "--episodes", "1", "--no-progress"]
 #: Columns that differ between two runs of the same episode.
@@ -94,11 +95,11 @@ def test_controller_policy_batched_observation_and_reset_on_new_episode():
         ControllerPolicy("pd", ConstrainedArmEnv("FreeMotion", prior="pd", duration=0.05))
 
 
-# --- evaluate.py end to end ------------------------------------------------------------------------
+# --- constrained-evaluate end to end ------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def e2e(tmp_path_factory):
     out = tmp_path_factory.mktemp("eval") / "out"
-    proc = subprocess.run([sys.executable, str(EVALUATE), *E2E_ARGS, "--out", str(out), "--traces"],
+    proc = subprocess.run([*EVALUATE, *E2E_ARGS, "--out", str(out), "--traces"],
                           capture_output=True, text=True, timeout=120, cwd=ROOT)
     assert proc.returncode == 0, proc.stderr
     return out, read_episodes(out / "episodes.csv")
@@ -141,25 +142,25 @@ def test_resume_after_a_truncated_last_line_adds_no_duplicate_and_loses_no_row(e
     out, df = e2e
     lines = (out / "episodes.csv").read_text().splitlines(keepends=True)
     (tmp_path / "episodes.csv").write_text("".join(lines[:-1]) + lines[-1][: len(lines[-1]) // 2])
-    assert _script("evaluate").main([*E2E_ARGS, "--out", str(tmp_path), "--no-plots"]) == 0
+    assert evaluate.main([*E2E_ARGS, "--out", str(tmp_path), "--no-plots"]) == 0
     text = (tmp_path / "episodes.csv").read_text()
     assert text.endswith("\n") and text.count("\n") == 5
     resumed = read_episodes(tmp_path / "episodes.csv")
     assert len(resumed) == 4 and not resumed.duplicated(["policy", "task", "seed", "episode"]).any()
     assert _stable(resumed).equals(_stable(df))
     # a second run finds everything done
-    assert _script("evaluate").main([*E2E_ARGS, "--out", str(tmp_path), "--no-plots"]) == 0
+    assert evaluate.main([*E2E_ARGS, "--out", str(tmp_path), "--no-plots"]) == 0
     assert (tmp_path / "episodes.csv").read_text() == text
 
 
 def test_workers_2_give_the_same_rows_as_workers_1(e2e, tmp_path):
     _, df = e2e
-    assert _script("evaluate").main([*E2E_ARGS, "--out", str(tmp_path), "--workers", "2", "--no-plots"]) == 0
+    assert evaluate.main([*E2E_ARGS, "--out", str(tmp_path), "--workers", "2", "--no-plots"]) == 0
     assert _stable(read_episodes(tmp_path / "episodes.csv")).equals(_stable(df))
 
 
 def test_killed_run_resumes_without_duplicates(tmp_path):
-    args = [sys.executable, str(EVALUATE), "--policies", "pd", "--tasks", "PayloadTracking", "--seeds",
+    args = [*EVALUATE, "--policies", "pd", "--tasks", "PayloadTracking", "--seeds",
             *map(str, range(20)), "--out", str(tmp_path), "--no-progress", "--no-plots"]
     csv = tmp_path / "episodes.csv"
     proc = subprocess.Popen(args, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -195,7 +196,7 @@ def _incomplete_run_dir(tmp_path):
     ("bad_gain_set", "unknown gain set"),
     ("foreign_csv", "other columns"),
 ])
-def test_bad_input_exits_nonzero_and_writes_nothing(case, match, tmp_path, capsys):
+def test_bad_input_exits_2_with_one_line_and_writes_nothing(case, match, tmp_path, capsys):
     policies, tasks, extra = ["pd"], ["PayloadTracking"], []
     if case == "unknown_policy":
         policies = ["pd", "no_such_controller"]
@@ -213,10 +214,9 @@ def test_bad_input_exits_nonzero_and_writes_nothing(case, match, tmp_path, capsy
     if case == "foreign_csv":  # an older results table: refused, left untouched
         out.mkdir()
         (out / "episodes.csv").write_text("policy,task,score\npd,FreeMotion,1\n")
-    with pytest.raises(SystemExit) as exc:
-        _script("evaluate").main(["--policies", *policies, "--tasks", *tasks, "--out", str(out), *extra])
-    assert exc.value.code == 2
-    assert re.search(match, capsys.readouterr().err)
+    assert evaluate.main(["--policies", *policies, "--tasks", *tasks, "--out", str(out), *extra]) == 2
+    (line,) = capsys.readouterr().err.splitlines()
+    assert line.startswith("error: ") and re.search(match, line)
     if case == "foreign_csv":
         assert sorted(p.name for p in out.iterdir()) == ["episodes.csv"]
         assert (out / "episodes.csv").read_text().startswith("policy,task,score\n")
@@ -272,7 +272,7 @@ def test_untrained_residual_agent_equals_its_prior(tmp_path):
     assert rc == 0 and (run_dir / "model.zip").is_file()
     prior = train.load_config(run_dir).env_kwargs["prior"]
     out = tmp_path / "out"
-    rc = _script("evaluate").main(["--policies", str(run_dir), prior, "--tasks", "PayloadTracking",
+    rc = evaluate.main(["--policies", str(run_dir), prior, "--tasks", "PayloadTracking",
                                    "--out", str(out), "--no-progress", "--no-plots"])
     assert rc == 0
     df = _sorted(read_episodes(out / "episodes.csv")).set_index("policy")
@@ -282,9 +282,8 @@ def test_untrained_residual_agent_equals_its_prior(tmp_path):
         assert agent[col] == pytest.approx(base[col], rel=1e-9, abs=1e-12), col
 
 
-# --- compare.py (planning only: the sweep itself is the main job) -----------------------------------------
+# --- constrained-compare (planning only: the sweep itself is the main job) -----------------------------------------
 def test_compare_plans_every_baseline_and_resumes_training(tmp_path):
-    compare = _script("compare")
     budget = compare.BUDGETS["smoke"]
     jobs, _ = compare.baseline_jobs(budget, tmp_path)
     from baselines import controller_names
@@ -294,6 +293,7 @@ def test_compare_plans_every_baseline_and_resumes_training(tmp_path):
     assert all(label.split("@")[0] in controller_names() for label in labels)
     algo, task, seed, run_dir = compare.training_runs(budget, tmp_path)[0]
     cmd = compare.train_command(algo, task, seed, run_dir, 100)
+    assert cmd[:3] == [sys.executable, "-m", "agents.cli.train"]  # the installed package, not a repository path
     assert "--timesteps" in cmd and "--resume" not in cmd
     (run_dir / "checkpoints").mkdir(parents=True)
     (run_dir / "checkpoints" / "rl_model_50_steps.zip").write_bytes(b"")
@@ -305,7 +305,6 @@ def test_compare_plans_every_baseline_and_resumes_training(tmp_path):
 def test_compare_agent_verdicts_against_prior_and_best_baseline(tmp_path):
     import pandas as pd
 
-    compare = _script("compare")
     budget = compare.BUDGETS["smoke"]
     runs = [r for r in compare.training_runs(budget, tmp_path) if r[0] == "residual_sac" and r[1] == "WallPolish"]
     algo, task, _, run_dir = runs[0]
@@ -329,3 +328,4 @@ def test_compare_agent_verdicts_against_prior_and_best_baseline(tmp_path):
     df.to_csv(tmp_path / "episodes.csv", index=False)
     (line,) = compare.agent_verdicts(tmp_path, budget)
     assert "matches or beats the best baseline on force_err_rms_post" in line
+

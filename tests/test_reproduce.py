@@ -1,4 +1,4 @@
-"""Smoke test of the paper-reproduction script (scripts/reproduce.py, baselines/reproduction*.py)."""
+"""Smoke test of the paper reproduction (constrained-reproduce: agents/cli/reproduce.py, baselines/reproduction*.py)."""
 
 from __future__ import annotations
 
@@ -14,8 +14,6 @@ from baselines.reproduction import IDENTIFIED_FOLLOW_UPS, SIMS, execute, experim
 from baselines.reproduction_figures import figures
 from baselines.reproduction_report import Results, claims, write_csv
 from constrained_envs.metrics import METRIC_COLUMNS
-
-ROOT = Path(__file__).resolve().parents[1]
 
 
 def test_short_circle_experiment_writes_row_and_figure(tmp_path: Path) -> None:
@@ -35,8 +33,8 @@ def test_short_circle_experiment_writes_row_and_figure(tmp_path: Path) -> None:
 
 @pytest.mark.slow
 def test_full_reproduction_runs(tmp_path: Path) -> None:
-    subprocess.run([sys.executable, str(ROOT / "scripts" / "reproduce.py"), "--out", str(tmp_path)],
-                   check=True, timeout=300, cwd=ROOT)
+    subprocess.run([sys.executable, "-m", "agents.cli.reproduce", "--out", str(tmp_path)],
+                   check=True, timeout=300, cwd=tmp_path)
     report = (tmp_path / "REPORT.md").read_text()
     assert "| claim | paper |" in report
     rows = list(csv.DictReader(open(tmp_path / "metrics.csv")))

@@ -36,10 +36,12 @@ def _script(name: str):
 
 @pytest.fixture(scope="module")
 def evaluate():
-    return _script("evaluate")
+    from agents.cli import evaluate
+
+    return evaluate
 
 
-# --- evaluate.py --scenario ----------------------------------------------------------------------
+# --- constrained-evaluate --scenario ----------------------------------------------------------------------
 def test_a_suite_expands_to_its_members_and_rows_record_the_drawn_values(evaluate, tmp_path):
     out = tmp_path / "eval"
     assert evaluate.main([*ARGS, "--scenario", "nominal", "friction", "--out", str(out)]) == 0
@@ -77,11 +79,9 @@ def test_resume_with_scenarios_adds_no_duplicates(evaluate, tmp_path):
     assert (again["scenario_values"] == again["scenario_values_first"]).all()
 
 
-def test_an_unknown_scenario_exits_nonzero_listing_the_known_names(evaluate, tmp_path, capsys):
+def test_an_unknown_scenario_exits_2_listing_the_known_names(evaluate, tmp_path, capsys):
     out = tmp_path / "eval"
-    with pytest.raises(SystemExit) as exc:
-        evaluate.main([*ARGS, "--scenario", "friction", "windy", "--out", str(out)])
-    assert exc.value.code != 0
+    assert evaluate.main([*ARGS, "--scenario", "friction", "windy", "--out", str(out)]) == 2
     err = capsys.readouterr().err
     assert "windy" in err and "friction_0.3" in err and "sensor_noise" in err and "suites" in err
     assert not out.exists()

@@ -1,0 +1,118 @@
+"""Evaluate baselines and trained agents into a tidy CSV, a summary and plots.
+
+    constrained-evaluate --policies pd parra_vega_force runs/sac/WallPolish_0 \\
+        --tasks WallPolish FineMotion --seeds 0 1 --episodes 2 --out results/eval \\
+        [--workers 2] [--traces] [--scenario nominal friction sensor_noise] [--no-plots] [--no-progress]
+
+A policy is a baseline name (``name@paper`` for the paper gain set) or a run
+directory; tasks are task names (or env IDs). ``--scenario`` takes one or more
+scenario names or suite names (a suite runs each of its members; names of
+``configs/scenarios/*.yaml``, default ``nominal``); every (policy, task, seed,
+episode, scenario) is one job, and a scenario that only perturbs a surface is
+not run on a task without one. Writes ``<out>/episodes.csv``
+(one row per episode, see :mod:`agents.results`), ``summary.md``, ``*.png``,
+``skipped.csv`` when a baseline cannot serve a task (or a scenario is not run), and with ``--traces``
+one ``traces/*.npz`` per episode; ``--out`` is relative to the current
+directory. Rerunning the same command resumes: finished episodes are not
+re-run. Bad input exits with status 2 and one line ``error: ...`` before
+anything is written; status 1 when some episodes failed (the others are kept).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from agents.cli.errors import exits_on_bad_input
+from agents.evaluation import check_agent, run_jobs
+from agents.results import EPISODES_CSV, check_header
+from agents.specs import (
+    AGENT,
+    expand_scenarios,
+    known_scenarios,
+    parse_policy,
+    plan_jobs,
+    resolve_task,
+    task_names,
+)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--policies", nargs="+", required=True,
+                   help="baseline names (name@paper for the paper gain set) or run directories")
+    p.add_argument("--tasks", nargs="+", default=list(task_names()),
+                   help=f"task names (default: all of {', '.join(task_names())})")
+    p.add_argument("--seeds", nargs="+", type=int, default=[0], help="evaluation seeds (default: 0)")
+    p.add_argument("--episodes", type=int, default=1, help="episodes per seed (default: 1)")
+    p.add_argument("--out", type=Path, default=Path("results/eval"),
+                   help="output directory (default: results/eval, relative to the current directory)")
+    p.add_argument("--workers", type=int, default=1, help="worker processes (default: 1)")
+    p.add_argument("--traces", action="store_true", help="save a physics-rate trace per episode (plots)")
+    p.add_argument("--scenario", "--scenarios", dest="scenario", nargs="+", default=["nominal"],
+                   help="scenario or suite names (a suite expands to its members; default nominal); "
+                        + known_scenarios())
+    p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    return p
+
+
+def prepare(args: argparse.Namespace):
+    """Validate every input (``ValueError`` with a clear message); writes nothing."""
+    scenarios = expand_scenarios(args.scenario)
+    tasks = list(dict.fromkeys(resolve_task(t) for t in args.tasks))
+    specs = [parse_policy(p) for p in args.policies]
+    if len(set(args.seeds)) != len(args.seeds):
+        raise ValueError(f"seeds given twice: {args.seeds}")
+    if args.workers < 1:
+        raise ValueError(f"--workers must be >= 1, got {args.workers}")
+    if args.out.exists() and not args.out.is_dir():
+        raise ValueError(f"--out {args.out} exists and is not a directory")
+    check_header(args.out / EPISODES_CSV)
+    jobs, not_run = plan_jobs(specs, tasks, list(args.seeds), args.episodes, scenarios,
+                              out_dir=args.out, record_trace=args.traces)
+    for spec in specs:
+        if spec.kind == AGENT:
+            check_agent(spec)
+    return jobs, not_run
+
+
+@exits_on_bad_input
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    jobs, not_run = prepare(args)  # a ValueError here: status 2, nothing written
+    try:
+        report = run_jobs(jobs, args.out, workers=args.workers, progress=not args.no_progress, not_run=not_run)
+    except KeyboardInterrupt:
+        print(f"\ninterrupted: finished rows are kept in {args.out / EPISODES_CSV}; "
+              "rerun the same command to resume", file=sys.stderr)
+        return 130
+    from agents.summary import write_summary
+
+    scenarios = list(dict.fromkeys(j.scenario for j in jobs))
+    notes = [f"this run: seeds {list(args.seeds)} x {args.episodes} episode(s); scenarios "
+             f"{', '.join(args.scenario)} ({len(scenarios)} scenarios; drawn values per row in `scenario_values`)"]
+    summary = write_summary(args.out, errors=report.errors, notes=notes)
+    pngs = []
+    if not args.no_plots:
+        from agents.plots import plot_all
+
+        pngs = plot_all(args.out)
+    ran = report.written
+    rate = f", {ran / report.seconds:.2f} episodes/s" if ran and report.seconds > 0 else ""
+    print(f"{ran} episodes evaluated ({report.already_done} already in the CSV){rate}; "
+          f"{len(report.skipped)} policy/task pairs skipped; "
+          f"{sum(1 for n in not_run if n.get('scenario'))} policy/task/scenario triples not run (no effect); "
+          f"{len(report.errors)} failed")
+    print(f"wrote {args.out / EPISODES_CSV}, {summary}" + (f" and {len(pngs)} plots" if pngs else ""))
+    for e in report.errors:
+        print(f"FAILED {e['policy']} {e['task']} {e['scenario']} seed {e['seed']} episode {e['episode']}: "
+              f"{e['error']}",
+              file=sys.stderr)
+    return 1 if report.errors else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
