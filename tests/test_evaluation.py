@@ -329,3 +329,26 @@ def test_compare_agent_verdicts_against_prior_and_best_baseline(tmp_path):
     (line,) = compare.agent_verdicts(tmp_path, budget)
     assert "matches or beats the best baseline on force_err_rms_post" in line
 
+
+def test_compare_agent_without_the_primary_error_fails_without_crashing(tmp_path):
+    """An agent whose episodes all end before the post-transient window has no primary error: it fails."""
+    import pandas as pd
+
+    budget = compare.BUDGETS["smoke"]
+    nan = float("nan")
+    rows = []  # policy, kind, task, task err post (m), force err, force err post (N), termination
+    for task, force in (("WallPolish", 1.0), ("FineMotion", nan)):
+        algo, _, _, run_dir = next(r for r in compare.training_runs(budget, tmp_path) if r[:2] == ("sac", task))
+        run_dir.mkdir(parents=True)
+        (run_dir / "config.yaml").write_text("env_kwargs: {}\n")
+        rows += [("pd", "baseline", task, 0.001, force, force, "time_limit"),
+                 (f"{algo}/{run_dir.name}", "agent", task, nan, 20 * force, nan, "collision")]
+    pd.DataFrame([{"policy": p, "policy_kind": k, "task": t, "scenario": "nominal", "seed": 0, "episode": 0,
+                   "task_err_rms_post": e, "force_err_rms": f, "force_err_rms_post": fp, "termination": end}
+                  for p, k, t, e, f, fp, end in rows]).to_csv(tmp_path / "episodes.csv", index=False)
+    wall, fine = compare.agent_verdicts(tmp_path, budget)
+    assert "force_err_rms 20 N (best baseline `pd` 1)" in wall  # shown, but not the primary error
+    assert wall.endswith("terminations collision: 1; fails within the budget (no force_err_rms_post: every episode "
+                         "ended before the post-transient window)")
+    assert fine == ("`sac/FineMotion_0` on FineMotion: terminations collision: 1; fails within the budget "
+                    "(no task_err_rms_post: every episode ended before the post-transient window)")

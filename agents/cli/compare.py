@@ -207,10 +207,12 @@ def agent_verdicts(out: Path, budget: Budget) -> list[str]:
     """One line per trained agent: its headline errors beside its prior's and the best baseline's.
 
     Nominal scenario, means over episodes. The primary error is
-    ``force_err_rms_post`` where a force is desired, else ``task_err_rms_post``;
-    an agent worse than the best baseline on it "fails within the budget". A
-    residual agent's change against its prior is given in percent.
+    ``force_err_rms_post`` where a force is desired (the baselines have it),
+    else ``task_err_rms_post``; an agent worse than the best baseline on it, or
+    without it (every episode ended before the post-transient window), "fails
+    within the budget". A residual agent's change against its prior is given in percent.
     """
+    import pandas as pd
     import yaml
 
     from agents.results import read_episodes
@@ -225,21 +227,25 @@ def agent_verdicts(out: Path, budget: Budget) -> list[str]:
             continue
         base = df[(df["policy_kind"] == "baseline") & (df["task"] == task)]
         prior = (yaml.safe_load((run_dir / "config.yaml").read_text()).get("env_kwargs") or {}).get("prior")
-        parts, primary_worse = [], False
-        headline = [h for h in HEADLINE if rows[h[0]].notna().any()]
-        for column, unit, scale in headline:
+        primary = "force_err_rms_post" if base["force_err_rms_post"].notna().any() else "task_err_rms_post"
+        parts = []
+        verdict = (f"fails within the budget (no {primary}: every episode ended before the post-transient "
+                   "window)")
+        for column, unit, scale in HEADLINE:
             value = rows[column].mean()
+            if pd.isna(value):
+                continue
             means = base.groupby("policy")[column].mean().dropna()
             best = means.idxmin()
             text = f"{column} {value * scale:.3g} {unit} (best baseline `{best}` {means[best] * scale:.3g}"
             if prior in means.index:
                 text += f"; prior `{prior}` {means[prior] * scale:.3g}, {value / means[prior] - 1:+.0%}"
             parts.append(text + ")")
-            primary_worse = value > means[best]  # the last headline error is the primary one
-        verdict = (f"fails within the budget ({headline[-1][0]} worse than the best baseline)" if primary_worse
-                   else f"matches or beats the best baseline on {headline[-1][0]}")
+            if column == primary:
+                verdict = (f"fails within the budget ({primary} worse than the best baseline)" if value > means[best]
+                           else f"matches or beats the best baseline on {primary}")
         ends = ", ".join(f"{k}: {v}" for k, v in rows["termination"].value_counts().items())
-        lines.append(f"`{label}` on {task}: " + "; ".join(parts) + f"; terminations {ends}; {verdict}")
+        lines.append(f"`{label}` on {task}: " + "; ".join([*parts, f"terminations {ends}", verdict]))
     return lines
 
 
