@@ -283,11 +283,14 @@ class RunReport:
 
 def run_jobs(jobs: list[Job], out_dir: str | Path, workers: int = 1, progress: bool = True,
              not_run: list[dict[str, str]] | tuple = ()) -> RunReport:
-    """Evaluate ``jobs`` into ``<out_dir>/episodes.csv``, resuming: finished keys are not re-run.
+    """Evaluate ``jobs`` into ``<out_dir>/results.sqlite`` and export ``episodes.csv``, resuming: finished
+    keys are not re-run (:mod:`agents.results`).
 
     Skipped (policy, task) pairs hold ``scenario = ""`` (every scenario).
-    ``workers > 1`` uses a spawn-context process pool; this process writes
-    each row as it arrives, so an interrupted run keeps every finished row.
+    ``workers > 1`` uses a spawn-context process pool; this process commits
+    each row as it arrives, so an interrupted run keeps every finished row,
+    and a row another process stored meanwhile is not written twice. The CSV
+    is exported every ``EXPORT_INTERVAL_S`` and when the jobs end (or stop).
     Jobs whose row exists but whose requested trace is missing are re-run for
     the trace only. Skipped pairs (and ``not_run``) are merged into
     ``skipped.csv``. Failures do not stop the sweep: they are in the report.
@@ -298,9 +301,10 @@ def run_jobs(jobs: list[Job], out_dir: str | Path, workers: int = 1, progress: b
     remove_stale_temporaries(out)
     skips: dict[tuple[str, str], dict[str, str]] = {}
     with ResultsWriter(out / EPISODES_CSV) as writer:
-        pending = [j for j in jobs if j.key not in writer.done]
+        done = writer.done
+        pending = [j for j in jobs if j.key not in done]
         report.already_done = len(jobs) - len(pending)
-        pending += [trace_only(j) for j in jobs if j.key in writer.done and j.record_trace
+        pending += [trace_only(j) for j in jobs if j.key in done and j.record_trace
                     and not trace_path(out, j.key).exists()]
         with _results(pending, workers) as results, _progress(len(pending), progress) as bar:
             for res in results:
@@ -308,6 +312,8 @@ def run_jobs(jobs: list[Job], out_dir: str | Path, workers: int = 1, progress: b
                 if "row" in res:
                     if res["write_row"] and writer.write(res["row"]):
                         report.written += 1
+                    if writer.export_due():
+                        writer.export()
                 elif "skip" in res:
                     skips[(policy, task)] = {"policy": policy, "task": task, "scenario": "",
                                              "reason": res["skip"]}

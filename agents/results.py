@@ -1,4 +1,4 @@
-"""The tidy results table: one CSV row per evaluated episode, resumable; per-episode traces.
+"""The tidy results table: one row per evaluated episode, in a store that cannot hold a row twice; traces.
 
 Columns (:data:`CSV_COLUMNS`, in this order; SI units as in
 :mod:`constrained_envs.metrics`):
@@ -27,16 +27,25 @@ steps, return, termination       env steps, undiscounted return, termination rea
 wall_clock_s                     seconds of the rollout (reset to last step)
 ===============================  ==============================================
 
-Rows are keyed by :data:`KEY_COLUMNS`. :class:`ResultsWriter` reads the rows
-already in the file (a run killed mid-write leaves at most one truncated last
-line without its newline: it is cut off), skips their keys, and appends each
-new row with a single ``write`` of one complete line followed by ``fsync``, so
-an interrupted run keeps every finished row and a resumed one adds no
-duplicate. A file written before the ``scenario_values`` column existed (the
-same columns without it) is upgraded in place on open: the column is added with
-empty cells (atomically), so such a directory still resumes. Traces (optional)
-are one compressed ``.npz`` per episode under ``traces/``, written to a
-temporary file and moved into place.
+Rows live in ``<out>/results.sqlite`` (:class:`agents.store.ResultStore`, table
+``episodes``, primary key :data:`KEY_COLUMNS`): a row whose key is there is
+refused, so evaluations running at the same time into one folder, or a resumed
+one, never write a row twice, and each row is committed when
+:meth:`ResultsWriter.write` returns (a killed run keeps every finished row).
+``episodes.csv`` is exported from the store (sorted by key, floats exact,
+written atomically) when a writer closes and every :data:`EXPORT_INTERVAL_S`
+while it runs; it is what readers (:func:`read_episodes`, the summary, the
+plots) and the repository use. On open, the rows of ``episodes.csv`` whose keys
+the store lacks are imported (all of them for a committed result folder without
+its store, or one written before the store existed; keys given twice keep their
+first row), so such a folder resumes and a CSV updated elsewhere loses nothing;
+files written before the ``scenario_values`` column get it empty. The store is
+the record: to redo episodes, delete them from both (or use a new folder). A line of an
+``episodes.csv`` that is not a row of these columns is a ``ValueError`` naming
+the file and line (a last line without its newline, left by a writer killed
+mid-line before the store existed, is ignored). Traces (optional) are one
+compressed ``.npz`` per episode under ``traces/``, written to a temporary file
+and moved into place.
 """
 
 from __future__ import annotations
@@ -45,12 +54,15 @@ import csv
 import io
 import os
 import re
+import sys
+import time
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from agents.store import ResultStore, stored_columns
 from constrained_envs.metrics import METRIC_COLUMNS
 
 ID_COLUMNS = ("policy", "policy_kind", "task", "env_id", "seed", "episode", "scenario")
@@ -58,14 +70,21 @@ ID_COLUMNS = ("policy", "policy_kind", "task", "env_id", "seed", "episode", "sce
 SCENARIO_VALUES_COLUMN = "scenario_values"
 TAIL_COLUMNS = ("steps", "return", "termination", "wall_clock_s")
 CSV_COLUMNS = ID_COLUMNS + (SCENARIO_VALUES_COLUMN,) + tuple(METRIC_COLUMNS) + TAIL_COLUMNS
-#: The columns of files written before ``scenario_values`` (upgraded on open by :class:`ResultsWriter`).
+#: The columns of files written before ``scenario_values`` (read with that column empty).
 LEGACY_COLUMNS = ID_COLUMNS + tuple(METRIC_COLUMNS) + TAIL_COLUMNS
 KEY_COLUMNS = ("policy", "task", "seed", "episode", "scenario")
+#: Text columns; every other column is a number (or empty).
+STRING_COLUMNS = ("policy", "policy_kind", "task", "env_id", "scenario", SCENARIO_VALUES_COLUMN, "termination")
 EPISODES_CSV = "episodes.csv"
+RESULTS_DB = "results.sqlite"
+RESULTS_TABLE = "episodes"
+#: Seconds between two exports of ``episodes.csv`` while a writer runs (:meth:`ResultsWriter.export_due`).
+EXPORT_INTERVAL_S = 30.0
 SKIPPED_CSV = "skipped.csv"
 TRACE_DIR = "traces"
 
 Key = tuple[str, str, int, int, str]
+_INTEGER = re.compile(r"^[-+]?\d+$")
 
 
 def row_key(row: Mapping[str, Any]) -> Key:
@@ -73,162 +92,153 @@ def row_key(row: Mapping[str, Any]) -> Key:
     return (str(row["policy"]), str(row["task"]), int(row["seed"]), int(row["episode"]), str(row["scenario"]))
 
 
-def format_line(row: Mapping[str, Any], columns: tuple[str, ...] = CSV_COLUMNS) -> str:
-    """One CSV line (with its newline) of ``row``'s ``columns``; ``None``/NaN become empty cells.
-
-    Floats are written with ``repr`` (round-trip exact). A missing column is a ``KeyError``.
-    """
-    missing = [c for c in columns if c not in row]
-    if missing:
-        raise KeyError(f"row lacks columns {missing}")
-    values = []
-    for c in columns:
-        v = row[c]
-        if v is None or (isinstance(v, float) and v != v):
-            v = ""
-        elif isinstance(v, (np.floating, np.integer)):
-            v = v.item()
-        values.append(v)
-    buf = io.StringIO()
-    csv.writer(buf, lineterminator="\n").writerow(values)
-    return buf.getvalue()
-
-
-def repair_truncated_tail(path: Path) -> bool:
-    """Cut a last line that has no trailing newline (a killed write). True if cut."""
-    if not path.exists():
-        return False
-    size = path.stat().st_size
-    if size == 0:
-        return False
-    with open(path, "rb+") as f:
-        f.seek(size - 1)
-        if f.read(1) == b"\n":
-            return False
-        # scan back for the last newline (lines are short: read the tail in chunks)
-        pos, chunk = size, 65536
-        cut = 0
-        while pos > 0:
-            start = max(0, pos - chunk)
-            f.seek(start)
-            block = f.read(pos - start)
-            i = block.rfind(b"\n")
-            if i >= 0:
-                cut = start + i + 1
-                break
-            pos = start
-        f.truncate(cut)
-        f.flush()
-        os.fsync(f.fileno())
-    return True
-
-
-def read_episodes(path: str | Path):
-    """The finished rows of an episodes CSV as a pandas DataFrame (a truncated last line is ignored)."""
-    import pandas as pd
-
-    path = Path(path)
-    text = path.read_bytes() if path.exists() else b""
-    if not text.endswith(b"\n"):
-        text = text[: text.rfind(b"\n") + 1]
-    if not text.strip():
-        return pd.DataFrame(columns=list(CSV_COLUMNS))
-    dtypes = {c: str for c in ("policy", "policy_kind", "task", "env_id", "scenario", SCENARIO_VALUES_COLUMN,
-                               "termination")}
-    df = pd.read_csv(io.BytesIO(text), dtype=dtypes, keep_default_na=False, na_values=[""])
-    for c in CSV_COLUMNS:
-        if c in dtypes:
-            continue
-        if c in df.columns:
-            df[c] = pd.to_numeric(df[c], errors="coerce")
-    if SCENARIO_VALUES_COLUMN not in df.columns:  # a legacy file
-        df.insert(list(df.columns).index("scenario") + 1 if "scenario" in df.columns else len(df.columns),
-                  SCENARIO_VALUES_COLUMN, np.nan)
-    return df
-
-
+# --- episodes.csv ------------------------------------------------------------------------------
 def _header(path: Path) -> tuple[str, ...] | None:
     """The complete header line of ``path`` (None if empty, missing or truncated)."""
     if not path.exists() or path.stat().st_size == 0:
         return None
-    with open(path, newline="") as f:
+    with open(path, newline="", encoding="utf-8") as f:
         first = f.readline()
     if not first.endswith("\n"):
-        return None  # only a truncated header: rewritten
+        return None  # only a truncated header
     return tuple(next(csv.reader([first])))
 
 
-def check_header(path: Path) -> None:
-    """Raise ``ValueError`` if ``path`` has rows whose header is neither :data:`CSV_COLUMNS` nor
-    :data:`LEGACY_COLUMNS` (which :func:`upgrade_legacy` upgrades)."""
+def _other_columns(what: str, columns: tuple[str, ...]) -> ValueError:
+    extra, lacking = sorted(set(columns) - set(CSV_COLUMNS)), sorted(set(CSV_COLUMNS) - set(columns))
+    return ValueError(f"{what} was written with other columns (extra {extra}, lacking {lacking}, or another order); "
+                      "use a new output directory")
+
+
+def _cell(path: Path, line: int, column: str, text: str) -> Any:
+    if text == "":
+        return None
+    if column in STRING_COLUMNS:
+        return text
+    try:
+        return int(text) if _INTEGER.match(text) else float(text)
+    except ValueError:
+        raise ValueError(f"{path}, line {line}: column {column!r} holds {text!r}, not a number") from None
+
+
+def read_rows(path: str | Path) -> list[dict[str, Any]]:
+    """The rows of an episodes CSV as dicts of :data:`CSV_COLUMNS` (``None`` for empty cells; numbers as
+    ``int`` when written as integers, else ``float``, so they write back unchanged).
+
+    A missing or empty file has no rows; a last line without its newline is ignored. A header that is
+    neither :data:`CSV_COLUMNS` nor :data:`LEGACY_COLUMNS`, or a line that is not a row of it, is a
+    ``ValueError`` naming the file and line.
+    """
+    path = Path(path)
+    data = path.read_bytes() if path.exists() else b""
+    data = data[: data.rfind(b"\n") + 1]  # a line cut by a killed write (or a file without newline) is not a row
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = data[: exc.start].count(b"\n") + 1
+        raise ValueError(f"{path}, line {line}: not UTF-8 text") from None
+    reader = csv.reader(io.StringIO(text, newline=""), strict=True)
+    try:
+        header = tuple(next(reader, ()))
+        if not header:
+            return []
+        if header not in (CSV_COLUMNS, LEGACY_COLUMNS):
+            raise _other_columns(str(path), header)
+        rows = []
+        for cells in reader:
+            line = reader.line_num
+            if len(cells) != len(header):
+                raise ValueError(f"{path}, line {line}: {len(cells)} fields, the header has {len(header)}")
+            row = {c: _cell(path, line, c, t) for c, t in zip(header, cells)}
+            for c in ("seed", "episode"):
+                if not isinstance(row[c], int):
+                    raise ValueError(f"{path}, line {line}: {c} must be an integer, got {row[c]!r}")
+            rows.append({c: row.get(c) for c in CSV_COLUMNS})
+    except csv.Error as exc:
+        raise ValueError(f"{path}, line {reader.line_num}: {exc}") from None
+    return rows
+
+
+def read_episodes(path: str | Path):
+    """The rows of an episodes CSV (:func:`read_rows`) as a pandas DataFrame of :data:`CSV_COLUMNS`;
+    empty cells are NaN, text columns are objects, the others numbers."""
+    import pandas as pd
+
+    df = pd.DataFrame.from_records(read_rows(path), columns=list(CSV_COLUMNS))
+    for c in CSV_COLUMNS:
+        if c in STRING_COLUMNS:
+            df[c] = df[c].astype(object).where(df[c].notna(), np.nan)
+        else:
+            df[c] = pd.to_numeric(df[c])
+    return df
+
+
+def check_header(path: str | Path) -> None:
+    """Raise ``ValueError`` if the results folder of ``path`` (its ``episodes.csv``) cannot be resumed.
+
+    That is: a CSV header other than :data:`CSV_COLUMNS` or :data:`LEGACY_COLUMNS`, a line of the
+    CSV that is not a row (named by file and line), or a store (``results.sqlite``) with other
+    columns. Writes nothing.
+    """
+    path = Path(path)
     header = _header(path)
-    if header is None:
-        return
-    if header not in (CSV_COLUMNS, LEGACY_COLUMNS):
-        extra, lacking = sorted(set(header) - set(CSV_COLUMNS)), sorted(set(CSV_COLUMNS) - set(header))
-        raise ValueError(
-            f"{path} was written with other columns (extra {extra}, lacking {lacking}, or another order); "
-            "use a new output directory"
-        )
-
-
-def upgrade_legacy(path: Path) -> bool:
-    """Add the empty ``scenario_values`` column to a file with :data:`LEGACY_COLUMNS` (atomically).
-    True if upgraded."""
-    if _header(path) != LEGACY_COLUMNS:
-        return False
-    with open(path, newline="") as f:
-        rows = list(csv.reader(f))
-    at = len(ID_COLUMNS)
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(CSV_COLUMNS)
-    for r in rows[1:]:
-        w.writerow(r[:at] + [""] + r[at:])
-    _atomic_write_bytes(path, buf.getvalue().encode("utf-8"))
-    return True
+    if header is not None and header not in (CSV_COLUMNS, LEGACY_COLUMNS):
+        raise _other_columns(str(path), header)
+    layout = stored_columns(path.with_name(RESULTS_DB), RESULTS_TABLE)
+    if layout is not None and layout != (CSV_COLUMNS, KEY_COLUMNS):
+        raise _other_columns(str(path.with_name(RESULTS_DB)), layout[0])
+    read_rows(path)
 
 
 class ResultsWriter:
-    """Append-only, resumable writer of ``episodes.csv``.
+    """The writer of one results folder: rows into ``results.sqlite``, ``episodes.csv`` exported from it.
 
-    On open: cuts a truncated last line, checks the header (upgrading a legacy one), reads the
-    existing keys (:attr:`done`). :meth:`write` appends one row unless its key
-    is already present (returns whether it wrote).
+    ``path`` is the folder's ``episodes.csv``. On open: checks the folder (:func:`check_header`) and
+    imports the CSV's rows whose keys the store lacks (:attr:`imported` of them). :meth:`write`
+    inserts a row unless its key is stored (by this or any other process); :attr:`done` is the set
+    of stored keys; :meth:`close` exports the CSV. Use as a context manager.
     """
 
     def __init__(self, path: str | Path) -> None:
         self.path = Path(path)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        repair_truncated_tail(self.path)
         check_header(self.path)
-        upgrade_legacy(self.path)
-        existing = read_episodes(self.path)
-        self.done: set[Key] = {row_key(r) for r in existing[list(KEY_COLUMNS)].to_dict("records")}
-        self._fd = os.open(self.path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
-        if os.fstat(self._fd).st_size == 0:
-            self._append(format_line(dict(zip(CSV_COLUMNS, CSV_COLUMNS))))
+        self.store = ResultStore(self.path.with_name(RESULTS_DB), RESULTS_TABLE, CSV_COLUMNS, KEY_COLUMNS)
+        try:
+            rows = read_rows(self.path)
+            self.imported = self.store.insert_many(rows)
+            twice = len(rows) - len({row_key(r) for r in rows})
+            if twice:
+                print(f"note: {self.path} gives {twice} keys more than once; the store keeps the first row of each",
+                      file=sys.stderr)
+        except BaseException:
+            self.store.close()
+            raise
+        self._exported_at = time.monotonic()
 
-    def _append(self, line: str) -> None:
-        data = line.encode("utf-8")
-        written = os.write(self._fd, data)  # one write of the complete line
-        while written < len(data):  # regular files do not short-write in practice
-            written += os.write(self._fd, data[written:])
-        os.fsync(self._fd)
+    @property
+    def done(self) -> set[Key]:
+        """The keys stored so far (read from the store at each access)."""
+        return {row_key(dict(zip(KEY_COLUMNS, k))) for k in self.store.keys()}
 
     def write(self, row: Mapping[str, Any]) -> bool:
-        """Append ``row`` (one complete line, fsynced) unless its key exists; True if written."""
-        key = row_key(row)
-        if key in self.done:
-            return False
-        self._append(format_line(row))
-        self.done.add(key)
-        return True
+        """Insert ``row`` (committed on return) unless its key is stored; True if inserted."""
+        return self.store.insert({**row, **dict(zip(KEY_COLUMNS, row_key(row)))})
+
+    def export(self) -> Path:
+        """Write ``episodes.csv`` from the store now (atomically)."""
+        self._exported_at = time.monotonic()
+        return self.store.export_csv(self.path)
+
+    def export_due(self) -> bool:
+        """True when the last export is more than :data:`EXPORT_INTERVAL_S` old."""
+        return time.monotonic() - self._exported_at > EXPORT_INTERVAL_S
 
     def close(self) -> None:
-        if self._fd >= 0:
-            os.close(self._fd)
-            self._fd = -1
+        """Export ``episodes.csv`` and close the store."""
+        try:
+            self.export()
+        finally:
+            self.store.close()
 
     def __enter__(self) -> ResultsWriter:
         return self

@@ -19,7 +19,7 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 from agents.evaluation import run_jobs  # noqa: E402
-from agents.results import CSV_COLUMNS, ResultsWriter, read_episodes, repair_truncated_tail  # noqa: E402
+from agents.results import CSV_COLUMNS, ResultsWriter, read_episodes  # noqa: E402
 from agents.specs import parse_policy, plan_jobs  # noqa: E402
 from agents.summary import mean_ci, t_critical_975  # noqa: E402
 from baselines.policy import ControllerPolicy  # noqa: E402
@@ -165,17 +165,33 @@ def test_killed_run_resumes_without_duplicates(tmp_path):
     proc = subprocess.Popen(args, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.time() + 60
     while time.time() < deadline and proc.poll() is None:
-        if csv.exists() and csv.read_bytes().count(b"\n") >= 3:  # header + 2 rows
+        if _stored_rows(tmp_path) >= 2:
             break
         time.sleep(0.02)
     if proc.poll() is None:
         os.kill(proc.pid, signal.SIGKILL)
     killed = proc.wait(timeout=30) == -signal.SIGKILL
-    before = len(read_episodes(csv))
+    before = _stored_rows(tmp_path)
     assert before >= 2 and (before < 20) == killed
     assert subprocess.run(args, cwd=ROOT, capture_output=True, timeout=120).returncode == 0
     df = read_episodes(csv)
     assert sorted(df["seed"]) == list(range(20))
+
+
+def _stored_rows(out) -> int:
+    """Rows committed to ``<out>/results.sqlite`` so far (0 before the table exists)."""
+    import sqlite3
+
+    path = out / "results.sqlite"
+    if not path.exists():
+        return 0
+    con = sqlite3.connect(f"{path.as_uri()}?mode=ro", uri=True, timeout=10)
+    try:
+        return con.execute("SELECT COUNT(*) FROM episodes").fetchone()[0]
+    except sqlite3.OperationalError:  # the table is being created
+        return 0
+    finally:
+        con.close()
 
 
 # --- bad input ---------------------------------------------------------------------------------------
@@ -237,18 +253,20 @@ def test_a_baseline_that_cannot_serve_a_task_is_skipped(tmp_path):
 
 
 # --- results and statistics ------------------------------------------------------------------------------
-def test_results_writer_repairs_a_truncated_tail_and_refuses_duplicates(tmp_path):
+def test_results_writer_ignores_a_truncated_tail_and_refuses_duplicates(tmp_path):
     path = tmp_path / "episodes.csv"
     row = {c: 0.0 for c in CSV_COLUMNS}
     row.update(policy="pd", policy_kind="baseline", task="FreeMotion", env_id="x", seed=0, episode=0,
                scenario="nominal", termination="time_limit", first_collision_time=None)
     with ResultsWriter(path) as w:
         assert w.write(row) and not w.write(row)
+    (tmp_path / "results.sqlite").unlink()  # a folder from before the store: its CSV is imported
     with open(path, "a") as f:
-        f.write("pd,baseline,FreeMo")  # a killed write
-    assert repair_truncated_tail(path) and path.read_text().count("\n") == 2
+        f.write("pd,baseline,FreeMo")  # a write killed mid-line
     with ResultsWriter(path) as w:
-        assert len(w.done) == 1 and w.write({**row, "episode": 1})
+        assert w.imported == 1 and w.done == {("pd", "FreeMotion", 0, 0, "nominal")}
+        assert w.write({**row, "episode": 1})
+    assert path.read_text().count("\n") == 3
     df = read_episodes(path)
     assert list(df["episode"]) == [0, 1] and df["first_collision_time"].isna().all()
 
@@ -270,7 +288,9 @@ def test_untrained_residual_agent_equals_its_prior(tmp_path):
                      "--run-dir", str(run_dir), "--no-progress-bar", "--set", "learning_starts=1000",
                      "--set", "buffer_size=1000", "--eval-freq", "100000", "--checkpoint-freq", "100000"])
     assert rc == 0 and (run_dir / "model.zip").is_file()
-    prior = train.load_config(run_dir).env_kwargs["prior"]
+    from agents.run_dir import load_config
+
+    prior = load_config(run_dir).env_kwargs["prior"]
     out = tmp_path / "out"
     rc = _script("evaluate").main(["--policies", str(run_dir), prior, "--tasks", "PayloadTracking",
                                    "--out", str(out), "--no-progress", "--no-plots"])
