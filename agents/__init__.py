@@ -5,9 +5,11 @@
 * :mod:`agents.residual` — start a residual agent exactly at its prior (SPEC §7);
 * :mod:`agents.run_dir` — zoo-format config resolution, the run directory
   layout, and :func:`load_agent` / :func:`make_eval_env` for evaluation;
-* :mod:`agents.callbacks` — resumable checkpoints and evaluations.
+* :mod:`agents.callbacks` — atomic, resumable checkpoints and evaluations;
+* :mod:`agents.training` — :func:`agents.training.train`: a fresh or resumed run;
+* :mod:`agents.store`, :mod:`agents.results` — the results store and ``episodes.csv``.
 
-Training from the command line: ``scripts/train.py``. The names below are
+Training from the command line: ``scripts/train.py`` (:mod:`agents.cli.train`). The names below are
 imported lazily, so ``import agents.<module>`` of a module that needs no
 torch (e.g. evaluation of baselines) does not import stable-baselines3.
 """

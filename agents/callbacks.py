@@ -1,31 +1,84 @@
-"""Training callbacks: resumable checkpoints and evaluations, residual init for the zoo route."""
+"""Training callbacks: atomic, resumable checkpoints and evaluations; residual init for the zoo route."""
 
 from __future__ import annotations
 
+import os
 import re
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
 
+from agents.atomic import atomic_write
+from agents.normalization import NormalizationStats, save_normalization
 from agents.residual import init_residual_policy
 
 CHECKPOINT_PREFIX = "rl_model"
 _CHECKPOINT_RE = re.compile(rf"^{CHECKPOINT_PREFIX}_(\d+)_steps\.zip$")
 
 
+@dataclass(frozen=True)
+class Checkpoint:
+    """The files of checkpoint ``steps`` (SB3's names; the normaliser as ``.npz``, see :mod:`agents.normalization`).
+
+    ``replay_buffer`` and ``vecnormalize`` are where those files belong; whether the run has
+    them depends on the algorithm and config.
+    """
+
+    steps: int
+    model: Path
+    replay_buffer: Path
+    vecnormalize: Path
+
+    @classmethod
+    def at(cls, checkpoint_dir: str | Path, steps: int) -> Checkpoint:
+        stem = Path(checkpoint_dir) / CHECKPOINT_PREFIX
+        return cls(int(steps), Path(f"{stem}_{steps}_steps.zip"), Path(f"{stem}_replay_buffer_{steps}_steps.pkl"),
+                   Path(f"{stem}_vecnormalize_{steps}_steps.npz"))
+
+
+def list_checkpoints(checkpoint_dir: str | Path) -> list[Checkpoint]:
+    """Every checkpoint whose model ``.zip`` exists, newest first (intact or not: the loader checks)."""
+    d = Path(checkpoint_dir)
+    if not d.is_dir():
+        return []
+    steps = sorted((int(m.group(1)) for p in d.iterdir() if (m := _CHECKPOINT_RE.match(p.name))), reverse=True)
+    return [Checkpoint.at(d, n) for n in steps]
+
+
+def latest_checkpoint(checkpoint_dir: str | Path) -> tuple[int, Path] | None:
+    """``(num_timesteps, model path)`` of the newest checkpoint, or ``None``."""
+    found = list_checkpoints(checkpoint_dir)
+    return (found[0].steps, found[0].model) if found else None
+
+
+def remove_other_replay_buffers(checkpoint: Checkpoint) -> int:
+    """Delete every replay buffer in ``checkpoint``'s directory but its own; returns how many."""
+    others = [p for p in checkpoint.model.parent.glob(f"{CHECKPOINT_PREFIX}_replay_buffer_*_steps.pkl")
+              if p != checkpoint.replay_buffer]
+    for p in others:
+        p.unlink(missing_ok=True)
+    return len(others)
+
+
 class RolloutCheckpointCallback(BaseCallback):
-    """Save model, replay buffer and VecNormalize every ``save_freq`` env steps, between rollouts.
+    """Save model, replay buffer and VecNormalize statistics every ``save_freq`` env steps, between rollouts.
 
     SB3's ``CheckpointCallback`` saves inside ``on_step``: before that step's
     transition is in the replay buffer and before the rollout's gradient
     update, so resuming from it silently drops data. Saving at
     ``on_rollout_start`` (after the previous rollout was stored and trained
     on) captures a consistent state; with PPO the step count is then a
-    multiple of ``n_steps · n_envs``. File names are SB3's
-    (``rl_model_<N>_steps.zip``, ``rl_model_replay_buffer_<N>_steps.pkl``,
-    ``rl_model_vecnormalize_<N>_steps.pkl``); the ``.zip`` is written last, so
-    its presence marks a complete checkpoint.
+    multiple of ``n_steps · n_envs``. Files (:class:`Checkpoint`): the replay
+    buffer, then the normaliser, then the model, each written to a temporary
+    name and renamed (:func:`agents.atomic.atomic_write`), so a checkpoint
+    whose ``.zip`` exists is complete and a kill mid-write leaves only a
+    temporary. Once the model is in place the older replay buffers are
+    deleted (each is the size of the whole buffer): only the newest
+    checkpoint keeps one, so an off-policy run resumes from its newest
+    checkpoint only; model ``.zip`` and normaliser files are kept.
     """
 
     def __init__(self, save_freq: int, save_path: str | Path, verbose: int = 0) -> None:
@@ -48,29 +101,22 @@ class RolloutCheckpointCallback(BaseCallback):
     def _on_step(self) -> bool:
         return True
 
-    def save(self, n: int) -> Path:
-        """Write checkpoint ``n`` (replay buffer and VecNormalize first, model last)."""
-        stem = self.save_path / CHECKPOINT_PREFIX
-        if hasattr(self.model, "replay_buffer") and self.model.replay_buffer is not None:
-            self.model.save_replay_buffer(f"{stem}_replay_buffer_{n}_steps.pkl")
+    def save(self, n: int) -> Checkpoint:
+        """Write checkpoint ``n`` (replay buffer and normaliser first, model last) and drop older replay buffers."""
+        checkpoint = Checkpoint.at(self.save_path, n)
+        has_buffer = getattr(self.model, "replay_buffer", None) is not None
+        if has_buffer:
+            atomic_write(checkpoint.replay_buffer, self.model.save_replay_buffer)
         vec_normalize = self.model.get_vec_normalize_env()
         if vec_normalize is not None:
-            vec_normalize.save(f"{stem}_vecnormalize_{n}_steps.pkl")
-        path = Path(f"{stem}_{n}_steps.zip")
-        self.model.save(path)
+            save_normalization(NormalizationStats.from_vec_normalize(vec_normalize), checkpoint.vecnormalize)
+        atomic_write(checkpoint.model, self.model.save)
+        if has_buffer:
+            remove_other_replay_buffers(checkpoint)
         self._last_saved = n
         if self.verbose:
-            print(f"checkpoint {path}")
-        return path
-
-
-def latest_checkpoint(checkpoint_dir: str | Path) -> tuple[int, Path] | None:
-    """``(num_timesteps, model path)`` of the newest complete checkpoint, or ``None``."""
-    d = Path(checkpoint_dir)
-    if not d.is_dir():
-        return None
-    found = [(int(m.group(1)), p) for p in d.iterdir() if (m := _CHECKPOINT_RE.match(p.name))]
-    return max(found) if found else None
+            print(f"checkpoint {checkpoint.model}")
+        return checkpoint
 
 
 class ResumableEvalCallback(EvalCallback):
@@ -79,14 +125,27 @@ class ResumableEvalCallback(EvalCallback):
     The step-0 evaluation shows where training starts (for a residual agent:
     the prior's return); the final one scores the saved model. On resume the
     existing ``evaluations.npz`` is read back (up to the resumed step), so it
-    is extended rather than overwritten.
+    is extended rather than overwritten. SB3 writes the file with ``np.savez``
+    under ``log_path + ".npz"``; here ``log_path`` names a temporary
+    (``.evaluations.<pid>.tmp``), renamed to ``evaluations.npz`` after each
+    evaluation, so a kill mid-write leaves the previous file.
     """
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self.results_path = Path(f"{self.log_path}.npz") if self.log_path is not None else None
+        if self.results_path is not None:
+            self.log_path = str(self.results_path.with_name(f".{self.results_path.stem}.{os.getpid()}.tmp"))
 
     def _init_callback(self) -> None:
         super()._init_callback()
-        path = Path(f"{self.log_path}.npz") if self.log_path else None
-        if path is not None and path.exists():
-            with np.load(path) as data:
+        path = self.results_path
+        if path is None:
+            return
+        for stale in path.parent.glob(f".{path.stem}.*.tmp.npz"):  # left by a killed run
+            stale.unlink(missing_ok=True)
+        if path.exists():
+            with np.load(path, allow_pickle=False) as data:
                 # evaluations after the checkpoint we resume from are redone: drop them
                 keep = [i for i, t in enumerate(data["timesteps"]) if t <= self.model.num_timesteps]
                 self.evaluations_timesteps = [int(data["timesteps"][i]) for i in keep]
@@ -94,6 +153,16 @@ class ResumableEvalCallback(EvalCallback):
                 self.evaluations_length = [list(data["ep_lengths"][i]) for i in keep]
             if self.evaluations_results:
                 self.best_mean_reward = float(max(np.mean(r) for r in self.evaluations_results))
+
+    def _on_step(self) -> bool:
+        n = len(self.evaluations_timesteps)
+        keep_going = super()._on_step()
+        if self.results_path is not None and len(self.evaluations_timesteps) > n:  # SB3 wrote the temporary
+            written = Path(f"{self.log_path}.npz")
+            with open(written, "rb+") as f:
+                os.fsync(f.fileno())
+            os.replace(written, self.results_path)
+        return keep_going
 
     def _on_training_start(self) -> None:
         if self.model.num_timesteps == 0 and self.eval_freq > 0:
@@ -131,8 +200,11 @@ class ResidualInitCallback(BaseCallback):
 
 __all__ = [
     "CHECKPOINT_PREFIX",
+    "Checkpoint",
     "ResidualInitCallback",
     "ResumableEvalCallback",
     "RolloutCheckpointCallback",
     "latest_checkpoint",
+    "list_checkpoints",
+    "remove_other_replay_buffers",
 ]

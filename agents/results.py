@@ -52,7 +52,6 @@ from __future__ import annotations
 
 import csv
 import io
-import os
 import re
 import sys
 import time
@@ -62,6 +61,7 @@ from typing import Any
 
 import numpy as np
 
+from agents.atomic import atomic_write, atomic_write_text, remove_temporaries
 from agents.store import ResultStore, stored_columns
 from constrained_envs.metrics import METRIC_COLUMNS
 
@@ -279,7 +279,7 @@ def write_skipped(out_dir: str | Path, skipped: Iterable[Mapping[str, str]]) -> 
     w.writeheader()
     for k in sorted(merged):
         w.writerow(merged[k])
-    _atomic_write_bytes(path, buf.getvalue().encode("utf-8"))
+    atomic_write_text(path, buf.getvalue())
     return path
 
 
@@ -298,12 +298,7 @@ def save_trace(path: str | Path, arrays: Mapping[str, np.ndarray], key: Key) -> 
     meta = dict(zip(KEY_COLUMNS, key))
     payload = {k: np.asarray(v) for k, v in arrays.items()}
     payload.update({f"meta_{k}": np.asarray(v) for k, v in meta.items()})
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    with open(tmp, "wb") as f:
-        np.savez_compressed(f, **payload)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
+    atomic_write(path, lambda f: np.savez_compressed(f, **payload))
     return path
 
 
@@ -323,24 +318,8 @@ def list_traces(out_dir: str | Path) -> list[Path]:
 
 def remove_stale_temporaries(out_dir: str | Path) -> int:
     """Delete temporary trace files a killed run left behind; returns how many."""
-    d = Path(out_dir) / TRACE_DIR
-    n = 0
-    if d.is_dir():
-        for p in d.glob(".*.tmp"):
-            p.unlink(missing_ok=True)
-            n += 1
-    return n
+    return remove_temporaries(Path(out_dir) / TRACE_DIR)
 
 
 def _safe(text: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.@=+-]", "-", text.replace("/", "--"))
-
-
-def _atomic_write_bytes(path: Path, data: bytes) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    with open(tmp, "wb") as f:
-        f.write(data)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)

@@ -6,11 +6,22 @@ and version, e.g. ``WallPolish_0``)::
     config.yaml          the fully resolved RunConfig (reload with load_config)
     command.txt          the command line (one line per invocation; --resume appends)
     summary.yaml         num_timesteps, wall time and env steps/s of each training segment
-    model.zip            the final model (written when training completes)
-    vecnormalize.pkl     final VecNormalize statistics (only with ``normalize``)
-    checkpoints/         rl_model_<N>_steps.zip (+ _replay_buffer_ / _vecnormalize_ .pkl)
+    model.zip            the final model (written last, when training completes)
+    vecnormalize.npz     final VecNormalize statistics (only with ``normalize``; agents.normalization)
+    checkpoints/         rl_model_<N>_steps.zip, rl_model_vecnormalize_<N>_steps.npz (with ``normalize``)
+                         and rl_model_replay_buffer_<N>_steps.pkl (off-policy; the newest checkpoint's only)
     eval/evaluations.npz EvalCallback results on a separate eval env (step 0 included)
     tensorboard/         SB3 tensorboard logs
+
+Every file is written to a temporary name and renamed (:mod:`agents.training`,
+:mod:`agents.callbacks`). A run directory is code, not data: ``model.zip`` is
+SB3's format, whose ``data`` entry may hold cloudpickled objects that
+``SB3.load`` unpickles, and the replay buffers (read only when resuming) are
+pickles. Evaluate or resume only run directories you made or trust. What this
+module reads besides the model is plain data: YAML with ``yaml.safe_load`` and
+the normalisation statistics with ``numpy.load(allow_pickle=False)`` (a
+``vecnormalize.pkl`` of older runs is never opened:
+:func:`agents.normalization.convert_trusted_pickle` converts your own).
 
 Config resolution follows rl-baselines3-zoo (``rl_zoo3/exp_manager.py``
 ``read_hyperparameters``): the file's entry for the env ID, else its
@@ -37,7 +48,6 @@ import copy
 import dataclasses
 import inspect
 import math
-import pickle
 import re
 import shlex
 import sys
@@ -51,7 +61,6 @@ import numpy as np
 import yaml
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.on_policy_algorithm import OnPolicyAlgorithm
-from stable_baselines3.common.vec_env import VecNormalize
 
 from agents.factory import (
     RESERVED_KEYS,
@@ -62,11 +71,14 @@ from agents.factory import (
     check_normalize,
     make_env,
 )
+from agents.normalization import NormalizationStats, load_normalization
 from agents.residual import PPO_LOG_STD, SAC_LOG_STD_BIAS
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
 CONFIG_DIR = REPO_ROOT / "configs" / "agents"
-CONFIG_FILE, MODEL_FILE, VECNORMALIZE_FILE = "config.yaml", "model.zip", "vecnormalize.pkl"
+CONFIG_FILE, MODEL_FILE, VECNORMALIZE_FILE = "config.yaml", "model.zip", "vecnormalize.npz"
+#: The pickled statistics of runs made before the ``.npz`` (never loaded).
+LEGACY_VECNORMALIZE_FILE = "vecnormalize.pkl"
 COMMAND_FILE, SUMMARY_FILE = "command.txt", "summary.yaml"
 CHECKPOINT_DIR, EVAL_DIR, TENSORBOARD_DIR = "checkpoints", "eval", "tensorboard"
 #: Keys of a zoo entry the harness uses itself (popped before the constructor).
@@ -137,17 +149,16 @@ class LoadedAgent:
     """A trained agent and what is needed to rebuild its env (see :func:`make_eval_env`).
 
     ``policy`` is the SB3 model (``predict(obs, state, episode_start,
-    deterministic)``); ``vecnormalize`` holds the training-time observation
-    statistics in eval mode (``training=False, norm_reward=False``), or
-    ``None``. It is in the state ``VecNormalize.load`` gives before attaching
-    an env: ``normalize_obs(obs)`` works as is; call ``set_venv(venv)`` to
-    wrap a VecEnv of your own (do not deep-copy it unattached: SB3 limitation).
+    deterministic)``); ``vecnormalize`` holds the training-time normalisation
+    statistics, frozen (:class:`agents.normalization.NormalizationStats`:
+    ``normalize_obs(obs)``, or ``wrap(venv, training=False)`` for a VecEnv of
+    your own), or ``None``.
     """
 
     policy: BaseAlgorithm
     env_id: str
     env_kwargs: dict[str, Any]
-    vecnormalize: VecNormalize | None
+    vecnormalize: NormalizationStats | None
     algo: str
     seed: int
     config: RunConfig | None = None
@@ -427,8 +438,9 @@ def load_agent(run_dir: str | Path) -> LoadedAgent:
     """Load the final model of a run directory with its env settings and normalisation.
 
     A missing or incompatible run dir (no config, unknown algo or env, no
-    ``model.zip``, missing ``vecnormalize.pkl``, observation sizes that do not
-    match) is a ``ValueError`` naming the reason.
+    ``model.zip``, missing or damaged ``vecnormalize.npz``, observation sizes
+    that do not match) is a ``ValueError`` naming the reason. ``model.zip`` is
+    loaded with SB3 (see the module docstring: run directories are code).
     """
     run_dir = Path(run_dir)
     if not run_dir.is_dir():
@@ -446,33 +458,31 @@ def load_agent(run_dir: str | Path) -> LoadedAgent:
         raise ValueError(f"cannot load {model_path} as {config.algo}: {exc}") from exc
     vecnormalize = _load_vecnormalize(run_dir, config)
     shape = model.observation_space.shape
-    if vecnormalize is not None and vecnormalize.norm_obs and vecnormalize.obs_rms.mean.shape != shape:
-        raise ValueError(f"{VECNORMALIZE_FILE} has observation shape {vecnormalize.obs_rms.mean.shape}, "
+    if vecnormalize is not None and vecnormalize.norm_obs and vecnormalize.obs_rms_mean.shape != shape:
+        raise ValueError(f"{VECNORMALIZE_FILE} has observation shape {vecnormalize.obs_rms_mean.shape}, "
                          f"the model {shape}")
     return LoadedAgent(policy=model, env_id=config.env_id, env_kwargs=dict(config.env_kwargs),
                        vecnormalize=vecnormalize, algo=config.algo, seed=config.seed, config=config,
                        run_dir=run_dir)
 
 
-def _load_vecnormalize(run_dir: Path, config: RunConfig) -> VecNormalize | None:
+def _load_vecnormalize(run_dir: Path, config: RunConfig) -> NormalizationStats | None:
+    """The run's normalisation statistics (``.npz``, no pickle), or ``None`` without ``normalize``."""
     if config.normalize is None:
         return None
     path = run_dir / VECNORMALIZE_FILE
     if not path.is_file():
-        raise ValueError(f"{run_dir}: the config normalises observations but {VECNORMALIZE_FILE} is missing")
-    with open(path, "rb") as f:
-        vecnormalize = pickle.load(f)
-    if not isinstance(vecnormalize, VecNormalize):
-        raise ValueError(f"{path} holds a {type(vecnormalize).__name__}, not a VecNormalize")
-    vecnormalize.training = False
-    vecnormalize.norm_reward = False
-    return vecnormalize
+        legacy = (f"; its {LEGACY_VECNORMALIZE_FILE} is a pickle and is not loaded (it can run code): if you "
+                  "made it, convert it with agents.normalization.convert_trusted_pickle") \
+            if (run_dir / LEGACY_VECNORMALIZE_FILE).exists() else ""
+        raise ValueError(f"{run_dir}: the config normalises observations but {VECNORMALIZE_FILE} is missing{legacy}")
+    return load_normalization(path)
 
 
 class NormalizeObservationFrom(gym.ObservationWrapper):
-    """Normalise observations with frozen VecNormalize statistics (exactly ``VecNormalize.normalize_obs``)."""
+    """Normalise observations with frozen statistics (exactly ``VecNormalize.normalize_obs``)."""
 
-    def __init__(self, env: gym.Env, vecnormalize: VecNormalize) -> None:
+    def __init__(self, env: gym.Env, vecnormalize: NormalizationStats) -> None:
         super().__init__(env)
         self.vecnormalize = vecnormalize
         clip = float(vecnormalize.clip_obs)
@@ -500,9 +510,7 @@ def make_eval_env(loaded: LoadedAgent, **overrides: Any) -> gym.Env:
         raise ValueError(f"env observation shape {env.observation_space.shape} (kwargs {kwargs}) does not "
                          f"match the policy's {shape}")
     if loaded.vecnormalize is not None and loaded.vecnormalize.norm_obs:
-        # shared, not copied: with training=False normalize_obs never updates the statistics (and a
-        # VecNormalize without a venv cannot be deep-copied)
-        env = NormalizeObservationFrom(env, loaded.vecnormalize)
+        env = NormalizeObservationFrom(env, loaded.vecnormalize)  # shared: the statistics are frozen
     return env
 
 

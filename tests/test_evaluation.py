@@ -340,12 +340,12 @@ def test_compare_agent_verdicts_against_prior_and_best_baseline(tmp_path):
     df = pd.DataFrame([{"policy": p, "policy_kind": k, "task": task, "scenario": "nominal", "seed": 0, "episode": 0,
                         "task_err_rms_post": e, "force_err_rms": f, "force_err_rms_post": fp,
                         "termination": "time_limit"} for p, k, e, f, fp in rows])
-    df.to_csv(tmp_path / "episodes.csv", index=False)
+    df.reindex(columns=list(CSV_COLUMNS)).to_csv(tmp_path / "episodes.csv", index=False)
     (line,) = compare.agent_verdicts(tmp_path, budget)
     assert line.startswith(f"`{label}` on WallPolish")
     assert "prior `parra_vega_force` 1, -50%" in line  # force_err_rms: 0.5 vs the prior's 1.0
     assert "fails within the budget (force_err_rms_post" in line  # 0.004 N > 0.002 N of the best baseline
     df.loc[df["policy"] == label, "force_err_rms_post"] = 0.001
-    df.to_csv(tmp_path / "episodes.csv", index=False)
+    df.reindex(columns=list(CSV_COLUMNS)).to_csv(tmp_path / "episodes.csv", index=False)
     (line,) = compare.agent_verdicts(tmp_path, budget)
     assert "matches or beats the best baseline on force_err_rms_post" in line

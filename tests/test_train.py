@@ -9,9 +9,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from stable_baselines3.common.callbacks import BaseCallback
 
+from agents.callbacks import list_checkpoints
 from agents.factory import make_env
-from agents.run_dir import load_agent, make_eval_env
+from agents.run_dir import load_agent, make_eval_env, resolve_config
+from agents.training import TrainingFailed
+from agents.training import train as train_run
 
 REPO = Path(__file__).resolve().parents[1]
 WALL = "constrained_envs/WallPolish-v0"
@@ -52,9 +56,13 @@ def test_sac_run_directory(tmp_path):
     rc, run_dir = _run(tmp_path, "sac", "--seed", "4")
     assert rc == 0
     for name in ("config.yaml", "command.txt", "model.zip", "summary.yaml", "checkpoints/rl_model_100_steps.zip",
-                 "checkpoints/rl_model_replay_buffer_100_steps.pkl", "checkpoints/rl_model_200_steps.zip"):
+                 "checkpoints/rl_model_200_steps.zip", "checkpoints/rl_model_replay_buffer_200_steps.pkl"):
         assert (run_dir / name).is_file(), name
-    assert not (run_dir / "vecnormalize.pkl").exists()  # sac.yaml: normalize false
+    # only the newest checkpoint keeps its replay buffer; no temporaries are left
+    buffers = [p.name for p in (run_dir / "checkpoints").glob("*replay_buffer*")]
+    assert buffers == ["rl_model_replay_buffer_200_steps.pkl"]
+    assert not list(run_dir.rglob(".*.tmp*"))
+    assert not (run_dir / "vecnormalize.npz").exists()  # sac.yaml: normalize false
     assert list((run_dir / "tensorboard").glob("sac_1/events.out.tfevents.*"))
     cfg = yaml.safe_load((run_dir / "config.yaml").read_text())
     assert cfg["algo"] == "sac" and cfg["env_id"] == WALL and cfg["seed"] == 4 and cfg["n_timesteps"] == 300
@@ -83,8 +91,8 @@ def test_residual_ppo_run_with_vecnormalize_and_eval_env(tmp_path):
     assert cfg["normalize"] == {"norm_obs": True, "norm_reward": True}
     assert cfg["env_kwargs"] == {"prior": "pd", "residual_scale": 0.2, "duration": 0.3}
     assert cfg["hyperparameters"]["policy_kwargs"]["log_std_init"] == -2.0
-    assert (run_dir / "vecnormalize.pkl").is_file()
-    assert (run_dir / "checkpoints" / "rl_model_vecnormalize_100_steps.pkl").is_file()
+    assert (run_dir / "vecnormalize.npz").is_file() and not list(run_dir.rglob("*vecnormalize*.pkl"))
+    assert (run_dir / "checkpoints" / "rl_model_vecnormalize_100_steps.npz").is_file()
     assert not list((run_dir / "checkpoints").glob("*replay_buffer*"))
     steps, results, _ = _evaluations(run_dir)
     assert steps[0] == 0 and steps[-1] == 300
@@ -92,12 +100,12 @@ def test_residual_ppo_run_with_vecnormalize_and_eval_env(tmp_path):
     loaded = load_agent(run_dir)
     vn = loaded.vecnormalize
     assert loaded.algo == "residual_ppo" and loaded.env_kwargs["prior"] == "pd"
-    assert not vn.training and not vn.norm_reward and vn.norm_obs and vn.obs_rms.count > 300
+    assert vn.norm_reward and vn.norm_obs and vn.obs_rms_count > 300 and not vn.obs_rms_mean.flags.writeable
     env = make_eval_env(loaded)
     raw = make_env(loaded.env_id, **loaded.env_kwargs)
     obs, _ = env.reset(seed=0)
     raw_obs, _ = raw.reset(seed=0)
-    expected = np.clip((raw_obs - vn.obs_rms.mean) / np.sqrt(vn.obs_rms.var + vn.epsilon), -vn.clip_obs, vn.clip_obs)
+    expected = np.clip((raw_obs - vn.obs_rms_mean) / np.sqrt(vn.obs_rms_var + vn.epsilon), -vn.clip_obs, vn.clip_obs)
     np.testing.assert_allclose(obs, expected, rtol=1e-5, atol=1e-6)
     assert not np.allclose(obs, raw_obs)
     action, _ = loaded.policy.predict(obs, deterministic=True)
@@ -105,32 +113,56 @@ def test_residual_ppo_run_with_vecnormalize_and_eval_env(tmp_path):
     raw_obs2, raw_reward, *_ = raw.step(action)
     assert obs2.shape == (21,) and reward == raw_reward  # rewards are the env's own
     np.testing.assert_allclose(obs2, vn.normalize_obs(raw_obs2), rtol=1e-6)
-    assert env.vecnormalize.obs_rms.count == vn.obs_rms.count  # the eval env never updates the statistics
+    assert env.vecnormalize is vn  # frozen statistics, shared
     # the step-0 evaluation is the prior's return (residual starts at the prior)
     assert results[0][0] == pytest.approx(_prior_return(loaded), abs=1e-6)  # Monitor rounds to 6 decimals
     longer = make_eval_env(loaded, duration=0.5)
     assert longer.spec.max_episode_steps == 50
 
 
+class _Crash(BaseCallback):
+    """Raise inside learn once the model has ``at`` env steps (a crash between checkpoints)."""
+
+    def __init__(self, at: int) -> None:
+        super().__init__()
+        self.at = at
+
+    def _on_step(self) -> bool:
+        if self.model.num_timesteps >= self.at:
+            raise RuntimeError("simulated crash")
+        return True
+
+
+def crash_run(tmp_path, algo, *extra, timesteps=300, crash_at=150, name="run"):
+    """Train like :func:`_run` through the library, crashing at ``crash_at`` env steps; returns the run dir."""
+    fast = SAC_FAST if "sac" in algo else PPO_FAST
+    overrides = [a for a in [*FAST, *fast, *extra] if "=" in a]
+    config = resolve_config(algo, WALL, overrides=overrides, n_timesteps=timesteps, eval_freq=100,
+                            checkpoint_freq=100)
+    run_dir = tmp_path / name
+    with pytest.raises(TrainingFailed, match="simulated crash"):
+        train_run(config, run_dir, extra_callbacks=[_Crash(crash_at)], command=["test"])
+    return run_dir
+
+
 @pytest.mark.parametrize("algo", ["residual_sac", "ppo"])
 def test_resume_continues_to_exactly_the_total(tmp_path, algo):
     extra = ["--set", "env_kwargs.prior=pd"] if algo == "residual_sac" else []
-    rc, run_dir = _run(tmp_path, algo, *extra, timesteps=300)
-    assert rc == 0
-    # simulate a crash after the 100-step checkpoint
-    (run_dir / "model.zip").unlink()
-    (run_dir / "vecnormalize.pkl").unlink(missing_ok=True)
-    for p in (run_dir / "checkpoints").glob("*_200_steps.*"):
-        p.unlink()
+    run_dir = crash_run(tmp_path, algo, *extra)  # crashed after the 100-step checkpoint
+    assert not (run_dir / "model.zip").exists()
+    assert [c.steps for c in list_checkpoints(run_dir / "checkpoints")] == [100]
     rc = train.main(["--algo", algo, "--env", WALL, "--run-dir", str(run_dir), "--resume", "--no-progress-bar"])
     assert rc == 0
     loaded = load_agent(run_dir)
     assert loaded.policy.num_timesteps == 300
     summary = yaml.safe_load((run_dir / "summary.yaml").read_text())
-    assert [(s["start"], s["end"]) for s in summary["segments"]] == [(0, 300), (100, 300)]
+    assert [(s["start"], s["end"]) for s in summary["segments"]] == [(100, 300)]
     steps, *_ = _evaluations(run_dir)
     assert steps == [0, 100, 200, 300]  # kept up to the checkpoint, then continued; no duplicates
     assert len((run_dir / "command.txt").read_text().splitlines()) == 2
+    # the same run uninterrupted: same schedule, same total
+    rc, whole = _run(tmp_path, algo, *extra, name="whole")
+    assert rc == 0 and _evaluations(whole)[0] == steps and load_agent(whole).policy.num_timesteps == 300
     # a finished run: --resume has nothing to do
     rc = train.main(["--algo", algo, "--env", WALL, "--run-dir", str(run_dir), "--resume"])
     assert rc == 0 and load_agent(run_dir).policy.num_timesteps == 300

@@ -1,0 +1,122 @@
+"""Train an SB3 agent on a constrained-motion env into a run directory.
+
+    python scripts/train.py --algo residual_sac --env constrained_envs/WallPolish-v0
+    python scripts/train.py --algo sac --env constrained_envs/WallPolish-v0 --timesteps 5000 \
+        --set policy_kwargs.net_arch=[64,64] --set learning_rate=1e-3
+    python scripts/train.py --algo sac --env constrained_envs/WallPolish-v0 --resume
+    python scripts/train.py --algo sac --env constrained_envs/WallPolish-v0 --scenario friction sensor_noise
+
+Hyperparameters come from ``configs/agents/<algo>.yaml`` (rl-baselines3-zoo
+format: the env's entry, else ``default``), then ``--set key=value``
+overrides (YAML values, dotted keys for nesting). Everything is validated
+(algorithm, env, prior, config keys, env construction) before the run
+directory ``runs/<algo>/<EnvName>_<seed>/`` is created; its layout is
+described in :mod:`agents.run_dir`. ``--resume`` continues from the newest
+intact checkpoint (it says which on stderr, and skips damaged newer ones) to
+the same total number of env steps. The training itself is
+:func:`agents.training.train`. Exit codes: 0 done, 2 bad input (message on
+stderr, nothing written), 1 training failed.
+
+Domain randomisation: ``--scenario NAME [NAME ...]`` (scenario or suite names
+of ``configs/scenarios``) sets ``env_kwargs.scenario`` (recorded in
+``config.yaml``; the same as ``--set env_kwargs.scenario=friction`` or
+``--set 'env_kwargs.scenario=[friction, sensor_noise]'``): every training env
+then draws one member uniformly at each reset. The evaluation env of the
+training run (``eval/evaluations.npz``) stays nominal unless
+``--eval-scenario`` is given, so learning curves compare across runs with and
+without randomisation (see :mod:`agents.run_dir`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from agents.factory import ALGOS, algo_class
+from agents.run_dir import MODEL_FILE, default_run_dir, load_config, resolve_config
+from agents.training import TrainingFailed, TrainResult, train
+
+
+def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawTextHelpFormatter)
+    p.add_argument("--algo", required=True, help=f"one of {sorted(ALGOS)}")
+    p.add_argument("--env", required=True, help="env ID, e.g. constrained_envs/WallPolish-v0")
+    p.add_argument("--config", help="zoo-format hyperparameter YAML (default configs/agents/<algo>.yaml)")
+    p.add_argument("--timesteps", type=int, help="total env steps (overrides n_timesteps)")
+    p.add_argument("--seed", type=int, help="random seed (default 0)")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a config key; YAML value, dotted keys nest (repeatable):\n"
+                        "  --set policy_kwargs.net_arch=[64,64] --set env_kwargs.residual_scale=0.1")
+    p.add_argument("--scenario", nargs="+", metavar="NAME",
+                   help="domain randomisation: scenario or suite names drawn uniformly at every reset\n"
+                        "(sets env_kwargs.scenario; a suite expands to its members)")
+    p.add_argument("--eval-scenario", nargs="+", metavar="NAME",
+                   help="scenario(s) of the training evaluation env (default: nominal)")
+    p.add_argument("--run-dir", type=Path, help="run directory (default runs/<algo>/<EnvName>_<seed>)")
+    p.add_argument("--runs-root", type=Path, default=Path("runs"), help="root of the default run directory")
+    p.add_argument("--resume", action="store_true", help="continue from the newest intact checkpoint to the same total")
+    p.add_argument("--overwrite", action="store_true", help="delete an existing run directory first")
+    p.add_argument("--n-envs", type=int, help="parallel envs (overrides n_envs)")
+    p.add_argument("--vec-env", choices=("dummy", "subproc"), default="dummy", help="VecEnv class for n_envs > 1")
+    p.add_argument("--eval-freq", type=int, help="evaluate every N env steps (default min(5000, total))")
+    p.add_argument("--eval-episodes", type=int, default=1,
+                   help="episodes per evaluation (default 1: env and deterministic policy are deterministic)")
+    p.add_argument("--checkpoint-freq", type=int, help="checkpoint every N env steps (default min(10000, total))")
+    p.add_argument("--torch-threads", type=int, default=1, help="torch.set_num_threads (default 1, SPEC §7)")
+    p.add_argument("--verbose", type=int, default=0, help="SB3 verbosity (1 prints the training tables)")
+    p.add_argument("--no-progress-bar", action="store_true", help="disable the tqdm/rich progress bar")
+    return p.parse_args(argv)
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parse_args(argv)
+    command = [sys.executable, *sys.argv] if argv is None else ["scripts/train.py", *argv]
+    try:
+        result = _resume(args, command) if args.resume else _train_new(args, command)
+    except (ValueError, FileExistsError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except TrainingFailed as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    if result.already_complete:
+        print(f"{result.run_dir} is complete ({result.num_timesteps} steps): nothing to resume")
+        return 0
+    steps = result.num_timesteps - result.start
+    print(f"trained {steps} steps in {result.seconds:.1f} s ({result.steps_per_second:.0f} env steps/s); "
+          f"total {result.num_timesteps}; model saved to {result.run_dir / MODEL_FILE}")
+    return 0
+
+
+def _train_new(args: argparse.Namespace, command: list[str]) -> TrainResult:
+    seed = 0 if args.seed is None else args.seed
+    config = resolve_config(
+        args.algo, args.env, config=args.config, overrides=args.overrides, seed=seed,
+        n_timesteps=args.timesteps, n_envs=args.n_envs, eval_freq=args.eval_freq,
+        n_eval_episodes=args.eval_episodes, checkpoint_freq=args.checkpoint_freq,
+        torch_threads=args.torch_threads, vec_env=args.vec_env, scenario=args.scenario,
+        eval_scenario=args.eval_scenario,
+    )
+    run_dir = args.run_dir or default_run_dir(config.algo, config.env_id, config.seed, args.runs_root)
+    return train(config, run_dir, overwrite=args.overwrite, command=command, verbose=args.verbose,
+                 progress_bar=not args.no_progress_bar)
+
+
+def _resume(args: argparse.Namespace, command: list[str]) -> TrainResult:
+    if args.overrides or args.config or args.timesteps is not None or args.n_envs is not None or args.overwrite \
+            or args.scenario or args.eval_scenario:
+        raise ValueError("--resume uses the run's config.yaml: --config, --set, --timesteps, --n-envs, --scenario, "
+                         "--eval-scenario and --overwrite are not allowed with it")
+    algo_class(args.algo)
+    run_dir = args.run_dir or default_run_dir(args.algo, args.env, 0 if args.seed is None else args.seed,
+                                              args.runs_root)
+    if not run_dir.is_dir():
+        raise ValueError(f"nothing to resume: {run_dir} does not exist")
+    config = load_config(run_dir)
+    for name, given, stored in (("--algo", args.algo, config.algo), ("--env", args.env, config.env_id),
+                                ("--seed", args.seed, config.seed)):
+        if given is not None and given != stored:
+            raise ValueError(f"{name} {given!r} does not match the run's {stored!r} ({run_dir})")
+    return train(config, run_dir, resume=True, command=command, verbose=args.verbose,
+                 progress_bar=not args.no_progress_bar)
