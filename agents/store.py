@@ -63,6 +63,8 @@ def stored_columns(path: str | Path, table: str) -> tuple[tuple[str, ...], tuple
     con = sqlite3.connect(f"{path.resolve().as_uri()}?mode=ro", uri=True, timeout=BUSY_TIMEOUT_S)
     try:
         return _table_layout(con, table)
+    except sqlite3.DatabaseError as exc:
+        raise ValueError(f"{path} is not a usable sqlite database: {exc}") from None
     finally:
         con.close()
 
@@ -98,6 +100,9 @@ class ResultStore:
         self._con = sqlite3.connect(str(self.path), timeout=BUSY_TIMEOUT_S, isolation_level=None)
         try:
             self._open()
+        except sqlite3.DatabaseError as exc:
+            self._con.close()
+            raise ValueError(f"{self.path} is not a usable sqlite database: {exc}") from None
         except BaseException:
             self._con.close()
             raise

@@ -74,6 +74,10 @@ def test_other_columns_or_key_in_the_file_are_a_value_error_naming_both(tmp_path
         ResultStore(path, "curve", COLUMNS[:3], KEY)
     with pytest.raises(ValueError, match=r"with key \['trial', 'step'\].*with key \['trial'\]"):
         ResultStore(path, "curve", COLUMNS, ("trial",))
+    (tmp_path / "text.sqlite").write_text("not a database, " * 100)
+    for open_it in (lambda: _store(tmp_path / "text.sqlite"), lambda: stored_columns(tmp_path / "text.sqlite", "t")):
+        with pytest.raises(ValueError, match="text.sqlite is not a usable sqlite database"):
+            open_it()
     for bad in ({"table": "x; drop"}, {"columns": ("a", "a")}, {"key": ("nope",)}, {"key": ()}):
         kwargs = {"path": path, "table": "curve", "columns": COLUMNS, "key": KEY, **bad}
         with pytest.raises(ValueError):
