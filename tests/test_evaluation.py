@@ -365,7 +365,8 @@ def test_compare_agent_without_the_primary_error_fails_without_crashing(tmp_path
                  (f"{algo}/{run_dir.name}", "agent", task, nan, 20 * force, nan, "collision")]
     pd.DataFrame([{"policy": p, "policy_kind": k, "task": t, "scenario": "nominal", "seed": 0, "episode": 0,
                    "task_err_rms_post": e, "force_err_rms": f, "force_err_rms_post": fp, "termination": end}
-                  for p, k, t, e, f, fp, end in rows]).to_csv(tmp_path / "episodes.csv", index=False)
+                  for p, k, t, e, f, fp, end in rows]).reindex(columns=list(CSV_COLUMNS)).to_csv(
+        tmp_path / "episodes.csv", index=False)
     wall, fine = compare.agent_verdicts(tmp_path, budget)
     assert "force_err_rms 20 N (best baseline `pd` 1)" in wall  # shown, but not the primary error
     assert wall.endswith("terminations collision: 1; fails within the budget (no force_err_rms_post: every episode "
