@@ -78,6 +78,8 @@ def train_trial(trial: Trial, study: StudyConfig, out: str, board: Any = None) -
     resume = latest_checkpoint(run_dir / CHECKPOINT_DIR) is not None
     if run_dir.exists() and not resume:  # failed before its first checkpoint: start again
         shutil.rmtree(run_dir)
+    if resume:
+        config = _stored_config(run_dir, config)
     def report(steps: int) -> None:
         if board is not None:
             board.progress.remote(trial.label, steps)
@@ -91,6 +93,24 @@ def train_trial(trial: Trial, study: StudyConfig, out: str, board: Any = None) -
     return TrialOutcome(trial.label, "resumed" if resume else "trained", int(result.num_timesteps),
                         time.perf_counter() - t0, time.process_time() - c0, curve.seconds,
                         None if result.resumed_from is None else str(result.resumed_from))
+
+
+#: RunConfig fields that record where and with what a run was made, not what it trains.
+PROVENANCE_FIELDS = ("config_file", "versions", "sb3_defaults")
+
+
+def _stored_config(run_dir: Path, config: Any) -> Any:
+    """The run directory's own config, if it trains what ``config`` trains (``ValueError`` naming the
+    fields otherwise: the study file changed under an interrupted trial)."""
+    from agents.run_dir import load_config
+
+    stored = load_config(run_dir)
+    a, b = stored.to_dict(), config.to_dict()
+    differ = sorted(k for k in set(a) | set(b) if k not in PROVENANCE_FIELDS and a.get(k) != b.get(k))
+    if differ:
+        raise ValueError(f"{run_dir} was trained with other settings ({differ}) than the study now asks for; "
+                         "use a new --out or restore the study file")
+    return stored
 
 
 def evaluate_jobs(jobs: list) -> tuple[list[dict[str, Any]], float]:
