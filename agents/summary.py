@@ -2,8 +2,9 @@
 
 Read from ``episodes.csv`` (:mod:`agents.results`) with pandas. The 95 %
 confidence interval of a mean over ``n`` episodes is ``mean ± t_{0.975, n−1} ·
-s / √n`` (Student t, ``s`` the sample standard deviation); with ``n = 1``
-there is no interval and the table says so. Post-transient errors and
+s / √n`` (Student t from ``scipy.stats``, ``s`` the sample standard
+deviation); with one episode, or episodes that are all identical, there is no
+interval and the table says so. Post-transient errors and
 termination counts stand beside the return (SPEC §7: a return alone hides
 early terminations).
 
@@ -43,33 +44,22 @@ HEADLINE_METRICS = (
 #: Shown only for tasks where contact must be avoided (``min_clearance`` not empty).
 CLEARANCE_METRICS = ("collision_steps", "min_clearance")
 
-# Two-sided 95 % Student-t critical values t_{0.975, df}, df = 1..30.
-_T975 = (12.7062, 4.3027, 3.1824, 2.7764, 2.5706, 2.4469, 2.3646, 2.3060, 2.2622, 2.2281,
-         2.2010, 2.1788, 2.1604, 2.1448, 2.1314, 2.1199, 2.1098, 2.1009, 2.0930, 2.0860,
-         2.0796, 2.0739, 2.0687, 2.0639, 2.0595, 2.0555, 2.0518, 2.0484, 2.0452, 2.0423)
-
-
-def t_critical_975(df: int) -> float:
-    """``t_{0.975, df}``: a table up to 30, then the Cornish-Fisher expansion (error < 1e-4)."""
-    if df < 1:
-        raise ValueError(f"degrees of freedom must be >= 1, got {df}")
-    if df <= len(_T975):
-        return _T975[df - 1]
-    z = 1.959963984540054
-    return z + (z**3 + z) / (4 * df) + (5 * z**5 + 16 * z**3 + 3 * z) / (96 * df**2) \
-        + (3 * z**7 + 19 * z**5 + 17 * z**3 - 15 * z) / (384 * df**3)
-
-
 def mean_ci(values: Iterable[float]) -> tuple[float, float | None, int]:
-    """``(mean, 95 % CI half-width or None when n < 2, n)`` of the finite values (NaN if none)."""
+    """``(mean, 95 % CI half-width, n)`` of the finite values (NaN if none).
+
+    The half-width is Student t's (``scipy.stats.t``), ``None`` when it does not exist: one value, or
+    values that are all equal (identical episodes: a CI from copies of one episode would be ± 0)."""
+    from scipy import stats
+
     x = np.asarray([v for v in values if v is not None], dtype=float)
     x = x[np.isfinite(x)]
     n = len(x)
     if n == 0:
         return math.nan, None, 0
-    if n == 1:
-        return float(x[0]), None, 1
-    return float(x.mean()), t_critical_975(n - 1) * float(x.std(ddof=1)) / math.sqrt(n), n
+    if n == 1 or np.all(x == x[0]):
+        return float(x.mean()), None, n
+    sem = float(x.std(ddof=1)) / math.sqrt(n)
+    return float(x.mean()), float(stats.t.ppf(0.975, n - 1)) * sem, n
 
 
 def aggregate(df: Any) -> list[dict[str, Any]]:
@@ -96,9 +86,8 @@ def write_summary(out_dir: str | Path, csv_path: str | Path | None = None, title
     lines = [f"# {title}", "",
              f"From `{csv_path.name}`: {len(df)} episodes, {df['policy'].nunique()} policies, "
              f"{df['task'].nunique()} tasks. Cells are mean ± 95 % CI half-width over episodes "
-             "(Student t); a policy with a single episode has no CI (marked in the `n` column). "
-             "Post = after the task's transient time. `± 0`: identical episodes (the nominal start is "
-             "deterministic).", ""]
+             "(Student t); a cell without `±` has no CI: a single episode, or episodes that are all identical "
+             "(a CI from copies of one episode would mean nothing). Post = after the task's transient time.", ""]
     lines += [f"- {n}" for n in notes] + ([""] if notes else [])
     records = aggregate(df) if len(df) else []
     scenarios = scenario_order({r["scenario"] for r in records})

@@ -22,7 +22,7 @@ from agents.cli import compare, evaluate  # noqa: E402
 from agents.evaluation import run_jobs  # noqa: E402
 from agents.results import CSV_COLUMNS, ResultsWriter, read_episodes  # noqa: E402
 from agents.specs import parse_policy, plan_jobs  # noqa: E402
-from agents.summary import mean_ci, t_critical_975  # noqa: E402
+from agents.summary import mean_ci  # noqa: E402
 from baselines.policy import ControllerPolicy  # noqa: E402
 from constrained_envs.env import ConstrainedArmEnv  # noqa: E402
 
@@ -272,10 +272,10 @@ def test_results_writer_ignores_a_truncated_tail_and_refuses_duplicates(tmp_path
 
 
 def test_confidence_interval_uses_student_t():
-    assert t_critical_975(1) == pytest.approx(12.7062) and t_critical_975(60) == pytest.approx(2.0003, abs=2e-4)
     mean, ci, n = mean_ci([1.0, 2.0, 3.0, float("nan")])
-    assert (mean, n) == (2.0, 3) and ci == pytest.approx(4.3027 * 1.0 / np.sqrt(3))
+    assert (mean, n) == (2.0, 3) and ci == pytest.approx(4.3027 * 1.0 / np.sqrt(3), rel=1e-4)  # t_{0.975, 2}
     assert mean_ci([5.0])[1] is None and mean_ci([])[2] == 0
+    assert mean_ci([0.7, 0.7, 0.7]) == (pytest.approx(0.7), None, 3)  # identical episodes: no CI
 
 
 # --- trained runs -----------------------------------------------------------------------------------------
@@ -373,3 +373,32 @@ def test_compare_agent_without_the_primary_error_fails_without_crashing(tmp_path
                          "ended before the post-transient window)")
     assert fine == ("`sac/FineMotion_0` on FineMotion: terminations collision: 1; fails within the budget "
                     "(no task_err_rms_post: every episode ended before the post-transient window)")
+
+
+def test_main_job_works_in_a_fresh_folder_and_checks_itself_against_the_committed_one(tmp_path):
+    """The main job never reads the committed results, reports file by file whether it reproduced them,
+    and writes into the committed folder only with --update-committed."""
+    committed = tmp_path / "committed"
+    args = ["--budget", "smoke", "--skip-training", "--workers", "1", "--no-progress", "--committed", str(committed)]
+    assert compare.main([*args, "--out", str(tmp_path / "a"), "--update-committed"]) == 0
+    files = sorted(p.name for p in committed.iterdir())
+    assert {"episodes.csv", "summary.md", "skipped.csv"} <= set(files) and any(f.endswith(".png") for f in files)
+    before = {p.name: p.read_bytes() for p in committed.iterdir()}
+    assert compare.main([*args, "--out", str(tmp_path / "b")]) == 0
+    assert {p.name: p.read_bytes() for p in committed.iterdir()} == before  # untouched without the option
+    report = (tmp_path / "b" / "reproduction.md").read_text()
+    assert "**reproduced**" in report, report
+    # a changed committed cell is found and named
+    import pandas as pd
+
+    from agents.experiments.reproduction_check import compare_folders
+
+    csv = committed / "episodes.csv"
+    df = pd.read_csv(csv, dtype=str, keep_default_na=False)
+    df.loc[0, "return"] = "123.0"
+    df.to_csv(csv, index=False)
+    check = compare_folders(tmp_path / "b", committed, ["episodes.csv"],
+                            keys={"episodes.csv": ("policy", "task", "seed", "episode", "scenario")},
+                            ignore_columns=("wall_clock_s",))
+    assert not check.reproduced and "`return`: 1 of" in "\n".join(check.lines())
+    assert compare.main([*args, "--out", str(committed)]) == 2  # never works in the committed folder

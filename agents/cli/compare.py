@@ -1,6 +1,6 @@
 """The project's main job: every baseline on every task, then SAC, PPO and residual SAC.
 
-    constrained-compare [--budget small|full|smoke] [--skip-training] [--out results/compare]
+    constrained-compare [--budget small|full|smoke] [--skip-training] [--out DIR] [--update-committed]
                         [--workers 2] [--scenario nominal friction ...] [--no-progress]
 
 1. Every registered baseline on all five tasks (a baseline that cannot serve
@@ -8,10 +8,11 @@
    gain file has labelled ``paper``/``stable`` sets (SPEC §3.4: report the
    paper's gains beside the stable ones).
 2. Unless ``--skip-training``: trains ``sac``, ``ppo`` and ``residual_sac`` on
-   WallPolish and FineMotion with ``python -m agents.cli.train`` (the
+   WallPolish, CircleConstraint and FineMotion with ``python -m agents.cli.train`` (the
    ``constrained-train`` command; one subprocess per worker, torch at one
    thread; residual priors from ``configs/agents/residual_sac.yaml``:
-   ``parra_vega_force`` on WallPolish, ``parra_vega_fine`` on FineMotion) into
+   ``parra_vega_force`` on WallPolish, ``su_stepanenko`` on CircleConstraint,
+   ``parra_vega_fine`` on FineMotion) into
    ``<out>/runs/<algo>/<Task>_<seed>``.
    A finished run (``model.zip``) is reused, an interrupted one resumed.
 3. Evaluates everything (on each scenario of ``--scenario``: scenario or suite
@@ -24,8 +25,17 @@
 Budgets (embedded defaults, :data:`BUDGETS`): ``small`` fits in 30 min on 2
 cores with one process per core; ``full`` uses the step counts SPEC §7 calls a
 fair comparison and three training seeds; ``smoke`` is a seconds-long check of
-the plumbing. Rerunning resumes every stage. ``--out`` is relative to the
-current directory. Bad input exits with status 2 and one line ``error: ...``.
+the plumbing.
+
+The job works in a fresh folder (default ``runs/main/<UTC time>``; give
+``--out`` an existing folder to resume it: every stage resumes) and never
+reads the committed results, so it always computes every row. At the end it
+compares its report files (``episodes.csv``, ``skipped.csv``, ``summary.md``,
+the plots) with the committed ones (``--committed``, default
+``results/compare``) and says, file by file, whether they are reproduced (and
+which cells differ by how much; ``<out>/reproduction.md``). Only
+``--update-committed`` writes into the committed folder. Paths are relative to
+the current directory. Bad input exits with status 2 and one line ``error: ...``.
 """
 
 from __future__ import annotations
@@ -53,7 +63,11 @@ from agents.specs import (
 )
 
 ALGOS = ("sac", "residual_sac", "ppo")  # longest first: the pool starts them first
-TRAIN_TASKS = ("WallPolish", "FineMotion")
+TRAIN_TASKS = ("WallPolish", "CircleConstraint", "FineMotion")
+#: The committed main-job folder the run is checked against (relative to the current directory).
+COMMITTED = Path("results") / "compare"
+#: The report files of the main job (what is committed: traces and run directories are not).
+REPORT_FILES = ("episodes.csv", "skipped.csv", "summary.md", "*.png")
 
 
 @dataclass(frozen=True)
@@ -83,8 +97,12 @@ def build_parser() -> argparse.ArgumentParser:
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--budget", choices=sorted(BUDGETS), default="small", help="training/evaluation budget")
     p.add_argument("--skip-training", action="store_true", help="evaluate the baselines only")
-    p.add_argument("--out", type=Path, default=Path("results/compare"),
-                   help="output directory (default: results/compare, relative to the current directory)")
+    p.add_argument("--out", type=Path,
+                   help="working folder (default: a fresh runs/main/<UTC time>; give an existing one to resume it)")
+    p.add_argument("--committed", type=Path, default=COMMITTED,
+                   help=f"committed results to check the run against (default {COMMITTED})")
+    p.add_argument("--update-committed", action="store_true",
+                   help="copy the run's report files over --committed (nothing else ever writes there)")
     p.add_argument("--workers", type=int, default=2, help="processes (default 2: one per core)")
     p.add_argument("--scenario", "--scenarios", dest="scenario", nargs="+", default=["nominal"],
                    help="evaluation scenario or suite names (a suite expands to its members; default nominal); "
@@ -253,7 +271,10 @@ def agent_verdicts(out: Path, budget: Budget) -> list[str]:
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     budget = BUDGETS[args.budget]
-    out: Path = args.out
+    out: Path = args.out if args.out is not None else Path("runs") / "main" / time.strftime("%Y%m%d-%H%M%S",
+                                                                                          time.gmtime())
+    if out.resolve() == args.committed.resolve():
+        raise ValueError(f"--out {out} is the committed folder: work elsewhere and use --update-committed")
     if args.workers < 1:
         raise ValueError(f"--workers must be >= 1, got {args.workers}")
     if out.exists() and not out.is_dir():
@@ -290,6 +311,15 @@ def main(argv: list[str] | None = None) -> int:
     summary = write_summary(out, title="Comparison of baselines and agents", errors=errors, notes=notes)
     pngs = plot_all(out)
     print(f"done in {time.perf_counter() - t0:.0f} s: {out / EPISODES_CSV}, {summary}, {len(pngs)} plots")
+    from agents.experiments.reproduction_check import report_reproduction, update_committed
+
+    report_reproduction(out, args.committed, REPORT_FILES,
+                        keys={EPISODES_CSV: ("policy", "task", "seed", "episode", "scenario"),
+                              "skipped.csv": ("policy", "task", "scenario")},
+                        ignore_columns=("wall_clock_s",))
+    if args.update_committed:
+        copied = update_committed(out, args.committed, REPORT_FILES)
+        print(f"updated {len(copied)} file(s) in {args.committed}")
     for e in errors:
         print(f"FAILED {e['policy']} on {e['task']} ({e['scenario']}) seed {e['seed']} episode {e['episode']}: "
               f"{e['error']}",
