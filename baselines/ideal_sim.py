@@ -46,10 +46,30 @@ hands the inner controller the force of the previous physics step, so
 ``u_f = 0`` and the loop is no longer algebraic (SPEC §3.4: the paper's β = 5
 then diverges).
 
-Integration: semi-implicit (symplectic) Euler at ``dt`` — ``dq += dt ddq``,
-``q += dt dq`` — as PyBullet does (SPEC §6), torque held over the step.
-Every controller is reset with ``context`` at the start; its ``dt`` must equal
-``dt``. Times start at ``context.t0``.
+**Integration: a digital controller on a continuous plant.** The controller
+is called once per control period ``dt`` at ``t_k`` (its integrators and
+estimates advance once per period, as on a real robot and in PyBullet) and its
+torque ``u_k`` is held over ``[t_k, t_k + dt)`` (zero-order hold). The force
+loop above is solved once per period, at ``t_k``: the controller measures only
+that sample. Between samples the plant is the DAE under the held ``u_k``;
+wherever its state is evaluated, the constraint force is ``g(u_k)`` at that
+state (``J_φ``, ``dJ_φ``, φ, ``H`` and ``b`` of that state), so the
+constrained acceleration is ``ddq = H⁻¹(u_k − b − J_φᵀ g(u_k))``.
+
+* ``integrator="rk4"`` (default; the papers' claims are about the continuous
+  system): ``substeps`` classical Runge-Kutta steps of ``dt / substeps`` per
+  period, each of the four stages with its own constrained acceleration. Its
+  global error against the exact sampled-data system is O((dt/substeps)⁴);
+  the ZOH itself is exact (it is what the digital controller does), so with
+  feedback the result differs from a continuous-time controller at O(dt).
+* ``integrator="euler"``: one semi-implicit (symplectic) Euler step per
+  period — ``dq += dt ddq``, ``q += dt dq`` — as PyBullet integrates
+  (SPEC §6: first order). Kept to cross-check PyBullet: ideal-Euler vs
+  PyBullet isolates contact and sensing, RK4 vs Euler the integration.
+
+Trace rows hold the state at ``t_k`` and the acceleration and force of the
+first stage (at ``t_k``). Every controller is reset with ``context`` at the
+start; its ``dt`` must equal ``dt``. Times start at ``context.t0``.
 """
 
 from __future__ import annotations
@@ -57,7 +77,7 @@ from __future__ import annotations
 import copy
 import math
 from collections.abc import Callable
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -72,6 +92,8 @@ TRACE_KEYS = (
     "t", "q", "dq", "ddq", "tau", "f_n", "phi", "clearance", "x", "q_d", "x_d", "f_d",
     "force_mismatch",
 )
+#: ``integrator`` values of :func:`simulate_ideal` (module doc); the first is the default.
+INTEGRATORS = ("rk4", "euler")
 
 
 class DelayedForce:
@@ -174,6 +196,66 @@ def _solve_force(
     return f, slope
 
 
+class _Plant(NamedTuple):
+    """Terms of the true arm's constrained dynamics at one state ``(q, dq)``."""
+
+    Hinv: np.ndarray         # H(q)⁻¹ (1/(kg m²))
+    bias: np.ndarray         # (B0 + C) dq + G (N m)
+    J: np.ndarray | None     # J_φ (m/rad); None in free motion
+    JHinv: np.ndarray | None  # J_φ H⁻¹
+    m_inv: float             # J_φ H⁻¹ J_φᵀ (1/kg)
+    rhs: float               # −dJ_φ dq − 2a dφ − a² φ (m/s²)
+
+
+def _plant(arm: ArmParams, surface: Constraint | None, a: float, q: np.ndarray,
+           dq: np.ndarray) -> _Plant:
+    """Plant terms at ``(q, dq)``; ``surface`` None is free motion, ``a`` the Baumgarte rate (1/s)."""
+    Hinv = np.linalg.inv(mass_matrix(arm, q))
+    bias = inverse_dynamics(arm, q, dq, np.zeros(2))
+    if surface is None:
+        return _Plant(Hinv, bias, None, None, math.nan, math.nan)
+    phi = surface.surface_value(tool_position(arm, q))
+    J = surface.J_phi(arm, q)
+    dJ = surface.dJ_phi(arm, q, dq)
+    rhs = -float(dJ @ dq) - 2.0 * a * float(J @ dq) - a * a * phi
+    JHinv = J @ Hinv
+    return _Plant(Hinv, bias, J, JHinv, float(JHinv @ J), rhs)
+
+
+def _acceleration(plant: _Plant, u: np.ndarray) -> tuple[np.ndarray, float]:
+    """``(ddq, f_n)`` under torque ``u``: ``f_n = g(u)`` (module doc), ``ddq = H⁻¹(u − b − J_φᵀ f_n)``."""
+    if plant.J is None:
+        return plant.Hinv @ (u - plant.bias), 0.0
+    f = (float(plant.JHinv @ (u - plant.bias)) - plant.rhs) / plant.m_inv
+    return plant.Hinv @ (u - plant.bias - plant.J * f), f
+
+
+def _advance(arm: ArmParams, surface: Constraint | None, a: float, q: np.ndarray,
+             dq: np.ndarray, ddq: np.ndarray, u: np.ndarray, dt: float, integrator: str,
+             substeps: int) -> tuple[np.ndarray, np.ndarray]:
+    """State at ``t + dt`` from ``(q, dq)`` at ``t`` under the held torque ``u`` (module doc).
+
+    ``ddq`` is the constrained acceleration at ``(q, dq)`` (the first stage).
+    """
+    h = dt / substeps
+    for i in range(substeps):
+        if i:
+            ddq = _acceleration(_plant(arm, surface, a, q, dq), u)[0]
+        if integrator == "euler":
+            dq = dq + h * ddq  # semi-implicit Euler
+            q = q + h * dq
+            continue
+        dq2 = dq + 0.5 * h * ddq
+        ddq2 = _acceleration(_plant(arm, surface, a, q + 0.5 * h * dq, dq2), u)[0]
+        dq3 = dq + 0.5 * h * ddq2
+        ddq3 = _acceleration(_plant(arm, surface, a, q + 0.5 * h * dq2, dq3), u)[0]
+        dq4 = dq + h * ddq3
+        ddq4 = _acceleration(_plant(arm, surface, a, q + h * dq3, dq4), u)[0]
+        q = q + (h / 6.0) * (dq + 2.0 * dq2 + 2.0 * dq3 + dq4)
+        dq = dq + (h / 6.0) * (ddq + 2.0 * ddq2 + 2.0 * ddq3 + ddq4)
+    return q, dq
+
+
 def simulate_ideal(
     arm: ArmParams,
     surface: Constraint | None,
@@ -187,6 +269,8 @@ def simulate_ideal(
     bilateral: bool = True,
     tool_radius: float = 0.0,
     *,
+    integrator: str = INTEGRATORS[0],
+    substeps: int = 1,
     baumgarte: float = 100.0,
     divergence_limit: float = 1e6,
 ) -> dict[str, Any]:
@@ -195,13 +279,16 @@ def simulate_ideal(
     ``arm`` is the TRUE arm; ``surface`` the real surface (its growth offset
     is ignored for physics; ``None`` only with ``bilateral=False``).
     ``reference(t)`` gives the :class:`Reference` at time ``t`` (s).
-    ``baumgarte`` (1/s) is the critically damped drift stabilisation ``a``;
-    the run stops early (``diverged`` true) when a state, torque or force
-    exceeds ``divergence_limit`` or is not finite.
+    ``dt`` (s) is the control period; ``integrator`` (one of
+    :data:`INTEGRATORS`) advances the plant over it in ``substeps`` equal
+    steps with the torque held (module doc). ``baumgarte`` (1/s) is the
+    critically damped drift stabilisation ``a``; the run stops early
+    (``diverged`` true) when a state, torque or force exceeds
+    ``divergence_limit`` or is not finite.
 
-    Returns arrays with one row per physics step k (state at ``t_k``, torque
-    and force applied over ``[t_k, t_k + dt)``): ``t``, ``q``, ``dq``,
-    ``ddq``, ``tau``, ``f_n`` (N, the physical constraint force),
+    Returns arrays with one row per control period k (state at ``t_k``, torque
+    held over ``[t_k, t_k + dt)``): ``t``, ``q``, ``dq``, ``ddq`` and ``f_n``
+    (N, the physical constraint force) at ``t_k``, ``tau``,
     ``force_mismatch`` (N, physical minus measured), ``phi`` (m, real surface),
     ``clearance`` (m), ``x`` (tool centre, m), ``q_d``, ``x_d``, ``f_d``; the
     controller's signals per step under ``signals`` (dict of arrays, NaN where
@@ -212,10 +299,15 @@ def simulate_ideal(
         raise ValueError("bilateral=True needs a surface")
     if abs(float(context.dt) - dt) > 1e-12:
         raise ValueError(f"context.dt = {context.dt} must equal the simulation dt = {dt}")
+    if integrator not in INTEGRATORS:
+        raise ValueError(f"integrator must be one of {list(INTEGRATORS)}, got {integrator!r}")
+    if isinstance(substeps, bool) or not isinstance(substeps, int) or substeps < 1:
+        raise ValueError(f"substeps must be an integer >= 1, got {substeps!r}")
     n = int(round(duration / dt))
     q = np.array(q0, dtype=float)
     dq = np.array(dq0, dtype=float)
     a = float(baumgarte)
+    dyn_surface = surface if bilateral else None  # the plant's constraint (None: free motion)
     zeros2 = np.zeros(2)
     out = {key: np.full((n, 2) if key in ("q", "dq", "ddq", "tau", "x", "q_d", "x_d")
                         else n, np.nan) for key in TRACE_KEYS}
@@ -231,33 +323,22 @@ def simulate_ideal(
         for k in range(n):
             t = float(context.t0) + k * dt
             ref = reference(t)
-            H = mass_matrix(arm, q)
-            Hinv = np.linalg.inv(H)
-            bias = inverse_dynamics(arm, q, dq, zeros2)  # (B0 + C) dq + G
+            plant = _plant(arm, dyn_surface, a, q, dq)
             p = tool_position(arm, q)
             phi = surface.surface_value(p) if surface is not None else math.nan
             normal = surface.gradient(p) if surface is not None else zeros2
             if bilateral:
-                J = surface.J_phi(arm, q)
-                dJ = surface.dJ_phi(arm, q, dq)
-                rhs = -float(dJ @ dq) - 2.0 * a * float(J @ dq) - a * a * phi
-                JHinv = J @ Hinv
-                m_inv = float(JHinv @ J)  # J_φ H⁻¹ J_φᵀ
                 f_seen, slope = _solve_force(
-                    controller, memo, t, q, dq, normal, ref, JHinv, m_inv, bias, rhs,
-                    f_prev, slope,
+                    controller, memo, t, q, dq, normal, ref, plant.JHinv, plant.m_inv,
+                    plant.bias, plant.rhs, f_prev, slope,
                 )
                 meas = Measurement(t, q.copy(), dq.copy(), -normal * f_seen, f_seen)
-                u = np.asarray(controller.torque(meas, ref), dtype=float)
-                f = (float(JHinv @ (u - bias)) - rhs) / m_inv  # force consistent with u
-                ddq = Hinv @ (u - bias - J * f)
-                out["force_mismatch"][k] = f - f_seen
             else:
-                f = 0.0
+                f_seen = 0.0
                 meas = Measurement(t, q.copy(), dq.copy(), zeros2.copy(), 0.0)
-                u = np.asarray(controller.torque(meas, ref), dtype=float)
-                ddq = Hinv @ (u - bias)
-                out["force_mismatch"][k] = 0.0
+            u = np.asarray(controller.torque(meas, ref), dtype=float)
+            ddq, f = _acceleration(plant, u)  # f: the force consistent with u
+            out["force_mismatch"][k] = f - f_seen
             clearance = -phi - tool_radius
             if clearance <= 0.0 and math.isnan(first_touch) and not bilateral:
                 first_touch = t
@@ -267,8 +348,7 @@ def simulate_ideal(
             out["x"][k], out["q_d"][k], out["x_d"][k], out["f_d"][k] = p, ref.q, ref.x, ref.f_d
             sig_rows.append(controller.signals())
             f_prev = f
-            dq = dq + dt * ddq  # semi-implicit Euler
-            q = q + dt * dq
+            q, dq = _advance(arm, dyn_surface, a, q, dq, ddq, u, dt, integrator, substeps)
             lim = divergence_limit
             if not (np.all(np.isfinite(u)) and np.all(np.isfinite(dq)) and math.isfinite(f)
                     and abs(f) < lim and np.max(np.abs(u)) < lim and np.max(np.abs(dq)) < lim):
