@@ -4,10 +4,19 @@ Every paper experiment is a list of :class:`Run` s: one controller with its
 paper gains (``gain_set="paper"`` where the YAML file has labelled sets), the
 task's parameter errors and durations, simulated
 
-* ``ideal``: :func:`baselines.ideal_sim.simulate_ideal` (the papers' DAE;
-  bilateral for WallPolish / CircleConstraint, free motion otherwise), and
+* ``ideal_rk4``: :func:`baselines.ideal_sim.simulate_ideal` (the papers' DAE;
+  bilateral for WallPolish / CircleConstraint, free motion otherwise), the
+  controller sampled at 1 kHz with its torque held and the plant integrated by
+  RK4 over each period: the continuous-time system the papers' claims are
+  about;
+* ``ideal_euler``: the same DAE and controller with one semi-implicit Euler
+  step per period, the integrator PyBullet uses (SPEC §6), and
 * ``pybullet``: :class:`constrained_envs.env.ConstrainedArmEnv` with the
   controller as the prior and ``residual_scale=0`` (action zeros).
+
+ideal-Euler vs PyBullet isolates contact and force sensing (same
+integration); ideal-RK4 vs ideal-Euler isolates the integration (same
+contact model).
 
 :func:`execute` runs one :class:`Run`, saves its trace to
 ``traces/<experiment>_<controller>_<sim>.npz`` and returns the metrics row
@@ -56,7 +65,9 @@ from constrained_envs.model.kinematics import forward_kinematics_batch
 from constrained_envs.tasks import make_task
 
 DT = 1e-3
-SIMS = ("ideal", "pybullet")
+#: Ideal simulations and their ``simulate_ideal`` integrator.
+IDEAL_INTEGRATORS = {"ideal_rk4": "rk4", "ideal_euler": "euler"}
+SIMS = (*IDEAL_INTEGRATORS, "pybullet")
 #: Tasks whose ideal simulation is bilateral (the tool is held on the surface).
 BILATERAL_TASKS = ("WallPolish", "CircleConstraint")
 #: Identification grid: (amplitude rad, base frequency rad/s).
@@ -77,7 +88,7 @@ class Run:
     label: str                 # controller label used in file names and tables
     controller: str
     task: str
-    sim: str                   # ideal | pybullet
+    sim: str                   # one of SIMS
     gain_set: str | None = None
     overrides: dict[str, Any] = field(default_factory=dict)
     task_overrides: dict[str, Any] = field(default_factory=dict)
@@ -160,7 +171,7 @@ def experiment_runs() -> dict[str, list[Run]]:
                           + both("FreeMotion", "slotine_li", "slotine_li", "FreeMotion"))
     wp = both("WallPolish", "parra_vega_force_paper", "parra_vega_force", "WallPolish", gain_set="paper")
     wp.append(Run("WallPolish", "parra_vega_force_paper_delayedforce", "parra_vega_force", "WallPolish",
-                  "ideal", gain_set="paper", delayed_force=True))
+                  "ideal_rk4", gain_set="paper", delayed_force=True))
     wp += both("WallPolish", "parra_vega_force_stable", "parra_vega_force", "WallPolish", gain_set="stable")
     exps["WallPolish"] = wp
     exps["CircleConstraint"] = both("CircleConstraint", "su_stepanenko", "su_stepanenko", "CircleConstraint")
@@ -217,14 +228,18 @@ def simulate(run: Run) -> tuple[Any, dict[str, np.ndarray], dict[str, np.ndarray
     task = _make_task(run)
     ctrl = make_controller(run.controller, task=run.task, gain_set=run.gain_set, **run.overrides)
     extra: dict[str, Any] = {}
-    if run.sim == "ideal":
+    if run.sim not in SIMS:
+        raise ValueError(f"Run.sim must be one of {list(SIMS)}, got {run.sim!r}")
+    if run.delayed_force and run.sim not in IDEAL_INTEGRATORS:
+        raise ValueError(f"Run.delayed_force needs an ideal simulation, got sim {run.sim!r}")
+    if run.sim in IDEAL_INTEGRATORS:
         if run.delayed_force:
             ctrl = DelayedForce(ctrl)
         q0, dq0 = task.initial_state()
         bil = run.task in BILATERAL_TASKS
         tr = simulate_ideal(task.arm, task.surface, ctrl,
                             task.context(DT), task.reference, q0, dq0, task.config.duration, dt=DT,
-                            bilateral=bil, tool_radius=0.0)
+                            bilateral=bil, tool_radius=0.0, integrator=IDEAL_INTEGRATORS[run.sim])
         n = len(tr["t"])
         if task.surface is not None:
             normals = np.array([task.surface.gradient(p) for p in tr["x"]])

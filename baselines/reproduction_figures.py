@@ -1,8 +1,9 @@
 """Figures of the paper reproduction, in the manner of the papers' figures.
 
 One PNG per experiment: position error, force against desired, sliding
-surfaces, parameter estimates, torques and clearance, ideal and PyBullet runs
-overlaid (solid / dashed). Input: the result dicts of
+surfaces, parameter estimates, torques and clearance, the ideal-RK4,
+ideal-Euler and PyBullet runs overlaid (solid / dotted / dashed; the
+ideal-RK4 run with a one-step-late force dash-dot-dotted). Input: the result dicts of
 :func:`baselines.reproduction.execute`.
 """
 
@@ -15,6 +16,9 @@ import numpy as np
 
 from baselines.reproduction import run_completed
 from constrained_envs.model.params import THETA_NAMES
+
+#: Line style per simulation (``run["row"]["simulation"]``).
+STYLES = {"ideal_rk4": "-", "ideal_euler": ":", "pybullet": "--", "ideal_rk4+delayed_force": (0, (3, 1, 1, 1, 1, 1))}
 
 
 def figures(results: list[dict[str, Any]], out: Path) -> list[Path]:
@@ -30,7 +34,6 @@ def figures(results: list[dict[str, Any]], out: Path) -> list[Path]:
         rs = [r for r in results if r["run"].experiment == exp]
         labels = sorted({r["run"].label for r in rs}, key=lambda s: [r["run"].label for r in rs].index(s))
         colors = {lab: f"C{i % 10}" for i, lab in enumerate(labels)}
-        style = {"ideal": "-", "pybullet": "--", "ideal+delayed_force": ":"}
         fig, ax = plt.subplots(2, 3, figsize=(15, 8))
         ax = ax.ravel()
         # completed runs first; runs that diverged / terminated early are drawn afterwards without
@@ -44,8 +47,8 @@ def figures(results: list[dict[str, Any]], out: Path) -> list[Path]:
             tag = "" if run_completed(r["row"]) else " (stopped)"
             kw = {
                 "color": colors[lab],
-                "ls": style.get(sim, "-"),
-                "lw": 1.8 if sim == "ideal" else 1.0,
+                "ls": STYLES[sim],
+                "lw": 1.8 if sim == "ideal_rk4" else 1.0,
                 "label": f"{lab} [{sim}]{tag}",
             }
             ax[0].semilogy(p["t"], np.maximum(p["joint_err"], 1e-12), **kw)
@@ -59,7 +62,7 @@ def figures(results: list[dict[str, Any]], out: Path) -> list[Path]:
                     p["t"],
                     v,
                     color=colors[lab],
-                    ls=style.get(sim, "-"),
+                    ls=STYLES[sim],
                     lw=0.8,
                     alpha=1.0 if j == 0 else 0.5,
                     label=f"{k} {lab} [{sim}]" if len(rs) <= 4 else None,
@@ -73,9 +76,10 @@ def figures(results: list[dict[str, Any]], out: Path) -> list[Path]:
                         else False
                     ):
                         ax[3].plot(
-                            p["t"], th[:, i], color=f"C{i}", ls=style.get(sim, "-"), lw=1.0, label=f"{name}̂ [{sim}]"
+                            p["t"], th[:, i], color=f"C{i}", ls=STYLES[sim], lw=1.0,
+                            label=f"{name}̂" if sim == "ideal_rk4" else None,
                         )
-                        ax[3].axhline(tt[i], color=f"C{i}", lw=0.6, ls=":")
+                        ax[3].axhline(tt[i], color=f"C{i}", lw=0.6, ls="-.")
             ax[4].plot(p["t"], np.linalg.norm(p["tau"], axis=1), **kw)
             if p["clearance"] is not None:
                 ax[5].plot(p["t"], p["clearance"] * 1e3, **kw)
@@ -91,7 +95,7 @@ def figures(results: list[dict[str, Any]], out: Path) -> list[Path]:
             if any(np.any(r["plot"]["f_d"] != 0) for r in rs)
             else "|x − x_d| (m)",
             "sliding surfaces",
-            f"θ̂ of {labels[0]} (dotted: true θ)",
+            f"θ̂ of {labels[0]} (dash-dot: true θ)",
             "|τ| (N m)",
             "clearance to surface (mm)" if rs[0]["plot"]["clearance"] is not None else "τ1 (N m)",
         ]
@@ -104,7 +108,8 @@ def figures(results: list[dict[str, Any]], out: Path) -> list[Path]:
             ax[3].legend(fontsize=6)
         if ax[2].get_legend_handles_labels()[0]:
             ax[2].legend(fontsize=6)
-        fig.suptitle(f"{exp}: solid = ideal-constraint simulation, dashed = PyBullet, dotted = ideal + late force")
+        fig.suptitle(f"{exp}: ideal-constraint simulation RK4 (solid) and Euler (dotted), PyBullet (dashed), "
+                     "ideal RK4 + late force (dash-dot-dot)")
         fig.tight_layout()
         path = out / f"{exp}.png"
         fig.savefig(path, dpi=90)

@@ -1,5 +1,5 @@
 #!/usr/bin/env python
-"""Reproduce the papers' experiments (SPEC §4) in the ideal simulation and PyBullet.
+"""Reproduce the papers' experiments (SPEC §4) in the ideal simulation (RK4 and Euler) and PyBullet.
 
     python scripts/reproduce.py [--out results/reproduce] [--only NAME ...] [--workers 2]
 
