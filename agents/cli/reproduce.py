@@ -1,4 +1,4 @@
-"""Reproduce the papers' experiments (SPEC §4) in the ideal simulation and PyBullet.
+"""Reproduce the papers' experiments (SPEC §4) in the ideal simulation (RK4 and Euler) and PyBullet.
 
     constrained-reproduce [--out results/reproduce] [--only NAME ...] [--workers 2]
 
