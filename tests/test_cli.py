@@ -19,6 +19,7 @@ COMMANDS = {
     "constrained-compare": "agents.cli.compare",
     "constrained-reproduce": "agents.cli.reproduce",
     "constrained-bench": "agents.cli.bench",
+    "constrained-study": "agents.cli.study",
 }
 #: The commands of this test module's scope (train has its own tests).
 OWN = ("constrained-evaluate", "constrained-compare", "constrained-reproduce", "constrained-bench")
@@ -80,6 +81,8 @@ def _run_dir_with_config(tmp_path: Path, text: str) -> Path:
     ("bad workers", "constrained-compare", ["--workers", "0", "--skip-training"], "--workers must be >= 1"),
     ("bad workers", "constrained-reproduce", ["--workers", "0"], "--workers must be >= 1"),
     ("CSV path is a directory", "constrained-bench", ["--quick", "--out", "OUT"], "is a directory"),
+    ("unknown study", "constrained-study", ["no_such_study"], "unknown study 'no_such_study'"),
+    ("bad study CPUs", "constrained-study", ["tiny", "--num-cpus", "0"], "--num-cpus must be >= 1"),
 ])
 def test_bad_input_exits_2_with_one_error_line(case, name, args, match, tmp_path):
     marker = tmp_path / "pwned"

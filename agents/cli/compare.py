@@ -98,7 +98,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--budget", choices=sorted(BUDGETS), default="small", help="training/evaluation budget")
     p.add_argument("--skip-training", action="store_true", help="evaluate the baselines only")
     p.add_argument("--out", type=Path,
-                   help="working folder (default: a fresh runs/main/<UTC time>; give an existing one to resume it)")
+                   help="working folder (default: a fresh runs/main/<UTC time>, relative to the current directory; "
+                        "give an existing one to resume it)")
     p.add_argument("--committed", type=Path, default=COMMITTED,
                    help=f"committed results to check the run against (default {COMMITTED})")
     p.add_argument("--update-committed", action="store_true",

@@ -21,6 +21,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from agents.cli.errors import exits_on_bad_input
+
 #: The report files of a study folder (what is committed; run directories and stores are not).
 REPORT_FILES = ("summary.md", "cost.md", "study.yaml", "episodes.csv", "curves.csv", "trials.csv", "sessions.csv",
                 "figures/*.png")
@@ -44,33 +46,30 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+@exits_on_bad_input
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     from agents.experiments.reproduction_check import report_reproduction, update_committed
     from agents.experiments.study.build import make_report
     from agents.experiments.study.config import load_study
 
-    try:
-        study = load_study(args.study)
-        out = args.out if args.out is not None else Path("runs") / "study" / study.name
-        committed = args.committed if args.committed is not None else Path("results") / "study" / study.name
-        if args.num_cpus is not None and args.num_cpus < 1:
-            raise ValueError(f"--num-cpus must be >= 1, got {args.num_cpus}")
-        if out.resolve() == committed.resolve():
-            raise ValueError(f"--out {out} is the committed folder: work elsewhere and use --update-committed")
-        failed = 0
-        if not args.report_only:
-            from agents.experiments.study.runner import run_study
+    study = load_study(args.study)
+    out = args.out if args.out is not None else Path("runs") / "study" / study.name
+    committed = args.committed if args.committed is not None else Path("results") / "study" / study.name
+    if args.num_cpus is not None and args.num_cpus < 1:
+        raise ValueError(f"--num-cpus must be >= 1, got {args.num_cpus}")
+    if out.resolve() == committed.resolve():
+        raise ValueError(f"--out {out} is the committed folder: work elsewhere and use --update-committed")
+    failed = 0
+    if not args.report_only:
+        from agents.experiments.study.runner import run_study
 
-            run = run_study(study, out, address=args.address, num_cpus=args.num_cpus,
-                            progress=not args.no_progress)
-            failed = len(run.failed) + len(run.eval_errors)
-            print(f"study {study.name}: {len(run.trials)} trial(s) run, {len(run.failed)} failed, "
-                  f"{run.rows_written} evaluation rows written in {run.wall_s / 60:.1f} min")
-        summary = make_report(study, out)
-    except ValueError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+        run = run_study(study, out, address=args.address, num_cpus=args.num_cpus,
+                        progress=not args.no_progress)
+        failed = len(run.failed) + len(run.eval_errors)
+        print(f"study {study.name}: {len(run.trials)} trial(s) run, {len(run.failed)} failed, "
+              f"{run.rows_written} evaluation rows written in {run.wall_s / 60:.1f} min")
+    summary = make_report(study, out)
     print(f"report: {summary}")
     report_reproduction(out, committed, [f for f in REPORT_FILES if f not in TIMING_FILES],
                         keys={"episodes.csv": ("policy", "task", "seed", "episode", "scenario"),
