@@ -52,8 +52,9 @@ paper's eq. (44)–(45) (``Ψ = γ γ_w`` with ``Γ = γ I``, ``Γ_w = γ_w I``)
 
 Discretisation: called once per physics step ``dt``. The force integral
 ``ΔF`` integrates the *measurement*: by default (``integrate_force_first``)
-the sample of step k is added before it is used (right rectangle), so no
-sample waits a step. The internal integrals ``∫sat(S_qp)``, ``∫sat(S_qF)``
+the sample of step k ≥ 1 is added before it is used (right rectangle,
+``ΔF(t_k) = Σ_{j=1..k} Δλ_j dt``, so ``ΔF(t0) = 0``), so no sample waits a
+step. The internal integrals ``∫sat(S_qp)``, ``∫sat(S_qF)``
 and θ̂ advance by explicit Euler after the torque is computed. The torque
 depends on the measured ``f_n`` of the same step through ``Δλ`` in ``ddq_r``
 (affine) and, by default, through ``dt Δλ`` inside ``ΔF`` (smooth, via
@@ -241,7 +242,8 @@ class ParraVegaForceGains:
       differentiated); ``False`` drops it (SPEC §3.4: then β ≤ 0.2 converges
       with a sampled force).
     * ``integrate_force_first``: ``ΔF(t_k)`` already includes ``Δλ_k dt``
-      (right rectangle: the newest force sample is used at once). ``False``
+      for k ≥ 1 (right rectangle: the newest force sample is used at once;
+      ``ΔF(t0) = 0``). ``False``
       integrates it after the torque (left rectangle, the continuous-time
       structure: then ``u`` is affine in ``f_n``). With a force sampled one
       step late, ``False`` adds a second step of lag to the force integral
@@ -348,7 +350,9 @@ class ParraVegaForce(ConstrainedAdaptiveController):
         # force errors, seed 001 eq. (15)
         f_d = float(reference.f_d)
         dlam = float(measurement.normal_force) - f_d
-        if g.integrate_force_first:  # ΔF(t_k) includes this step's sample
+        if g.integrate_force_first and t != self._t0:  # ΔF(t_k) includes this step's sample
+            # Right rectangle, ΔF(t_k) = Σ_{j=1..k} Δλ_j dt: ΔF(t0) = 0, so the sample at t0
+            # (in PyBullet the force sensor's 0 before the first physics step) is not added.
             self._dF += self._dt * dlam
         SdF = self._dF0 * math.exp(-g.eta * (t - self._t0))
         SqF = self._dF - SdF
