@@ -5,7 +5,9 @@ One raw ``pybullet`` client per instance (``physicsClientId=``; the
 is applied: ``URDF_USE_INERTIA_FROM_FILE``, a fixed base, zero link/joint
 damping, default velocity motors disabled once, a joint torque sent every
 physics step, ``setTimeStep(dt)`` and a force/torque sensor on the fixed tool
-joint. Viscous joint friction ``B0 = diag(b1, b2)`` of the model is applied as
+joint. PyBullet's joint-speed cap (``maxJointVelocity``, default 100 rad/s,
+which silently clamps a diverging arm) is lifted, so the readings are the true
+speeds and callers judge them. Viscous joint friction ``B0 = diag(b1, b2)`` of the model is applied as
 ``-B0 dq`` with the joint velocity read at the start of the step (PyBullet's
 own joint damping stays 0). Frames: see :mod:`constrained_envs.sim.urdf`.
 """
@@ -45,6 +47,8 @@ TOOL_JOINT = 2
 PAYLOAD_LINK = 3
 #: Index of ``normalForce`` in a ``getContactPoints`` entry.
 _NORMAL_FORCE = 9
+#: PyBullet's joint-speed cap (rad/s): none (its default, 100 rad/s, hides blow-ups).
+MAX_JOINT_VELOCITY = math.inf
 
 
 def _disconnect(cid: int) -> None:
@@ -134,6 +138,8 @@ class ArmSimulation:
             pybullet.changeDynamics(
                 self._body, link, linearDamping=0.0, angularDamping=0.0, jointDamping=0.0, **kw
             )
+        # The cap is one value for the whole multibody (btMultiBody::setMaxCoordinateVelocity).
+        pybullet.changeDynamics(self._body, -1, maxJointVelocity=MAX_JOINT_VELOCITY, **kw)
         pybullet.setJointMotorControlArray(
             self._body, _ARM_JOINTS, pybullet.VELOCITY_CONTROL, forces=(0.0, 0.0), **kw
         )
