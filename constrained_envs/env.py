@@ -13,6 +13,7 @@ from gymnasium import spaces
 from constrained_envs.interfaces import Controller, Measurement, measurement_from_row
 from constrained_envs.metrics import Trace, episode_metrics
 from constrained_envs.model.constraints import PlaneConstraint
+from constrained_envs.reference_window import ReferenceWindow
 from constrained_envs.scenario_env import ScenarioMixin
 from constrained_envs.scenarios import Scenario, load_scenarios
 from constrained_envs.scenarios.runtime import EpisodePlan, base_contact, needs_loop
@@ -56,11 +57,13 @@ class ConstrainedArmEnv(ScenarioMixin, gym.Env):
 
     ## Action Space
     ``Box(-1, 1, (2,), float32)``: joint torques as fractions of the task's
-    ``torque_limit`` (N m). Finite out-of-range actions are clipped; NaN or
-    infinite actions raise ``ValueError``. With a ``prior`` controller the
-    applied torque at every physics step is
+    ``torque_limit`` (N m). Finite out-of-range actions are clipped; an action
+    that is not two real numbers of shape (2,) (NaN, ±inf, booleans, complex
+    numbers, strings, dicts, another shape) raises ``ValueError``. With a
+    ``prior`` controller the applied torque at every physics step is
     ``clip(prior(measurement, reference) + residual_scale · limit · action, ±limit)``,
-    so action 0 reproduces the prior exactly.
+    so action 0 reproduces the prior exactly. A non-finite prior torque is
+    never applied: the episode ends ``unstable`` before that physics step.
 
     ## Observation Space
     Flat ``float32`` vector, each slice O(1)-scaled (names in ``OBS_SLICES``):
@@ -79,7 +82,8 @@ class ConstrainedArmEnv(ScenarioMixin, gym.Env):
     14    force_error_integral    ∫(f_n − f_d) dt / 10 N s
     15    constraint_value        φ' (controller's surface) / 0.01 m, 0 without one
     16-18 phase                   sin, cos of 2π t/T and t/T (T = duration)
-    19-20 prior_torque            prior's torque / limit (only with a prior)
+    19-20 prior_torque            prior's torque / limit (only with a prior; 0 when
+                                  it is not finite: the next step ends ``unstable``)
     ====  ======================  =============================================
 
     ## Rewards
@@ -98,10 +102,12 @@ class ConstrainedArmEnv(ScenarioMixin, gym.Env):
     ## Episode End
     Truncation at the task duration. Termination, with the reason in
     ``info["termination"]``: ``collision`` (FineMotion: the tool touches the
-    mirror, unless ``terminate_on_collision=False``), ``force_limit`` (the
+    mirror, i.e. PyBullet reports contact with it or the tool's clearance is
+    ≤ 0, unless ``terminate_on_collision=False``), ``force_limit`` (the
     normal force averaged over the env step exceeds ``force_limit``),
-    ``unstable`` (non-finite state or a joint speed above
-    ``max_joint_velocity``), ``workspace`` (tool farther than
+    ``unstable`` (non-finite state or prior torque, or a joint speed above
+    ``max_joint_velocity``: PyBullet's own joint-speed cap is lifted, so the
+    true speed is judged), ``workspace`` (tool farther than
     ``max_tracking_error`` from the reference). The last ``info`` of an
     episode holds ``episode_metrics`` (:mod:`constrained_envs.metrics`).
 
@@ -224,7 +230,7 @@ class ConstrainedArmEnv(ScenarioMixin, gym.Env):
                                  tool_radius=self.task.config.tool_radius, contact=contact,
                                  gui=render_mode == "human", payload_position=payload_position)
         self._base_contact = contact
-        self.reference = self.task.reference_table(np.arange(n_phys + 1) * self.dt)
+        self.reference = ReferenceWindow(self.task, n_phys + 1, self.dt)
         self._trace = Trace(n_phys + 1)
         self._limit = self.task.torque_limit
         self._surface = self.task.surface
@@ -244,7 +250,7 @@ class ConstrainedArmEnv(ScenarioMixin, gym.Env):
         self._plan: EpisodePlan | None = None
         self._true_measurement: Measurement | None = None
         any_loop = any(not m.is_nominal and needs_loop(m) for m in self.scenarios)
-        self._sensed = np.zeros((n_phys + 1, 7)) if any_loop and self.record_trace else None
+        self._sensed = Trace(n_phys + 1, width=7) if any_loop and self.record_trace else None
         self._closed = False
         self._reset_state()
         self._done = True  # until reset()
@@ -273,7 +279,8 @@ class ConstrainedArmEnv(ScenarioMixin, gym.Env):
         if self.prior is not None:
             self.prior.reset(self.controller_context())
         m = self._measurement = self._measure(0.0)
-        self._trace.append((0.0, *m.q, *m.dq, *m.force, m.normal_force, 0.0, 0.0, 0.0))
+        self._trace.append((0.0, *m.q, *m.dq, *m.force, m.normal_force, 0.0, 0.0, 0.0,
+                            self.sim.contact_normal_force()))
         if self._scn_loop:
             self._true_measurement = m
             m = self._measurement = self._sense_reset(m)
@@ -289,7 +296,7 @@ class ConstrainedArmEnv(ScenarioMixin, gym.Env):
         a = _check_action(action)
         start = self._k
         st = self._run_physics_scenario(a) if self._scn_loop else self._run_physics(a)
-        n = self._k - start
+        n = max(self._k - start, 1)  # 0 when the first physics step is not finite
         f_n = st[3] / n
         self._steps += 1
         unstable = not st[6]
@@ -319,7 +326,7 @@ class ConstrainedArmEnv(ScenarioMixin, gym.Env):
                 if self._scn_loop:
                     info["trace"].update(self._scenario_trace())
             self._done = True
-        if unstable:
+        if reason == "unstable":  # non-finite, or speeds the float32 observation may not hold
             obs = np.zeros(self.observation_space.shape, np.float32)
         else:
             obs = self._observation(force, f_n_obs, kin)
@@ -331,9 +338,15 @@ class ConstrainedArmEnv(ScenarioMixin, gym.Env):
         Each physics step: torque = (prior torque at this step, if any) +
         scale · action, clipped to the limits → PyBullet step → sensors →
         one trace row. The prior is called exactly once per physics step, with
-        the measurement after the previous step and the reference at this time.
-        Plain floats throughout: this loop is the hot path. Returns sums over
-        the physics steps run: ``(contact normal force, force x, force z,
+        the measurement after the previous step and the reference at this time;
+        a non-finite prior torque is never applied, and a physics step that
+        leaves a non-finite state (q, dq, force) is not recorded: the loop
+        stops there ("all finite" False, the episode ends ``unstable``), so the
+        trace, measurement and sums hold finite values only. A collision
+        step (a surface the tool must not touch) is one where PyBullet reports
+        contact with it (summed ``normalForce`` > 0) or the tool's clearance is
+        ≤ 0. Plain floats throughout: this loop is the hot path. Returns sums
+        over the physics steps run: ``(contact normal force, force x, force z,
         sensed normal force, max |dq|, collision steps, all finite, Σ|τ/limit|²)``.
         """
         sim, trace, dt, prior = self.sim, self._trace, self.dt, self.prior
@@ -352,29 +365,33 @@ class ConstrainedArmEnv(ScenarioMixin, gym.Env):
             if prior is not None:
                 p = self._prior_tau if k == self._prior_k else self._prior_torque(k)
                 c0, c1 = float(p[0]) + u0, float(p[1]) + u1
+                if not (math.isfinite(c0) and math.isfinite(c1)):
+                    finite = False
+                    break
                 t0, t1 = min(max(c0, -lim0), lim0), min(max(c1, -lim1), lim1)
                 saturated = float(t0 != c0 or t1 != c1)
             sim.step((t0, t1))
-            k += 1
             q1, q2, w1, w2, fx, fz = sim.readings()
+            cf = sim.contact_normal_force()
+            if not math.isfinite(q1 + q2 + w1 + w2 + fx + fz + cf):  # NaN, ±inf or an overflowing blow-up
+                finite = False
+                break
+            k += 1
             fn = self._normal_force(q1, q2, fx, fz)
-            row = (k * dt, q1, q2, w1, w2, fx, fz, fn, t0, t1, saturated)
+            row = (k * dt, q1, q2, w1, w2, fx, fz, fn, t0, t1, saturated, cf)
             trace.append(row)
-            contact += sim.contact_normal_force()
+            contact += cf
             fx_sum += fx
             fz_sum += fz
             fn_sum += fn
             effort += (t0 / lim0) ** 2 + (t1 / lim1) ** 2
             w_max = max(w_max, abs(w1), abs(w2))
-            if plane is not None:  # clearance ≤ 0: the tool touches a surface it must not touch
+            if plane is not None:  # a touch (PyBullet contact, or clearance ≤ 0) of a surface not to touch
                 n0, n1, c = plane
                 x, z = l1 * math.cos(q1) + l2 * math.cos(q1 + q2), l1 * math.sin(q1) + l2 * math.sin(q1 + q2)
-                collisions += n0 * x + n1 * z - c >= 0.0
+                collisions += cf > 0.0 or n0 * x + n1 * z - c >= 0.0
             if prior is not None:
                 self._measurement = measurement_from_row(row)
-            if not (math.isfinite(q1) and math.isfinite(q2) and math.isfinite(w1) and math.isfinite(w2)):
-                finite = False
-                break
         if prior is None and row is not None:
             self._measurement = measurement_from_row(row)
         self._k = k
@@ -382,8 +399,8 @@ class ConstrainedArmEnv(ScenarioMixin, gym.Env):
 
     def render(self):
         if self.render_mode == "rgb_array":
-            k = min(self._k, len(self.reference.t) - 1)
-            return self.sim.render(markers={"target": self.reference.x[k]})
+            k = min(self._k, self.reference.rows - 1)
+            return self.sim.render(markers={"target": self.reference.at(k).x})
         return None
 
     def close(self) -> None:
@@ -430,7 +447,7 @@ class ConstrainedArmEnv(ScenarioMixin, gym.Env):
     def _kinematics(self, m: Measurement | None = None) -> dict[str, Any]:
         """Tool position/velocity, tracking errors and constraint value at the current row
         of measurement ``m`` (default: the sensed :attr:`_measurement`)."""
-        ref, k, arm = self.reference, self._k, self.task.arm
+        (ref, k), arm = self.reference.locate(self._k), self.task.arm
         m = self._measurement if m is None else m
         q1, q2 = m.q
         w1, w12 = m.dq[0], m.dq[0] + m.dq[1]
@@ -460,7 +477,8 @@ class ConstrainedArmEnv(ScenarioMixin, gym.Env):
         pos = min(math.hypot(*kin["e"]) / w.position_scale, w.clip) / w.clip
         terms = {"position": -w.position * pos, "effort": -w.effort * effort}
         if self.task.contact_desired:
-            terms["force"] = -w.force * min(abs(f_n - self.reference.f_d[self._k]) / w.force_scale, w.clip) / w.clip
+            ref, k = self.reference.locate(self._k)
+            terms["force"] = -w.force * min(abs(f_n - ref.f_d[k]) / w.force_scale, w.clip) / w.clip
         terms["collision"] = -w.collision * self._collisions / self.substeps
         worst = w.position + w.force + w.effort + w.collision
         terms["termination"] = -worst / (1.0 - 0.99) if reason is not None else 0.0
@@ -469,7 +487,8 @@ class ConstrainedArmEnv(ScenarioMixin, gym.Env):
     def _observation(self, force: np.ndarray, f_n: float, kin: dict[str, Any]) -> np.ndarray:
         """The observation vector of the class docstring."""
         k, m = self._k, self._measurement
-        f_d = float(self.reference.f_d[k])
+        ref, i = self.reference.locate(k)
+        f_d = float(ref.f_d[i])
         if k > 0:
             self._force_error_integral += (f_n - f_d) * self.substeps * self.dt
         phi = kin["phi"] if kin["phi"] is not None else 0.0
@@ -486,22 +505,26 @@ class ConstrainedArmEnv(ScenarioMixin, gym.Env):
             math.sin(2 * math.pi * t / T), math.cos(2 * math.pi * t / T), t / T,
         ]
         if self.prior is not None:
-            values += [self._prior_tau[0] / self._limit[0], self._prior_tau[1] / self._limit[1]]
+            p0, p1 = self._prior_tau[0] / self._limit[0], self._prior_tau[1] / self._limit[1]
+            if not (math.isfinite(p0) and math.isfinite(p1)):  # the next step ends "unstable"
+                p0 = p1 = 0.0
+            values += [p0, p1]
         return np.array(values, dtype=np.float32)
 
     def _info(self, kin: dict[str, Any], extra: dict[str, Any]) -> dict[str, Any]:
         """Privileged state for controllers' logs and metrics (SI units, motion-plane frame).
         With a scenario acting in the loop these are the true values and ``sensed`` holds the readings."""
-        k, m, ref = self._k, self._measurement, self.reference
+        k, m = self._k, self._measurement
+        ref, i = self.reference.locate(k)
         if self._scn_loop:
             s, m = m, self._true_measurement
         info = {
             "time": k * self.dt, "q": m.q, "dq": m.dq,
             "tool_position": kin["p"], "tool_velocity": kin["dp"],
             "force": m.force, "normal_force": m.normal_force,
-            "q_d": ref.q[k].copy(), "dq_d": ref.dq[k].copy(), "ddq_d": ref.ddq[k].copy(),
-            "x_d": ref.x[k].copy(), "dx_d": ref.dx[k].copy(), "ddx_d": ref.ddx[k].copy(),
-            "f_d": float(ref.f_d[k]), "f_d_integral": float(ref.f_d_integral[k]),
+            "q_d": ref.q[i].copy(), "dq_d": ref.dq[i].copy(), "ddq_d": ref.ddq[i].copy(),
+            "x_d": ref.x[i].copy(), "dx_d": ref.dx[i].copy(), "ddx_d": ref.ddx[i].copy(),
+            "f_d": float(ref.f_d[i]), "f_d_integral": float(ref.f_d_integral[i]),
             "phi": kin["phi"],
             "clearance": -self._surface.surface_value(kin["p"]) if self._surface is not None else None,
             "torque": self._trace.buffer[max(self._trace.length - 1, 0), 8:10].copy(),
@@ -535,11 +558,23 @@ def _check_rates(sim_hz: int, control_hz: int) -> tuple[int, int]:
 
 
 def _check_action(action: Any) -> tuple[float, float]:
-    """The action as two floats clipped to [-1, 1]; NaN, infinite or misshapen actions raise."""
-    a = np.asarray(action, dtype=float)
-    if a.size != 2:
-        raise ValueError(f"action must have shape (2,), got {np.shape(action)}")
-    a0, a1 = float(a.flat[0]), float(a.flat[1])
+    """The action as two floats clipped to [-1, 1].
+
+    It must be two real numbers (a float or integer array or sequence of shape
+    (2,)): booleans, complex numbers, strings, ``None``, dicts and other objects,
+    another shape, NaN and ±inf raise ``ValueError`` naming the action.
+    """
+    if isinstance(action, (list, tuple)) and any(isinstance(v, (bool, np.bool_)) for v in action):
+        raise ValueError(f"action must be two real numbers, got booleans in {action!r}")
+    try:
+        a = np.asarray(action)
+    except ValueError as exc:  # ragged nesting
+        raise ValueError(f"action must be two real numbers of shape (2,), got {action!r}") from exc
+    if a.dtype.kind not in "iuf":
+        raise ValueError(f"action must be two real numbers (float or int), got {action!r} (dtype {a.dtype})")
+    if a.shape != (2,):
+        raise ValueError(f"action must have shape (2,), got shape {a.shape}: {action!r}")
+    a0, a1 = float(a[0]), float(a[1])
     if not (math.isfinite(a0) and math.isfinite(a1)):
         raise ValueError(f"action must be finite, got {action!r}")
     return min(max(a0, -1.0), 1.0), min(max(a1, -1.0), 1.0)

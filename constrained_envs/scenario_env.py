@@ -112,7 +112,8 @@ class ScenarioMixin:
         """:meth:`_run_physics` with a scenario acting inside the loop.
 
         Per physics step: the payload change at its step; the command clipped at
-        ``torque_scale · limit``; the disturbance torque added (not clipped, not
+        ``torque_scale · limit`` (a non-finite prior torque or state stops the
+        loop, as there); the disturbance torque added (not clipped, not
         in the trace's ``tau``); the true readings into the trace; the sensed
         reading (:meth:`_sense`) into the prior's :class:`Measurement`. Returns
         the sums of :meth:`_run_physics` (true state) plus the sensed
@@ -140,6 +141,9 @@ class ScenarioMixin:
             if prior is not None:
                 p = self._prior_tau if k == self._prior_k else self._prior_torque(k)
                 c0, c1 = float(p[0]) + u0, float(p[1]) + u1
+                if not (math.isfinite(c0) and math.isfinite(c1)):  # never applied: "unstable"
+                    finite = False
+                    break
                 t0, t1 = min(max(c0, -L0), L0), min(max(c1, -L1), L1)
                 saturated = float(t0 != c0 or t1 != c1)
             if k == jump:
@@ -149,12 +153,16 @@ class ScenarioMixin:
                 sim.step((t0 + d0, t1 + d1))
             else:
                 sim.step((t0, t1))
-            k += 1
             q1, q2, w1, w2, fx, fz = sim.readings()
+            cf = sim.contact_normal_force()
+            if not math.isfinite(q1 + q2 + w1 + w2 + fx + fz + cf):  # not recorded, as there
+                finite = False
+                break
+            k += 1
             fn = self._normal_force(q1, q2, fx, fz)
-            row = (k * dt, q1, q2, w1, w2, fx, fz, fn, t0, t1, saturated)
+            row = (k * dt, q1, q2, w1, w2, fx, fz, fn, t0, t1, saturated, cf)
             trace.append(row)
-            contact += sim.contact_normal_force()
+            contact += cf
             fx_sum += fx
             fz_sum += fz
             fn_sum += fn
@@ -163,18 +171,15 @@ class ScenarioMixin:
             if plane is not None:
                 n0, n1, c = plane
                 x, z = l1 * math.cos(q1) + l2 * math.cos(q1 + q2), l1 * math.sin(q1) + l2 * math.sin(q1 + q2)
-                collisions += n0 * x + n1 * z - c >= 0.0
+                collisions += cf > 0.0 or n0 * x + n1 * z - c >= 0.0
             s = self._sense(k, q1, q2, w1, w2, fx, fz)
             sx_sum += s[5]
             sz_sum += s[6]
             sn_sum += s[7]
             if sensed is not None:
-                sensed[k] = s[1:]
+                sensed.append(s[1:])
             if prior is not None:
                 self._measurement = measurement_from_row(s)
-            if not (math.isfinite(q1) and math.isfinite(q2) and math.isfinite(w1) and math.isfinite(w2)):
-                finite = False
-                break
         if row is not None:
             self._true_measurement = measurement_from_row(row)
             if prior is None:
@@ -237,7 +242,8 @@ class ScenarioMixin:
         self._load_rows(-1, 1)  # the reset reading is row 0
         s = self._sense(0, float(m.q[0]), float(m.q[1]), float(m.dq[0]), float(m.dq[1]), fx, fz)
         if self._sensed is not None:
-            self._sensed[0] = s[1:]
+            self._sensed.length = 0
+            self._sensed.append(s[1:])
         return measurement_from_row(s)
 
     def _nominal_normal_force(self, q1: float, q2: float, fx: float, fz: float) -> float:
@@ -255,7 +261,7 @@ class ScenarioMixin:
         n = self._trace.length
         out = {}
         if self._sensed is not None:
-            b = self._sensed[:n]
+            b = self._sensed.buffer[:n]
             out.update({"sensed_q": b[:, 0:2].copy(), "sensed_dq": b[:, 2:4].copy(),
                         "sensed_force": b[:, 4:6].copy(), "sensed_f_n": b[:, 6].copy()})
         if self._plan.disturbance is not None:
