@@ -159,13 +159,14 @@ def test_a_non_finite_physics_state_is_not_recorded(scenario):
 # --- 3. PyBullet's joint-speed cap is lifted --------------------------------------------
 def test_blow_up_faster_than_100_rad_s_is_detected():
     # PyBullet clamps joint speeds at maxJointVelocity (default 100 rad/s): with
-    # max_joint_velocity = 200 a diverging arm would never be judged unstable.
-    env = ConstrainedArmEnv("FreeMotion", torque_limit=[1e4, 1e4], max_joint_velocity=200.0,
-                            max_tracking_error=100.0, record_trace=True)
+    # max_joint_velocity = 200 a diverging arm was never judged unstable (this one sat at
+    # 100.0 rad/s and ended "workspace" after 0.1 s; without the workspace limit it ran
+    # to the time limit).
+    env = ConstrainedArmEnv("FreeMotion", torque_limit=[1e4, 1e4], max_joint_velocity=200.0, record_trace=True)
     env.reset(seed=0)
     _, _, info = _run(env, (1.0, 1.0))
     env.close()
-    assert info["termination"] == "unstable"
+    assert info["termination"] == "unstable" and info["time"] == pytest.approx(0.01)
     assert np.abs(info["trace"]["dq"]).max() > 200.0
 
 
