@@ -38,6 +38,8 @@ SUITES = {
     "disturbance": ("disturbance_step", "disturbance_impulse", "disturbance_sinusoid"),
     "payload_jump": ("payload_jump",),
     "stress": ("stress",),
+    "study": ("varied_start", "randomised", "held_out_delay", "held_out_payload_jump", "held_out_friction_0.6",
+              "held_out_push"),
 }
 
 
