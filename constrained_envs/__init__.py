@@ -14,9 +14,9 @@ from __future__ import annotations
 
 import gymnasium as gym
 
+from constrained_envs.env_options import DEFAULT_CONTROL_HZ
 from constrained_envs.tasks import TASK_NAMES, make_task
 
-DEFAULT_CONTROL_HZ = 100
 ENV_IDS = tuple(f"constrained_envs/{name}-v0" for name in TASK_NAMES)
 
 

@@ -10,6 +10,14 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from constrained_envs.env_options import (
+    DEFAULT_CONTROL_HZ,
+    DEFAULT_SIM_HZ,
+    RENDER_MODES,
+    check_options,
+    episode_steps,
+    resolved_residual_scale,
+)
 from constrained_envs.interfaces import Controller, Measurement, measurement_from_row
 from constrained_envs.metrics import Trace, episode_metrics
 from constrained_envs.model.constraints import PlaneConstraint
@@ -41,6 +49,17 @@ VELOCITY_SCALE, POSITION_SCALE, RATE_SCALE = 5.0, 0.1, 0.5
 FORCE_SCALE, FORCE_INTEGRAL_SCALE, PHI_SCALE = 50.0, 10.0, 0.01
 
 TERMINATIONS = ("collision", "force_limit", "unstable", "workspace")
+
+
+class _RenderModes(tuple):
+    """The render modes, whose membership test rejects a non-string: ``gym.make`` calls string
+    methods on a ``render_mode`` it does not find here, so a ``True`` or a list would otherwise
+    end in gymnasium's ``AttributeError`` instead of the env's ``ValueError`` naming the argument."""
+
+    def __contains__(self, mode: object) -> bool:
+        if mode is not None and not isinstance(mode, str):
+            raise ValueError(f"ConstrainedArmEnv.render_mode must be one of {list(self)} or None, got {mode!r}")
+        return tuple.__contains__(self, mode)
 
 
 class ConstrainedArmEnv(ScenarioMixin, gym.Env):
@@ -93,7 +112,8 @@ class ConstrainedArmEnv(ScenarioMixin, gym.Env):
 
     ## Starting State
     The task's start (e.g. WallPolish: in contact, 0.2 m behind the reference
-    in z), 1e-5 m inside a surface the tool should press on. Deterministic.
+    in z), 1e-5 m inside a surface the tool should press on. Deterministic,
+    unless a scenario's ``start`` section draws offsets at each reset.
 
     ## Episode End
     Truncation at the task duration. Termination, with the reason in
@@ -107,12 +127,16 @@ class ConstrainedArmEnv(ScenarioMixin, gym.Env):
 
     ## Arguments
     ``task`` (name or :class:`~constrained_envs.tasks.Task`), ``sim_hz``
-    (1000), ``control_hz`` (100; must divide ``sim_hz``), ``prior``
-    (controller name or instance), ``residual_scale`` (fraction of the torque
-    limit, default 0.2 with a prior), ``render_mode`` (``"rgb_array"`` or
-    ``"human"``), ``record_trace`` (keep the physics-rate trace in the last
-    ``info["trace"]``), and any task field of ``configs/tasks/<task>.yaml``
-    (``duration``, ``model_error``, ``arm``, ``contact``, ``reward``, …).
+    (1000, integer in [100, 100000]), ``control_hz`` (100; must divide
+    ``sim_hz``), ``prior`` (controller name or instance), ``residual_scale``
+    (fraction of the torque limit in [0, 1], default 0.2 with a prior),
+    ``render_mode`` (``"rgb_array"`` or ``"human"``), ``record_trace`` (a bool:
+    keep the physics-rate trace in the last ``info["trace"]``), and any task
+    field of ``configs/tasks/<task>.yaml`` (``duration``, ``model_error``,
+    ``arm``, ``contact``, ``reward``, …). Every argument is validated
+    (:mod:`constrained_envs.env_options`, the task's schema): a bad one is a
+    ``ValueError`` naming it; ``duration × sim_hz`` is capped at 1e6 physics
+    steps.
     The env truncates itself at the task duration; the registered
     ``max_episode_steps`` (``TimeLimit``) is the default duration at 100 Hz, so
     when ``gym.make`` lengthens ``duration`` or raises ``control_hz``, pass the
@@ -142,7 +166,10 @@ class ConstrainedArmEnv(ScenarioMixin, gym.Env):
       ``time_fraction``, ``duration`` (s), ``frequency`` (Hz), ``phase`` (rad):
       joint torque added after the clip, not counted as effort;
     * ``actuator.torque_scale``: the applied torque is clipped at
-      ``torque_scale · torque_limit``.
+      ``torque_scale · torque_limit``;
+    * ``start.q1/q2`` (rad), ``start.dq1/dq2`` (rad/s): offsets of the start
+      state; on a surface task the dependent joint is re-solved so that the
+      tool keeps its nominal φ and dφ/dt.
 
     The prior's :class:`Measurement` and the observation (q, dq, force, force
     error, φ', task error) are built from the *sensed* readings with the
@@ -171,14 +198,14 @@ class ConstrainedArmEnv(ScenarioMixin, gym.Env):
     * v0: initial release; ``scenario`` perturbations (the default changes nothing).
     """
 
-    metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 25}
+    metadata = {"render_modes": _RenderModes(RENDER_MODES), "render_fps": 25}
 
     def __init__(
         self,
         task: str | Task = "WallPolish",
         *,
-        sim_hz: int = 1000,
-        control_hz: int = 100,
+        sim_hz: int = DEFAULT_SIM_HZ,
+        control_hz: int = DEFAULT_CONTROL_HZ,
         prior: str | Controller | None = None,
         residual_scale: float | None = None,
         render_mode: str | None = None,
@@ -189,16 +216,16 @@ class ConstrainedArmEnv(ScenarioMixin, gym.Env):
         self.task = task if isinstance(task, Task) else make_task(task, **task_overrides)
         if isinstance(task, Task) and task_overrides:
             raise ValueError(f"task overrides {sorted(task_overrides)} need a task name, not a Task object")
-        self.sim_hz, self.control_hz = _check_rates(sim_hz, control_hz)
+        options = check_options(sim_hz=sim_hz, control_hz=control_hz, residual_scale=residual_scale,
+                                render_mode=render_mode, record_trace=record_trace)
+        self.sim_hz, self.control_hz = options.sim_hz, options.control_hz
         self.substeps = self.sim_hz // self.control_hz
         self.dt = 1.0 / self.sim_hz
-        if render_mode not in (None, *self.metadata["render_modes"]):
-            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
-        self.render_mode = render_mode
-        self.record_trace = bool(record_trace)
+        self.render_mode = options.render_mode
+        self.record_trace = options.record_trace
         self.prior = _resolve_prior(prior, self.task.name)
-        self.residual_scale = _check_residual_scale(residual_scale, self.prior)
-        self.max_steps = int(round(self.task.config.duration * self.control_hz))
+        self.residual_scale = resolved_residual_scale(options.residual_scale, self.prior is not None)
+        self.max_steps = episode_steps(self.task.config.duration, self.sim_hz, self.control_hz)
 
         self.action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
         dim = OBS_DIM + (2 if self.prior is not None else 0)
@@ -224,13 +251,16 @@ class ConstrainedArmEnv(ScenarioMixin, gym.Env):
                                  tool_radius=self.task.config.tool_radius, contact=contact,
                                  gui=render_mode == "human", payload_position=payload_position)
         self._base_contact = contact
-        self.reference = self.task.reference_table(np.arange(n_phys + 1) * self.dt)
+        self.reference = self.task.checked_reference_table(np.arange(n_phys + 1) * self.dt)
         self._trace = Trace(n_phys + 1)
         self._limit = self.task.torque_limit
         self._surface = self.task.surface
         self._estimated_arm = self.task.estimated_arm  # the controllers' model; a scenario may redraw it
         if self.prior is not None:  # a controller that cannot serve this task fails here, not at reset
-            self.prior.reset(self.controller_context())
+            try:
+                self.prior.reset(self.controller_context())
+            except ValueError as exc:
+                raise ValueError(f"ConstrainedArmEnv.prior: {exc}") from None
         # A plane's normal is constant: read it once (the hot path needs it every physics step).
         self._surface_normal = tuple(self._surface.normal) if isinstance(self._surface, PlaneConstraint) else None
         # A plane the tool must not touch is checked at every physics step: (n_x, n_z, distance).
@@ -267,6 +297,8 @@ class ConstrainedArmEnv(ScenarioMixin, gym.Env):
             self._apply_scenario(self.scenario)
         elif self._scn is not None:
             self._apply_scenario()
+        if self._plan is not None:  # a scenario's start section may move the start
+            q0, dq0 = self._plan.q0, self._plan.dq0
         self.sim.reset(q0, dq0)
         self._reset_state()
         self._done = False
@@ -525,15 +557,6 @@ class ConstrainedArmEnv(ScenarioMixin, gym.Env):
         return metrics
 
 
-def _check_rates(sim_hz: int, control_hz: int) -> tuple[int, int]:
-    for name, v in (("sim_hz", sim_hz), ("control_hz", control_hz)):
-        if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or v <= 0:
-            raise ValueError(f"{name} must be a positive integer, got {v!r}")
-    if sim_hz % control_hz:
-        raise ValueError(f"sim_hz ({sim_hz}) must be a multiple of control_hz ({control_hz})")
-    return int(sim_hz), int(control_hz)
-
-
 def _check_action(action: Any) -> tuple[float, float]:
     """The action as two floats clipped to [-1, 1]; NaN, infinite or misshapen actions raise."""
     a = np.asarray(action, dtype=float)
@@ -551,18 +574,10 @@ def _resolve_prior(prior: str | Controller | None, task_name: str) -> Controller
         return None
     if isinstance(prior, str):
         baselines = importlib.import_module("baselines")
-        return baselines.make_controller(prior, task=task_name)
+        try:
+            return baselines.make_controller(prior, task=task_name)
+        except ValueError as exc:
+            raise ValueError(f"ConstrainedArmEnv.prior: {exc}") from None
     if not isinstance(prior, Controller):
-        raise ValueError(f"prior must be a controller name or a Controller, got {type(prior).__name__}")
+        raise ValueError(f"ConstrainedArmEnv.prior must be a controller name or a Controller, got {prior!r:.80}")
     return prior
-
-
-def _check_residual_scale(scale: float | None, prior: Controller | None) -> float:
-    if prior is None:
-        if scale is not None:
-            raise ValueError("residual_scale needs a prior controller")
-        return 1.0
-    scale = 0.2 if scale is None else float(scale)
-    if not math.isfinite(scale) or scale < 0:
-        raise ValueError(f"residual_scale must be a finite number >= 0, got {scale!r}")
-    return scale

@@ -11,4 +11,9 @@ desired_force: 27.7      # N: λ_d = 10 for ψ = x² + y² - r² is 2 r λ ≈ 2
 torque_limit: [60.0, 60.0]  # N m (gravity ≤ 12 N m, force term ≈ 16 N m at joint 2)
 force_limit: 150.0
 transient_time: 1.0
-contact: {friction: 0.0, stiffness: null, damping: null}
+contact: {friction: 0.0, stiffness: null, damping: null, effective_mass: null}  # hard contact, μ = 0
+max_tracking_error: 0.5  # m: farther from the reference ends the episode ("workspace")
+max_joint_velocity: 30.0  # rad/s: faster ends it ("unstable")
+tool_radius: 0.01        # m, the tool sphere
+reward:  # per-step cost (env docstring): 1 cm of position error = 2 N of force error, clipped at 10 units
+  {position: 1.0, force: 1.0, effort: 0.05, collision: 1.0, position_scale: 0.01, force_scale: 2.0, clip: 10.0}

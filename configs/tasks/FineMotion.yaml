@@ -14,4 +14,9 @@ terminate_on_collision: true
 torque_limit: [300.0, 150.0]
 force_limit: 200.0
 transient_time: 0.5
-contact: {friction: 0.0, stiffness: null, damping: null}
+contact: {friction: 0.0, stiffness: null, damping: null, effective_mass: null}  # hard contact, μ = 0 (the tool should never touch)
+max_tracking_error: 0.5  # m: farther from the reference ends the episode ("workspace")
+max_joint_velocity: 30.0  # rad/s: faster ends it ("unstable")
+tool_radius: 0.01        # m, the tool sphere
+reward:  # per-step cost (env docstring): 1 cm of position error = 2 N of force error, clipped at 10 units
+  {position: 1.0, force: 1.0, effort: 0.05, collision: 1.0, position_scale: 0.01, force_scale: 2.0, clip: 10.0}

@@ -13,3 +13,9 @@ line_goal: [0.4, 1.6]    # m (our B)
 torque_limit: [150.0, 80.0]
 force_limit: 200.0
 transient_time: 1.0      # s: post-transient = the hold phase
+max_tracking_error: 0.5  # m: farther from the reference ends the episode ("workspace")
+max_joint_velocity: 30.0  # rad/s: faster ends it ("unstable")
+tool_radius: 0.01        # m, the tool sphere
+contact: {friction: 0.0, stiffness: null, damping: null, effective_mass: null}  # no surface: unused
+reward:  # per-step cost (env docstring): 1 cm of position error = 2 N of force error, clipped at 10 units
+  {position: 1.0, force: 1.0, effort: 0.05, collision: 1.0, position_scale: 0.01, force_scale: 2.0, clip: 10.0}

@@ -47,7 +47,7 @@ class ArmParams:
     def __post_init__(self) -> None:
         for f in fields(self):
             value = getattr(self, f.name)
-            if not isinstance(value, (int, float)) or not math.isfinite(value):
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
                 raise ValueError(f"ArmParams.{f.name} must be a finite number, got {value!r}")
         for name in ("l1", "l2", "m1", "m2"):
             if getattr(self, name) <= 0:

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 from typing import Any
 
-from constrained_envs.tasks.base import ReferenceTable, RewardWeights, Task, TaskConfig
+from constrained_envs.tasks.base import ReferenceTable, Task
 from constrained_envs.tasks.circle_constraint import CircleConstraintTask
+from constrained_envs.tasks.config import RewardWeights, TaskConfig
 from constrained_envs.tasks.fine_motion import FineMotionTask
 from constrained_envs.tasks.free_motion import FreeMotionTask
 from constrained_envs.tasks.payload_tracking import PayloadTrackingTask
@@ -19,12 +20,10 @@ TASK_NAMES = tuple(TASKS)
 
 
 def make_task(name: str, **overrides: Any) -> Task:
-    """Task ``name`` with its YAML values and keyword overrides."""
-    try:
-        cls = TASKS[name]
-    except KeyError:
-        raise ValueError(f"unknown task {name!r}; known: {list(TASK_NAMES)}") from None
-    return cls(**overrides)
+    """Task ``name`` with its YAML values and keyword overrides (validated: ``ValueError`` naming the field)."""
+    if not isinstance(name, str) or name not in TASKS:
+        raise ValueError(f"unknown task {name!r}; known: {list(TASK_NAMES)}")
+    return TASKS[name](**overrides)
 
 
 __all__ = [

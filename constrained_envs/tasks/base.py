@@ -1,105 +1,32 @@
-"""What every task shares: its configuration, reference tables and checks.
+"""What every task shares: the :class:`Task` base class, reference tables and checks.
 
 A task is one paper experiment (SPEC §4): the true arm, the controllers'
 parameter error, the surface, an analytic reference with two derivatives, a
 desired normal force, the start state, the duration and the limits. Its
-numbers live in ``configs/tasks/<TaskName>.yaml``; any of them can be
-overridden with keyword arguments (nested dicts for ``arm``, ``contact`` and
-``model_error`` are merged key by key). Unknown keys are a ``ValueError``.
+numbers are its validated configuration (:mod:`constrained_envs.tasks.config`:
+``configs/tasks/<TaskName>.yaml`` and keyword overrides); a reference or start
+state out of reach is a ``ValueError`` naming the fields that put it there.
 
 Frames and units as in :mod:`constrained_envs.interfaces`.
 """
 
 from __future__ import annotations
 
-import dataclasses
-import math
 from abc import ABC, abstractmethod
-from dataclasses import dataclass, field
-from pathlib import Path
+from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
-import yaml
 
 from constrained_envs.interfaces import ControllerContext, Reference
 from constrained_envs.model.constraints import Constraint
 from constrained_envs.model.kinematics import forward_kinematics_batch, joint_reference_batch
 from constrained_envs.model.params import ArmParams
-
-CONFIG_DIR = Path(__file__).resolve().parents[2] / "configs" / "tasks"
+from constrained_envs.tasks.config import TaskConfig, load_config
 
 #: Distance (m) the tool starts inside a surface it should press on (SPEC §6:
 #: starting at exactly zero distance gives a three-step transient).
 START_PENETRATION = 1e-5
-
-_MERGED_FIELDS = ("arm", "model_error", "contact", "reward")
-
-
-@dataclass(frozen=True)
-class RewardWeights:
-    """Weights and scales of the per-step cost (see the env docstring).
-
-    ``position_scale`` (m) and ``force_scale`` (N) are the errors that cost
-    one unit before the weight; each normalised error is clipped at ``clip``.
-    """
-
-    position: float = 1.0
-    force: float = 1.0
-    effort: float = 0.05
-    collision: float = 1.0
-    position_scale: float = 0.01
-    force_scale: float = 2.0
-    clip: float = 10.0
-
-    def __post_init__(self) -> None:
-        for f in dataclasses.fields(self):
-            v = getattr(self, f.name)
-            if not math.isfinite(v) or v < 0:
-                raise ValueError(f"reward.{f.name} must be finite and >= 0, got {v!r}")
-        for name in ("position_scale", "force_scale", "clip"):
-            if getattr(self, name) <= 0:
-                raise ValueError(f"reward.{name} must be > 0, got {getattr(self, name)!r}")
-
-
-@dataclass(frozen=True)
-class TaskConfig:
-    """Fields common to every task (task subclasses add their own).
-
-    ``torque_limit`` (N m per joint) scales the action; ``force_limit`` (N) ends
-    an episode when the step-averaged normal force exceeds it;
-    ``max_tracking_error`` (m) ends it when the tool strays that far from the
-    reference ("workspace"); ``max_joint_velocity`` (rad/s) ends it as
-    "unstable"; ``transient_time`` (s) splits metrics into whole-episode and
-    post-transient parts; ``contact`` holds the contact model (``friction``,
-    ``stiffness``, ``damping``: see :class:`constrained_envs.sim.ContactModel`).
-    """
-
-    arm: ArmParams = field(default_factory=ArmParams)
-    model_error: dict[str, float] = field(default_factory=dict)
-    duration: float = 2.0
-    torque_limit: tuple[float, float] = (300.0, 150.0)
-    force_limit: float = 200.0
-    max_tracking_error: float = 0.5
-    max_joint_velocity: float = 30.0
-    transient_time: float = 1.0
-    tool_radius: float = 0.01
-    contact: dict[str, Any] = field(default_factory=dict)
-    reward: RewardWeights = field(default_factory=RewardWeights)
-
-    def __post_init__(self) -> None:
-        positive = ("duration", "force_limit", "max_tracking_error", "max_joint_velocity")
-        for name in positive:
-            v = getattr(self, name)
-            if not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
-                raise ValueError(f"{name} must be a finite number > 0, got {v!r}")
-        if len(self.torque_limit) != 2 or any(not math.isfinite(v) or v <= 0 for v in self.torque_limit):
-            raise ValueError(f"torque_limit must be two numbers > 0 (N m), got {self.torque_limit!r}")
-        if not math.isfinite(self.transient_time) or self.transient_time < 0:
-            raise ValueError(f"transient_time must be >= 0 (s), got {self.transient_time!r}")
-        if not math.isfinite(self.tool_radius) or self.tool_radius <= 0:
-            raise ValueError(f"tool_radius must be > 0 (m), got {self.tool_radius!r}")
-        self.arm.with_error(self.model_error)  # validates names and fractions
 
 
 @dataclass(frozen=True)
@@ -130,10 +57,15 @@ class ReferenceTable:
 
 class Task(ABC):
     """One constrained-motion experiment. Subclasses set ``name``, ``Config``
-    and implement the reference, the desired force and the start state."""
+    (a :class:`TaskConfig` subclass), the fields that set the reference and the
+    start state, and implement the reference, the desired force and the start state."""
 
     name: ClassVar[str]
     Config: ClassVar[type[TaskConfig]]
+    #: Fields (``arm.l1`` for nested ones) that set the reference, named when it leaves the workspace.
+    reference_fields: ClassVar[tuple[str, ...]]
+    #: Fields that set the start state, named when it is out of reach.
+    start_fields: ClassVar[tuple[str, ...]]
     #: True when the tool should press on the surface (force tracking).
     contact_desired: ClassVar[bool] = False
     #: True when the reference is checked against the elbow singularity
@@ -141,8 +73,8 @@ class Task(ABC):
     check_singularity: ClassVar[bool] = True
 
     def __init__(self, **overrides: Any) -> None:
-        self.config = self.Config(**_load_config(self.name, self.Config, overrides))
-        self.arm = self.config.arm
+        self.config = load_config(self.name, self.Config, overrides)
+        self.arm: ArmParams = self.config.arm
         self.estimated_arm = self.arm.with_error(self.config.model_error)
         self.torque_limit = np.asarray(self.config.torque_limit, dtype=float)
         self.check_reference()
@@ -184,16 +116,41 @@ class Task(ABC):
             torque_limit=self.torque_limit.copy(),
         )
 
+    def fields_text(self, names: tuple[str, ...]) -> str:
+        """``"wall_x = 1.2, arm.l2 = 0.8, ..."``: the current values of the named fields."""
+        def value(path: str) -> Any:
+            obj: Any = self.config
+            for part in path.split("."):
+                obj = getattr(obj, part)
+            return obj
+
+        return ", ".join(f"{n} = {value(n)!r}" for n in names)
+
+    def checked_reference_table(self, t: np.ndarray) -> ReferenceTable:
+        """:meth:`reference_table`; ``ValueError`` naming :attr:`reference_fields` when the
+        reference leaves the workspace, meets a kinematic singularity or is not finite."""
+        try:
+            table = self.reference_table(t)
+        except ValueError as exc:
+            raise ValueError(f"{self.name}: the reference leaves the workspace ({exc}); it is set by "
+                             f"{self.fields_text(self.reference_fields)}") from None
+        if not all(np.isfinite(a).all() for a in (table.q, table.dq, table.ddq, table.x, table.dx, table.ddx)):
+            raise ValueError(f"{self.name}: the reference is not finite; it is set by "
+                             f"{self.fields_text(self.reference_fields)}")
+        return table
+
     def check_reference(self) -> None:
-        """Raise ``ValueError`` if the reference leaves the workspace or nears a singularity."""
+        """Raise ``ValueError`` if the reference leaves the workspace or nears a singularity,
+        or the start state is out of reach (naming the fields that set them)."""
         t = np.linspace(0.0, self.config.duration, 401)
-        table = self.reference_table(t)  # joint_reference_batch raises on unreachable points
+        table = self.checked_reference_table(t)
         s2 = np.abs(np.sin(table.q[:, 1]))
         if self.check_singularity and s2.min() < 0.05:
             k = int(np.argmin(s2))
             raise ValueError(
                 f"{self.name}: reference passes near the elbow singularity at t = {t[k]:.2f} s "
-                f"(|sin q2| = {s2[k]:.3f}); move the path or the surface"
+                f"(|sin q2| = {s2[k]:.3f}); move the path or the surface: it is set by "
+                f"{self.fields_text(self.reference_fields)}"
             )
         constraint = self.controller_constraint
         if constraint is not None:
@@ -203,8 +160,17 @@ class Task(ABC):
                 k = int(np.argmin(dep))
                 raise ValueError(
                     f"{self.name}: dependent joint q{constraint.dependent_joint + 1} is singular "
-                    f"on the path at t = {t[k]:.2f} s; choose the other dependent joint"
+                    f"on the path at t = {t[k]:.2f} s; choose the other dependent_joint "
+                    f"(the path is set by {self.fields_text(self.reference_fields)})"
                 )
+        try:
+            q0, dq0 = self.initial_state()
+        except ValueError as exc:
+            raise ValueError(f"{self.name}: the start state is out of reach ({exc}); it is set by "
+                             f"{self.fields_text(self.start_fields)}") from None
+        if not (np.isfinite(q0).all() and np.isfinite(dq0).all()):
+            raise ValueError(f"{self.name}: the start state is not finite; it is set by "
+                             f"{self.fields_text(self.start_fields)}")
 
     def task_space_table(
         self, t: np.ndarray, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray,
@@ -221,41 +187,6 @@ class Task(ABC):
         """Complete a task-space reference with its joint-space image (IK)."""
         q, dq, ddq = joint_reference_batch(self.arm, x, dx, ddx, elbow)
         return ReferenceTable(t, q, dq, ddq, x, dx, ddx, f_d, f_d_integral)
-
-
-def _load_config(name: str, config_cls: type, overrides: dict[str, Any]) -> dict[str, Any]:
-    """YAML values of task ``name`` merged with ``overrides``, as constructor kwargs."""
-    path = CONFIG_DIR / f"{name}.yaml"
-    values = (yaml.safe_load(path.read_text()) or {}) if path.exists() else {}
-    allowed = {f.name for f in dataclasses.fields(config_cls)}
-    for source, mapping in (("configs/tasks/" + path.name, values), ("keyword arguments", overrides)):
-        unknown = set(mapping) - allowed
-        if unknown:
-            raise ValueError(
-                f"unknown {name} task field(s) {sorted(unknown)} in {source}; allowed: {sorted(allowed)}"
-            )
-    merged = dict(values)
-    for key, value in overrides.items():
-        if key in _MERGED_FIELDS and isinstance(value, dict) and isinstance(merged.get(key), dict):
-            merged[key] = {**merged[key], **value}
-        else:
-            merged[key] = value
-    if isinstance(merged.get("arm"), dict):
-        merged["arm"] = _build(ArmParams, merged["arm"], "arm")
-    if isinstance(merged.get("reward"), dict):
-        merged["reward"] = _build(RewardWeights, merged["reward"], "reward")
-    for key in ("torque_limit",):
-        if key in merged and merged[key] is not None:
-            merged[key] = tuple(float(v) for v in merged[key])
-    return merged
-
-
-def _build(cls: type, values: dict[str, Any], prefix: str) -> Any:
-    allowed = {f.name for f in dataclasses.fields(cls)}
-    unknown = set(values) - allowed
-    if unknown:
-        raise ValueError(f"unknown {prefix} field(s) {sorted(unknown)}; allowed: {sorted(allowed)}")
-    return cls(**{k: float(v) for k, v in values.items()})
 
 
 def smooth_step_profile(t: np.ndarray, T: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

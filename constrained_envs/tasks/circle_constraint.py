@@ -15,29 +15,24 @@ SPEC §4.2 shows that J = 5 as link inertias contradicts the printed D_ij.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
 
 from constrained_envs.model.constraints import CircleConstraint
-from constrained_envs.tasks.base import START_PENETRATION, ReferenceTable, Task, TaskConfig
+from constrained_envs.schema import real
+from constrained_envs.tasks.base import START_PENETRATION, ReferenceTable, Task
+from constrained_envs.tasks.config import TaskConfig
 
 
-@dataclass(frozen=True)
 class CircleConstraintConfig(TaskConfig):
     """Angles in degrees, frequency in rad/s, force in N."""
 
-    q1_start_deg: float = -90.0
-    q2_deg: float = 80.0
-    amplitude_deg: float = 52.5
-    frequency: float = 1.26
-    desired_force: float = 27.7
-
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        if not math.isfinite(self.desired_force) or self.desired_force <= 0:
-            raise ValueError(f"desired_force must be > 0 N, got {self.desired_force!r}")
+    q1_start_deg: real(-360.0, 360.0, unit="deg")
+    q2_deg: real(-180.0, 180.0, unit="deg")
+    amplitude_deg: real(-360.0, 360.0, unit="deg")
+    frequency: real(0.0, 100.0, unit="rad/s")
+    desired_force: real(0.0, 1000.0, low_open=True, unit="N")
 
 
 class CircleConstraintTask(Task):
@@ -45,6 +40,8 @@ class CircleConstraintTask(Task):
 
     name = "CircleConstraint"
     Config = CircleConstraintConfig
+    reference_fields = ("q1_start_deg", "q2_deg", "amplitude_deg", "frequency", "duration")
+    start_fields = ("q1_start_deg", "q2_deg", "arm.l1", "arm.l2")
     contact_desired = True
 
     @property

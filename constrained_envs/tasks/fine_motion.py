@@ -9,34 +9,29 @@ Touching the mirror (clearance ≤ 0) is a collision.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
 
 from constrained_envs.model.constraints import PlaneConstraint
 from constrained_envs.model.kinematics import inverse_kinematics
-from constrained_envs.tasks.base import ReferenceTable, Task, TaskConfig
+from constrained_envs.schema import Bool, choice, real
+from constrained_envs.tasks.base import ReferenceTable, Task
+from constrained_envs.tasks.config import TaskConfig
 
 
-@dataclass(frozen=True)
 class FineMotionConfig(TaskConfig):
     """FineMotion numbers (m, m/s). ``terminate_on_collision=False`` counts
     collision steps instead of ending the episode."""
 
-    mirror_x: float = 1.2
-    growth_offset: float = 0.001
-    path_start_z: float = 0.0
-    path_speed: float = 0.16
-    start_offset_z: float = -0.1
-    dependent_joint: int = 1
-    elbow: int = 1
-    terminate_on_collision: bool = True
-
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        if not 0 < self.growth_offset < 0.05:
-            raise ValueError(f"growth_offset must be in (0, 0.05) m, got {self.growth_offset!r}")
+    mirror_x: real(-10.0, 10.0, unit="m")
+    growth_offset: real(0.0, 0.05, low_open=True, high_open=True, unit="m")
+    path_start_z: real(-10.0, 10.0, unit="m")
+    path_speed: real(-10.0, 10.0, unit="m/s")
+    start_offset_z: real(-2.0, 2.0, unit="m")
+    dependent_joint: choice(0, 1)
+    elbow: choice(1, -1)
+    terminate_on_collision: Bool
 
 
 class FineMotionTask(Task):
@@ -44,6 +39,9 @@ class FineMotionTask(Task):
 
     name = "FineMotion"
     Config = FineMotionConfig
+    reference_fields = ("mirror_x", "growth_offset", "path_start_z", "path_speed", "duration", "elbow",
+                        "arm.l1", "arm.l2")
+    start_fields = ("mirror_x", "growth_offset", "path_start_z", "start_offset_z", "elbow", "arm.l1", "arm.l2")
     contact_desired = False
 
     @cached_property

@@ -11,23 +11,23 @@ frequencies gives the identification runs of seed 000 Remark 3.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
 
-from constrained_envs.tasks.base import ReferenceTable, Task, TaskConfig
+from constrained_envs.schema import pair
+from constrained_envs.tasks.base import ReferenceTable, Task
+from constrained_envs.tasks.config import TaskConfig
 
 
-@dataclass(frozen=True)
 class FreeMotionConfig(TaskConfig):
-    """Sinusoidal joint reference (rad, rad/s) and start angles (rad)."""
+    """Sinusoidal joint reference (rad, rad/s) and start angles (rad), per joint."""
 
-    offset: tuple[float, float] = (0.0, 0.0)
-    amplitude: tuple[float, float] = (1.0, 1.0)
-    frequency: tuple[float, float] = (1.0, 1.0)
-    phase: tuple[float, float] = (1.5707963267948966, 0.0)
-    initial_q: tuple[float, float] = (0.5, 0.5)
+    offset: pair(-10.0, 10.0, unit="rad")
+    amplitude: pair(-10.0, 10.0, unit="rad")
+    frequency: pair(0.0, 100.0, unit="rad/s")
+    phase: pair(-10.0, 10.0, unit="rad")
+    initial_q: pair(-10.0, 10.0, unit="rad")
 
 
 class FreeMotionTask(Task):
@@ -35,6 +35,8 @@ class FreeMotionTask(Task):
 
     name = "FreeMotion"
     Config = FreeMotionConfig
+    reference_fields = ("offset", "amplitude", "frequency", "phase", "duration")
+    start_fields = ("initial_q",)
     contact_desired = False
     check_singularity = False
 

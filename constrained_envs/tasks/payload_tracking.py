@@ -20,12 +20,14 @@ parameters (6.7, 3.4, 3.0) true and (4.1, 1.9, 1.7) estimated (SPEC §4.4).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
+from pydantic import model_validator
 
-from constrained_envs.tasks.base import ReferenceTable, Task, TaskConfig, smooth_step_profile
+from constrained_envs.schema import choice, pair, real
+from constrained_envs.tasks.base import ReferenceTable, Task, smooth_step_profile
+from constrained_envs.tasks.config import MAX_DURATION, TaskConfig
 
 REFERENCES = ("point_to_point", "sum_of_sines", "line")
 #: Sum-of-sines reference (our choice): per joint, amplitudes (rad) and frequencies (rad/s).
@@ -33,23 +35,21 @@ SINE_AMPLITUDES = ((0.6, 0.3, 0.2), (0.6, 0.3, 0.2))
 SINE_FREQUENCIES = ((1.1, 2.9, 4.7), (1.7, 3.7, 5.3))
 
 
-@dataclass(frozen=True)
 class PayloadTrackingConfig(TaskConfig):
-    """Reference choice and its points (deg for joints, m for the line)."""
+    """Reference choice and its points (deg for joints, m for the line), move time (s)."""
 
-    reference: str = "point_to_point"
-    q_start_deg: tuple[float, float] = (0.0, 0.0)
-    q_goal_deg: tuple[float, float] = (60.0, 90.0)
-    move_time: float = 1.0
-    line_start: tuple[float, float] = (1.6, 0.4)
-    line_goal: tuple[float, float] = (0.4, 1.6)
+    reference: choice(*REFERENCES)
+    q_start_deg: pair(-360.0, 360.0, unit="deg")
+    q_goal_deg: pair(-360.0, 360.0, unit="deg")
+    move_time: real(0.0, MAX_DURATION, low_open=True, unit="s")
+    line_start: pair(-10.0, 10.0, unit="m")
+    line_goal: pair(-10.0, 10.0, unit="m")
 
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        if self.reference not in REFERENCES:
-            raise ValueError(f"reference must be one of {list(REFERENCES)}, got {self.reference!r}")
-        if not 0 < self.move_time <= self.duration:
-            raise ValueError(f"move_time must be in (0, duration], got {self.move_time!r}")
+    @model_validator(mode="after")
+    def _moves_within_duration(self) -> PayloadTrackingConfig:
+        if self.move_time > self.duration:
+            raise ValueError(f"move_time must be <= duration ({self.duration} s), got {self.move_time}")
+        return self
 
 
 class PayloadTrackingTask(Task):
@@ -57,6 +57,9 @@ class PayloadTrackingTask(Task):
 
     name = "PayloadTracking"
     Config = PayloadTrackingConfig
+    reference_fields = ("reference", "q_start_deg", "q_goal_deg", "move_time", "line_start", "line_goal",
+                        "duration", "arm.l1", "arm.l2")
+    start_fields = reference_fields
     contact_desired = False
 
     @property

@@ -10,34 +10,38 @@ error of ``start_offset_z`` m. q1 is the independent joint, q2 dependent
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
+from pydantic import model_validator
 
 from constrained_envs.model.constraints import PlaneConstraint
 from constrained_envs.model.kinematics import inverse_kinematics
-from constrained_envs.tasks.base import START_PENETRATION, ReferenceTable, Task, TaskConfig
+from constrained_envs.schema import choice, real
+from constrained_envs.tasks.base import START_PENETRATION, ReferenceTable, Task
+from constrained_envs.tasks.config import TaskConfig
 
 
-@dataclass(frozen=True)
 class WallPolishConfig(TaskConfig):
-    """WallPolish numbers: positions in m, speed m/s, forces N, frequency rad/s."""
+    """WallPolish numbers: positions in m, speed m/s, forces N, frequency rad/s.
+    ``dependent_joint`` 0 or 1 (q1 or q2), ``elbow`` +1 (q2 > 0) or -1."""
 
-    wall_x: float = 1.2
-    path_start_z: float = -0.35
-    path_speed: float = 0.25
-    start_offset_z: float = -0.2
-    force_mean: float = 20.0
-    force_amplitude: float = 5.0
-    force_frequency: float = 1.0
-    dependent_joint: int = 1
-    elbow: int = 1
+    wall_x: real(-10.0, 10.0, unit="m")
+    path_start_z: real(-10.0, 10.0, unit="m")
+    path_speed: real(-10.0, 10.0, unit="m/s")
+    start_offset_z: real(-2.0, 2.0, unit="m")
+    force_mean: real(0.0, 1000.0, low_open=True, unit="N")
+    force_amplitude: real(-1000.0, 1000.0, unit="N")
+    force_frequency: real(0.0, 100.0, unit="rad/s")
+    dependent_joint: choice(0, 1)
+    elbow: choice(1, -1)
 
-    def __post_init__(self) -> None:
-        super().__post_init__()
+    @model_validator(mode="after")
+    def _presses(self) -> WallPolishConfig:
         if self.force_mean - abs(self.force_amplitude) <= 0:
-            raise ValueError("force_mean - |force_amplitude| must be > 0: the tool must press")
+            raise ValueError(f"force_mean - |force_amplitude| must be > 0 N (the tool must press), got "
+                             f"{self.force_mean} - |{self.force_amplitude}|")
+        return self
 
 
 class WallPolishTask(Task):
@@ -45,6 +49,8 @@ class WallPolishTask(Task):
 
     name = "WallPolish"
     Config = WallPolishConfig
+    reference_fields = ("wall_x", "path_start_z", "path_speed", "duration", "elbow", "arm.l1", "arm.l2")
+    start_fields = ("wall_x", "path_start_z", "start_offset_z", "elbow", "arm.l1", "arm.l2")
     contact_desired = True
 
     @cached_property

@@ -1,0 +1,113 @@
+"""The environment's own constructor arguments: defaults, schema and the episode-length limit.
+
+:class:`~constrained_envs.env.ConstrainedArmEnv` takes ``sim_hz``,
+``control_hz``, ``prior``, ``residual_scale``, ``render_mode``,
+``record_trace`` and ``scenario`` besides the task fields (validated by the
+task's schema, :mod:`constrained_envs.tasks.base`). The numbers and flags are
+validated here (:class:`EnvOptions`); ``prior`` by the controller registry and
+``scenario`` by :mod:`constrained_envs.scenarios`. An episode's tables hold one
+row per physics step, so ``duration × sim_hz`` is capped at
+:data:`MAX_PHYSICS_STEPS`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+from pydantic import model_validator
+
+from constrained_envs.schema import Bool, StrictModel, choice, integer, real, validate
+
+DEFAULT_SIM_HZ = 1000
+DEFAULT_CONTROL_HZ = 100
+#: Residual authority with a prior (fraction of the torque limit) when none is given.
+DEFAULT_RESIDUAL_SCALE = 0.2
+RENDER_MODES = ("rgb_array", "human")
+#: Longest episode in physics steps (the trace and reference tables hold one row each: ~250 bytes).
+MAX_PHYSICS_STEPS = 1_000_000
+
+
+class EnvOptions(StrictModel):
+    """``sim_hz`` and ``control_hz`` (Hz, integers; ``control_hz`` divides ``sim_hz``),
+    ``residual_scale`` (fraction of the torque limit, ``None`` = none given),
+    ``render_mode`` and ``record_trace``."""
+
+    sim_hz: integer(100, 100_000, unit="Hz")
+    control_hz: integer(1, 100_000, unit="Hz")
+    residual_scale: real(0.0, 1.0, nullable=True)
+    render_mode: choice(None, *RENDER_MODES)
+    record_trace: Bool
+
+    @model_validator(mode="after")
+    def _control_divides_physics(self) -> EnvOptions:
+        if self.sim_hz % self.control_hz:
+            raise ValueError(f"sim_hz ({self.sim_hz}) must be a multiple of control_hz ({self.control_hz})")
+        return self
+
+
+def check_options(**options: Any) -> EnvOptions:
+    """The validated :class:`EnvOptions` (``ValueError`` naming ``ConstrainedArmEnv.<argument>``)."""
+    return validate(EnvOptions, options, "ConstrainedArmEnv")
+
+
+def resolved_residual_scale(scale: float | None, has_prior: bool) -> float:
+    """The residual scale to use: :data:`DEFAULT_RESIDUAL_SCALE` with a prior when ``None``, 1 without a
+    prior (the action is the whole torque); a scale without a prior is a ``ValueError``."""
+    if not has_prior:
+        if scale is not None:
+            raise ValueError("ConstrainedArmEnv.residual_scale needs a prior controller (prior=...)")
+        return 1.0
+    return DEFAULT_RESIDUAL_SCALE if scale is None else scale
+
+
+def episode_steps(duration: float, sim_hz: int, control_hz: int) -> int:
+    """Env steps of an episode, ``round(duration · control_hz)``; ``ValueError`` when it is 0 or when
+    ``duration · sim_hz`` exceeds :data:`MAX_PHYSICS_STEPS`."""
+    steps = int(round(duration * control_hz))
+    if steps < 1:
+        raise ValueError(f"duration ({duration} s) is shorter than one control period (1 / control_hz = "
+                         f"{1 / control_hz:g} s)")
+    physics = steps * (sim_hz // control_hz)
+    if physics > MAX_PHYSICS_STEPS:
+        raise ValueError(f"duration × sim_hz = {duration} s × {sim_hz} Hz = {physics} physics steps exceeds the "
+                         f"limit of {MAX_PHYSICS_STEPS} (one row each in the episode's tables): shorten duration "
+                         "or lower sim_hz")
+    return steps
+
+
+#: The env's own keyword arguments (every other ``gym.make`` keyword is a task field).
+ENV_ARGUMENTS = ("sim_hz", "control_hz", "prior", "residual_scale", "render_mode", "record_trace", "scenario")
+
+
+def check_env_kwargs(task: str, kwargs: Mapping[str, Any]) -> None:
+    """Validate ``gym.make`` keyword arguments of ``task`` without building the simulation.
+
+    Checks the task fields (schema, reference and start), the env's own
+    arguments (:class:`EnvOptions`, the prior's name and gains, the episode
+    length) and the scenario names or bodies; the scenario checks that need the
+    built env (delays against the episode, payload position, start ranges) run
+    when it is built. ``ValueError`` naming the field.
+    """
+    import inspect
+
+    from constrained_envs import env as env_module
+    from constrained_envs.scenarios import load_scenarios
+    from constrained_envs.tasks import make_task
+
+    if not isinstance(kwargs, Mapping):
+        raise ValueError(f"env kwargs must be a mapping, got {kwargs!r:.80}")
+    signature = inspect.signature(env_module.ConstrainedArmEnv).parameters
+    given = {k: kwargs[k] if k in kwargs else signature[k].default for k in ENV_ARGUMENTS}
+    spec = make_task(task, **{k: v for k, v in kwargs.items() if k not in ENV_ARGUMENTS})
+    options = check_options(**{k: given[k] for k in ("sim_hz", "control_hz", "residual_scale", "render_mode",
+                                                      "record_trace")})
+    prior = env_module._resolve_prior(given["prior"], spec.name)
+    resolved_residual_scale(options.residual_scale, prior is not None)
+    episode_steps(spec.config.duration, options.sim_hz, options.control_hz)
+    load_scenarios(given["scenario"])
+
+
+__all__ = ["DEFAULT_CONTROL_HZ", "DEFAULT_RESIDUAL_SCALE", "DEFAULT_SIM_HZ", "ENV_ARGUMENTS", "MAX_PHYSICS_STEPS",
+           "RENDER_MODES", "EnvOptions", "check_env_kwargs", "check_options", "episode_steps",
+           "resolved_residual_scale"]
