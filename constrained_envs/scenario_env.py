@@ -19,7 +19,7 @@ import numpy as np
 from constrained_envs.interfaces import Measurement, measurement_from_row
 from constrained_envs.model.constraints import PlaneConstraint
 from constrained_envs.scenarios import Scenario
-from constrained_envs.scenarios.runtime import base_contact, plan_episode
+from constrained_envs.scenarios.runtime import base_contact, check_start, plan_episode
 from constrained_envs.sim import ContactModel
 
 
@@ -41,6 +41,7 @@ class ScenarioMixin:
                 and not isinstance(self.task.surface, PlaneConstraint):
             raise ValueError(f"scenario {scn.name!r}: surface.tilt applies to plane surfaces only, "
                              f"not to {self.task.name}'s {type(self.task.surface).__name__}")
+        check_start(scn, self.task)
         if not scn.has("payload"):
             return None
         position = scn.params.get("payload.position", self.task.arm.l2)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pybullet
@@ -129,24 +130,25 @@ def test_include_and_override_and_dict():
 @pytest.mark.parametrize("scenario, field", [
     ("no_such_scenario", "unknown scenario"),
     ("friction", "is a scenario suite"),
-    ({"sensr": {"force_noise": 1}}, "unknown section"),
-    ({"sensor": {"noise": 1}}, "unknown perturbation 'sensor.noise'"),
-    ({"sensor": {"force_noise": -0.1}}, "sensor.force_noise must be >= 0"),
+    ({"sensr": {"force_noise": 1}}, "sensr is not a known field; allowed: ['model_error'"),
+    ({"sensor": {"noise": 1}}, "sensor.noise is not a known field; allowed: ['force_noise'"),
+    ({"sensor": {"force_noise": -0.1}}, "sensor.force_noise must be a finite number in [0, 1000] N"),
     ({"sensor": {"encoder_noise": [-1, 1]}}, "sensor.encoder_noise"),
-    ({"contact": {"stiffness": -1.0}}, "contact.stiffness must be > 0"),
-    ({"contact": {"friction": 11.0}}, "contact.friction must be <= 10"),
-    ({"contact": {"friction": -0.1}}, "contact.friction must be >= 0"),
+    ({"contact": {"stiffness": -1.0}}, "contact.stiffness must be a finite number in (0, "),
+    ({"contact": {"friction": 11.0}}, "contact.friction must be a finite number in [0, 10]"),
+    ({"contact": {"friction": -0.1}}, "contact.friction must be a finite number in [0, 10]"),
     ({"sensor": {"force_delay": 1.5}}, "sensor.force_delay must be an integer"),
-    ({"sensor": {"force_noise": [0.3, 0.1]}}, "sensor.force_noise: range low"),
+    ({"sensor": {"force_noise": [0.3, 0.1]}}, "sensor.force_noise must be a finite number in [0, 1000] N or a "
+     "[low, high] range of them (low <= high)"),
     ({"model_error": {"m3": 0.1}}, "model_error.m3"),
-    ({"model_error": {"m1": -1.0}}, "model_error.m1 must be > -1"),
-    ({"payload": {"jump_mass": 2.0}}, "payload.jump_mass and payload.jump_time"),
-    ({"payload": {"position": [0.1, 0.2]}}, "payload.position must be a fixed number"),
+    ({"model_error": {"m1": -1.0}}, "model_error.m1 must be a finite number in (-1, 10]"),
+    ({"payload": {"jump_mass": 2.0}}, "payload: jump_mass and jump_time"),
+    ({"payload": {"position": [0.1, 0.2]}}, "payload.position must be a finite number in [0, 10] m (a fixed value"),
     ({"include": ["nope"]}, "includes unknown scenario 'nope'"),
-    ({"actuator": {"torque_scale": 0.0}}, "actuator.torque_scale must be > 0"),
+    ({"actuator": {"torque_scale": 0.0}}, "actuator.torque_scale must be a finite number in (0, 10]"),
 ])
 def test_bad_scenarios_name_the_field(scenario, field):
-    with pytest.raises(ValueError, match=field.replace("(", r"\(").replace(".", r"\.")):
+    with pytest.raises(ValueError, match=re.escape(field)):
         load_scenario(scenario)
 
 

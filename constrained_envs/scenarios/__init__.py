@@ -58,6 +58,19 @@ effort; ``info["trace"]["tau_disturbance"]`` with ``record_trace``)
     ``torque_scale · torque_limit`` (weaker actuators for < 1); the action
     scaling, the reward's effort term and the controllers' ``torque_limit`` stay
     nominal; ``saturated`` is judged against the scaled limit.
+``start`` (the start state, at every reset)
+    ``q1, q2`` (rad) are added to the task's start joint angles, ``dq1, dq2``
+    (rad/s) to its start joint velocities. On a task with a surface
+    (WallPolish, CircleConstraint, FineMotion) the offset of the independent
+    joint is applied and the dependent joint (``constraint.dependent_joint``,
+    q2 in all three) is re-solved so that the tool keeps the nominal start's
+    surface value φ (pressing tasks stay 1e-5 m inside the surface, FineMotion
+    keeps its clearance): an offset given for the dependent joint has no effect.
+    The velocity offset is applied to the independent joint and the dependent
+    joint's velocity keeps ``dφ/dt = J_φ dq`` at its nominal value. FreeMotion and
+    PayloadTracking take both offsets as given. A range that puts the start out
+    of reach of the surface is a ``ValueError`` at construction (its ends and
+    points between them are checked) or at the reset that draws it.
 
 What controllers and policies see: the :class:`~constrained_envs.interfaces.Measurement`
 passed to a prior (and ``env._measurement``) and the observation are built from
@@ -67,14 +80,15 @@ terminations and ``info`` (``q``, ``force``, ``normal_force``, ``clearance``…)
 use the *true* state. With a scenario, ``info["sensed"]`` holds the sensed
 ``q, dq, force, normal_force`` for logs.
 
-Files: ``configs/scenarios/<suite>.yaml`` holds ``description`` and
+Files: ``configs/scenarios/<suite>.yaml`` (package data, read with
+:mod:`constrained_envs.config_files`) holds ``description`` and
 ``scenarios: {name: body}``; a body is nested sections as above plus optional
 ``include: [other, ...]`` (named scenarios, merged in order, then the body's own
 keys override, section by section and key by key). The file stem is the suite
 name; :func:`suite_members` lists its scenarios, :func:`scenario_names` all of
-them. Unknown names, sections or fields, negative standard deviations or
-stiffnesses, impossible friction coefficients, delays longer than the episode:
-``ValueError`` naming the field.
+them. Unknown names, sections or fields, values outside their range (every
+field has one: :data:`FIELDS`), delays longer than the episode, a YAML file
+that is missing or not valid YAML: ``ValueError`` naming the field or the file.
 """
 
 from __future__ import annotations
@@ -85,33 +99,46 @@ from functools import cache
 from pathlib import Path
 from typing import Any
 
-import yaml
+from constrained_envs.config_files import packaged_names, packaged_path, read_mapping
+from constrained_envs.scenarios.spec import FIELDS, SECTIONS, Field, Scenario, ScenarioBody
 
-from constrained_envs.scenarios.spec import FIELDS, SECTIONS, Field, Scenario
 
-SCENARIO_DIR = Path(__file__).resolve().parents[2] / "configs" / "scenarios"
+def _suite_members(doc: dict[str, Any], label: str) -> dict[str, dict]:
+    """The ``scenarios`` mapping of a suite file (``description`` and ``scenarios`` only)."""
+    unknown = sorted(set(doc) - {"description", "scenarios"})
+    if unknown:
+        raise ValueError(f"{label}: unknown top-level key(s) {unknown}; a suite file holds description and scenarios")
+    if not isinstance(doc.get("description"), str) or not doc["description"]:
+        raise ValueError(f"{label}: description must be a non-empty string, got {doc.get('description')!r}")
+    members = doc.get("scenarios")
+    if not isinstance(members, Mapping) or not members:
+        raise ValueError(f"{label}: expected a non-empty 'scenarios:' mapping of name -> body")
+    out = {}
+    for name, body in members.items():
+        if not isinstance(name, str) or not name or not (body is None or isinstance(body, Mapping)):
+            raise ValueError(f"{label}: scenario {name!r} must be a name mapped to a body (a mapping), got {body!r}")
+        out[name] = dict(body or {})
+    return out
 
 
 @cache
-def _registry(directory: str = str(SCENARIO_DIR)) -> tuple[dict[str, tuple[str, dict]], dict[str, tuple[str, ...]]]:
-    """(name -> (suite, body), suite -> member names) from the scenario files."""
+def _registry() -> tuple[dict[str, tuple[str, dict]], dict[str, tuple[str, ...]]]:
+    """(name -> (suite, body), suite -> member names) from the packaged ``configs/scenarios/*.yaml``."""
     scenarios: dict[str, tuple[str, dict]] = {}
     suites: dict[str, tuple[str, ...]] = {}
-    for path in sorted(Path(directory).glob("*.yaml")):
-        doc = yaml.safe_load(path.read_text()) or {}
-        members = doc.get("scenarios")
-        if not isinstance(members, Mapping) or not members:
-            raise ValueError(f"{path}: expected a non-empty 'scenarios:' mapping of name -> body")
+    for suite in packaged_names("scenarios"):
+        label = f"configs/scenarios/{suite}.yaml"
+        members = _suite_members(read_mapping(packaged_path("scenarios", suite), label), label)
         for name, body in members.items():
             if name in scenarios:
-                raise ValueError(f"{path}: scenario {name!r} is also defined in suite {scenarios[name][0]!r}")
-            scenarios[str(name)] = (path.stem, dict(body or {}))
-        suites[path.stem] = tuple(str(n) for n in members)
+                raise ValueError(f"{label}: scenario {name!r} is also defined in suite {scenarios[name][0]!r}")
+            scenarios[name] = (suite, body)
+        suites[suite] = tuple(members)
     return scenarios, suites
 
 
 def scenario_names() -> tuple[str, ...]:
-    """Every named scenario of ``configs/scenarios/*.yaml`` (suite order, then file order)."""
+    """Every named scenario of the packaged ``configs/scenarios/*.yaml`` (suite order, then file order)."""
     return tuple(_registry()[0])
 
 
@@ -146,6 +173,8 @@ def _resolve(name: str, body: Mapping[str, Any], stack: tuple[str, ...]) -> dict
     include = body.pop("include", None) or []
     if isinstance(include, str):
         include = [include]
+    if not isinstance(include, (list, tuple)) or not all(isinstance(i, str) for i in include):
+        raise ValueError(f"scenario {name!r}: include must be a scenario name or a list of them, got {include!r}")
     merged: dict = {}
     known = _registry()[0]
     for other in include:
@@ -181,19 +210,19 @@ def load_scenario(scenario: str | Path | Mapping[str, Any] | Scenario | None) ->
     if text in suites:
         raise ValueError(f"{text!r} is a scenario suite, not a scenario: its members are {list(suites[text])}")
     path = Path(text)
-    if path.suffix in (".yaml", ".yml") and path.is_file():
-        doc = yaml.safe_load(path.read_text()) or {}
-        members = doc.get("scenarios") if isinstance(doc, Mapping) else None
-        if members is None:
+    if path.suffix in (".yaml", ".yml"):
+        doc = read_mapping(path)
+        if "scenarios" not in doc:
             return Scenario.from_dict(path.stem, _resolve(path.stem, doc, ()))
+        members = _suite_members(doc, str(path))
         if len(members) != 1:
             raise ValueError(f"{path} holds the scenarios {list(members)}: load one of them by name")
         (name, body), = members.items()
-        return Scenario.from_dict(str(name), _resolve(str(name), dict(body or {}), ()))
+        return Scenario.from_dict(name, _resolve(name, body, ()))
     raise ValueError(f"unknown scenario {text!r}; known scenarios: {list(known)}; suites: {list(suites)}")
 
 
-__all__ = ["FIELDS", "SCENARIO_DIR", "SECTIONS", "Field", "Scenario", "load_scenario", "load_scenarios",
+__all__ = ["FIELDS", "SECTIONS", "Field", "Scenario", "ScenarioBody", "load_scenario", "load_scenarios",
            "scenario_names", "suite_members", "suite_names"]
 
 

@@ -21,6 +21,9 @@ from constrained_envs.sim.contact import ContactModel
 
 #: Default impulse duration (s).
 IMPULSE_DURATION = 0.01
+START_FIELDS = ("start.q1", "start.q2", "start.dq1", "start.dq2")
+#: Points per ranged start offset checked at construction (the ends included).
+START_CHECK_POINTS = 33
 
 
 @dataclass
@@ -43,6 +46,8 @@ class EpisodePlan:
     alpha: float | None  # low-pass gain per physics step, None = no filter
     delay: int
     resolution: float
+    q0: np.ndarray  # start joint angles (rad): the task's, with the start section's offsets
+    dq0: np.ndarray  # start joint velocities (rad/s)
 
 
 def _start_step(values: dict[str, Any], prefix: str, duration: float, dt: float,
@@ -85,6 +90,63 @@ def true_surface(nominal: Constraint | None, values: dict[str, Any], start_point
     m0, m1 = n0 * ca - n1 * sa, n0 * sa + n1 * ca
     return PlaneConstraint(dependent_joint=nominal.dependent_joint, offset=0.0, normal=(m0, m1),
                            distance=m0 * float(pivot[0]) + m1 * float(pivot[1]))
+
+
+def start_state(task: Any, values: dict[str, Any]) -> tuple[np.ndarray, np.ndarray]:
+    """The episode's start ``(q0, dq0)``: the task's, with the ``start.*`` offsets of ``values``.
+
+    Without a surface both offsets are added. With one, the independent joint
+    takes its offsets and the dependent joint is re-solved (Newton from the
+    nominal angle) so that φ keeps its nominal start value, and its velocity so
+    that ``J_φ dq`` keeps the nominal ``dφ/dt``. ``ValueError`` naming the
+    ``start`` field when no such state lies near the nominal one."""
+    q0, dq0 = task.initial_state()
+    if not any(k in values for k in START_FIELDS):
+        return q0, dq0
+    dq_off = np.array([values.get("start.q1", 0.0), values.get("start.q2", 0.0)])
+    dv_off = np.array([values.get("start.dq1", 0.0), values.get("start.dq2", 0.0)])
+    surface, arm = task.surface, task.arm
+    if surface is None:
+        return q0 + dq_off, dq0 + dv_off
+    dep, ind = surface.dependent_joint, surface.independent_joint
+    phi0, rate0 = surface.phi(arm, q0), float(surface.J_phi(arm, q0) @ dq0)
+    q = q0.copy()
+    q[ind] += dq_off[ind]
+    for _ in range(50):  # Newton on the dependent joint: φ(q) = φ(q0)
+        residual = surface.phi(arm, q) - phi0
+        J = surface.J_phi(arm, q)
+        if abs(residual) <= 1e-15 or not abs(J[dep]) > 1e-6:
+            break
+        q[dep] -= residual / J[dep]
+    J = surface.J_phi(arm, q)
+    solved = (np.isfinite(q).all() and abs(surface.phi(arm, q) - phi0) <= 1e-12 and abs(J[dep]) > 1e-6
+              and abs(q[dep] - q0[dep]) < math.pi / 2 and math.sin(q[1]) * math.sin(q0[1]) > 0)
+    if not solved:
+        raise ValueError(
+            f"start.q{ind + 1} = {dq_off[ind]:g} rad puts {task.name}'s start out of reach of its surface: no "
+            f"angle of the dependent joint q{dep + 1} near the nominal start keeps the tool on it; use a smaller "
+            f"start.q{ind + 1} offset")
+    dq = dq0.copy()
+    dq[ind] += dv_off[ind]
+    dq[dep] = (rate0 - J[ind] * dq[ind]) / J[dep]  # J_φ dq = the nominal dφ/dt
+    return q, dq
+
+
+def check_start(scenario: Scenario, task: Any) -> None:
+    """``ValueError`` if a value of the scenario's ``start`` section (range ends and
+    :data:`START_CHECK_POINTS` points between them) puts the task's start out of reach."""
+    if not scenario.has("start") or task.surface is None:
+        return
+    ind = task.surface.independent_joint
+    key = f"start.q{ind + 1}"
+    value = scenario.params.get(key, 0.0)
+    points = np.linspace(value[0], value[1], START_CHECK_POINTS) if isinstance(value, tuple) else [value]
+    for v in points:
+        try:
+            start_state(task, {key: float(v)})
+        except ValueError as exc:
+            raise ValueError(f"scenario {scenario.name!r}: {exc} (the range is {value})"
+                             if isinstance(value, tuple) else f"scenario {scenario.name!r}: {exc}") from None
 
 
 def plan_episode(scenario: Scenario, values: dict[str, Any], *, task: Any, dt: float, n_phys: int,
@@ -152,6 +214,7 @@ def plan_episode(scenario: Scenario, values: dict[str, Any], *, task: Any, dt: f
     delay = int(values.get("sensor.force_delay", 0))
     if delay > n_phys:
         raise ValueError(f"sensor.force_delay ({delay} physics steps) is longer than the episode ({n_phys} steps)")
+    q0, dq0 = start_state(task, values)
     return EpisodePlan(
         values=values, model_error=model_error, contact=new_contact, surface=surface,
         payload_mass=payload_mass, jump_step=jump_step, jump_mass=jump_mass,
@@ -159,7 +222,7 @@ def plan_episode(scenario: Scenario, values: dict[str, Any], *, task: Any, dt: f
         force_noise=force_noise, encoder_noise=encoder_noise, velocity_noise=velocity_noise,
         bias=(float(values.get("sensor.force_bias_x", 0.0)), float(values.get("sensor.force_bias_z", 0.0))),
         alpha=None if cutoff is None else 1.0 - math.exp(-2.0 * math.pi * cutoff * dt),
-        delay=delay, resolution=float(values.get("sensor.force_resolution", 0.0)),
+        delay=delay, resolution=float(values.get("sensor.force_resolution", 0.0)), q0=q0, dq0=dq0,
     )
 
 

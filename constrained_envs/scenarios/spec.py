@@ -4,7 +4,10 @@ Every field is named ``section.field`` (``sensor.force_noise``,
 ``disturbance.step.torque1``) and is documented in :data:`FIELDS` with its
 unit and bounds; :mod:`constrained_envs.scenarios` explains what each does.
 A field holds a number or a ``[low, high]`` range drawn uniformly at reset
-(integers for integer fields, both ends included).
+(integers for integer fields, both ends included). The sections are validated
+by the pydantic schema :class:`ScenarioBody`, built from :data:`FIELDS`
+(unknown sections or fields, non-finite, out-of-range or non-numeric values,
+ranges with ``low > high``: a ``ValueError`` naming ``section.field``).
 """
 
 from __future__ import annotations
@@ -16,16 +19,19 @@ from types import MappingProxyType
 from typing import Any
 
 import numpy as np
+from pydantic import create_model, model_validator
 
 from constrained_envs.model.params import ERROR_FIELDS
+from constrained_envs.schema import StrictModel, choice, ranged, validate
 from constrained_envs.sim.contact import MAX_FRICTION
+from constrained_envs.tasks.config import MAX_DURATION
 
 Value = float | int | tuple[float, float]
 
 
 @dataclass(frozen=True)
 class Field:
-    """One perturbation parameter: unit, bounds (``None`` = unbounded), integer or real,
+    """One perturbation parameter: unit, meaning, bounds (``None`` = unbounded), integer or real,
     and whether a ``[low, high]`` range is allowed."""
 
     unit: str
@@ -37,76 +43,137 @@ class Field:
     integer: bool = False
     ranged: bool = True
 
-    def check(self, name: str, v: Any) -> float | int:
-        if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)) or not math.isfinite(v):
-            raise ValueError(f"{name} must be a finite number ({self.unit}), got {v!r}")
-        if self.integer:
-            if float(v) != int(v):
-                raise ValueError(f"{name} must be an integer ({self.unit}), got {v!r}")
-            v = int(v)
-        else:
-            v = float(v)
-        lo, hi = self.low, self.high
-        if lo is not None and (v <= lo if self.low_open else v < lo):
-            raise ValueError(f"{name} must be {'>' if self.low_open else '>='} {lo} ({self.unit}), got {v!r}")
-        if hi is not None and (v >= hi if self.high_open else v > hi):
-            raise ValueError(f"{name} must be {'<' if self.high_open else '<='} {hi} ({self.unit}), got {v!r}")
-        return v
+    def schema_type(self) -> Any:
+        """The validated type of this field (:func:`constrained_envs.schema.ranged`); unset is ``None``."""
+        return ranged(self.low, self.high, low_open=self.low_open, high_open=self.high_open,
+                      unit="" if self.unit == "1" else self.unit, integral=self.integer, allow_range=self.ranged)
 
 
 def _time_fields(prefix: str, what: str) -> dict[str, Field]:
     """``<prefix>time`` (s) and ``<prefix>time_fraction`` (of the duration)."""
     return {
-        f"{prefix}time": Field("s", f"start time of the {what} (default 0; or give time_fraction)", low=0.0),
+        f"{prefix}time": Field("s", f"start time of the {what} (default 0; or give time_fraction)", low=0.0,
+                               high=MAX_DURATION),
         f"{prefix}time_fraction": Field("1", f"start time of the {what} as a fraction of the task duration",
                                          low=0.0, high=1.0),
     }
 
 
 _FRACTION = dict(low=-1.0, low_open=True, high=10.0)
-#: Every scenario field (``section.field``) with its unit, meaning and bounds.
+#: Every scenario field (``section.field``) with its unit, meaning and bounds, in draw order.
 FIELDS: dict[str, Field] = {
     **{f"model_error.{p}": Field("1", f"controllers' relative error of {p} (estimate = true · (1 + e))",
                                  **_FRACTION) for p in ERROR_FIELDS},
-    "payload.mass": Field("kg", "point mass on link 2 from the episode start", low=0.0),
+    "payload.mass": Field("kg", "point mass on link 2 from the episode start", low=0.0, high=100.0),
     "payload.position": Field("m", "distance of the payload from joint 2 along link 2 (default l2: the tool "
-                              "centre); fixed, no range", low=0.0, ranged=False),
-    "payload.jump_mass": Field("kg", "payload mass from jump time on", low=0.0),
+                              "centre); fixed, no range", low=0.0, high=10.0, ranged=False),
+    "payload.jump_mass": Field("kg", "payload mass from jump time on", low=0.0, high=100.0),
     **_time_fields("payload.jump_", "payload change"),
     "contact.friction": Field("1", "Coulomb coefficient μ tool-surface", low=0.0, high=MAX_FRICTION),
     "contact.stiffness": Field("N/m", "compliant contact stiffness (default: the task's contact)",
-                               low=0.0, low_open=True),
-    "contact.damping": Field("N s/m", "contact damping (default: critical, 2 sqrt(k m_eff))", low=0.0),
+                               low=0.0, low_open=True, high=1e9),
+    "contact.damping": Field("N s/m", "contact damping (default: critical, 2 sqrt(k m_eff))", low=0.0, high=1e7),
     "surface.offset": Field("m", "true surface moved along its normal, away from the robot (plane: x_w + offset; "
                             "circle: r − offset)", low=-0.2, high=0.2),
     "surface.tilt": Field("rad", "true plane rotated (about −y, like q) about the nominal point nearest the start",
                           low=-math.pi / 4, high=math.pi / 4),
-    "sensor.force_noise": Field("N", "Gaussian noise std per axis of the force reading", low=0.0),
-    "sensor.force_bias_x": Field("N", "constant bias of the force reading, motion-plane x"),
-    "sensor.force_bias_z": Field("N", "constant bias of the force reading, motion-plane z"),
-    "sensor.force_cutoff": Field("Hz", "first-order low-pass cutoff of the force reading", low=0.0, low_open=True),
-    "sensor.force_delay": Field("physics steps", "delay of the force reading", low=0, integer=True),
-    "sensor.force_resolution": Field("N", "quantisation step of the force reading (0: none)", low=0.0),
-    "sensor.encoder_noise": Field("rad", "Gaussian noise std of the joint-angle reading", low=0.0),
+    "sensor.force_noise": Field("N", "Gaussian noise std per axis of the force reading", low=0.0, high=1000.0),
+    "sensor.force_bias_x": Field("N", "constant bias of the force reading, motion-plane x", low=-1000.0,
+                                 high=1000.0),
+    "sensor.force_bias_z": Field("N", "constant bias of the force reading, motion-plane z", low=-1000.0,
+                                 high=1000.0),
+    "sensor.force_cutoff": Field("Hz", "first-order low-pass cutoff of the force reading (below the Nyquist "
+                                 "frequency sim_hz / 2)", low=0.0, low_open=True, high=1e5),
+    "sensor.force_delay": Field("physics steps", "delay of the force reading (at most the episode's steps)", low=0,
+                                high=10**6, integer=True),
+    "sensor.force_resolution": Field("N", "quantisation step of the force reading (0: none)", low=0.0, high=1000.0),
+    "sensor.encoder_noise": Field("rad", "Gaussian noise std of the joint-angle reading", low=0.0, high=1.0),
     "sensor.velocity_noise": Field("rad/s", "Gaussian noise std of the joint-velocity reading (default 0)",
-                                   low=0.0),
+                                   low=0.0, high=10.0),
     **{f"disturbance.{kind}.torque{j}": Field("N m", f"{kind} disturbance torque at joint {j}"
-                                              + (" (amplitude)" if kind == "sinusoid" else ""))
+                                              + (" (amplitude)" if kind == "sinusoid" else ""),
+                                              low=-1e4, high=1e4)
        for kind in ("step", "impulse", "sinusoid") for j in (1, 2)},
     **_time_fields("disturbance.step.", "step"),
     "disturbance.step.duration": Field("s", "duration of the step (default: to the episode end)",
-                                       low=0.0, low_open=True),
+                                       low=0.0, low_open=True, high=MAX_DURATION),
     **_time_fields("disturbance.impulse.", "impulse"),
-    "disturbance.impulse.duration": Field("s", "duration of the impulse (default 0.01 s)", low=0.0, low_open=True),
+    "disturbance.impulse.duration": Field("s", "duration of the impulse (default 0.01 s)", low=0.0, low_open=True,
+                                          high=MAX_DURATION),
     **_time_fields("disturbance.sinusoid.", "sinusoid"),
-    "disturbance.sinusoid.frequency": Field("Hz", "frequency of the sinusoid", low=0.0),
-    "disturbance.sinusoid.phase": Field("rad", "phase of the sinusoid at its start time"),
+    "disturbance.sinusoid.frequency": Field("Hz", "frequency of the sinusoid", low=0.0, high=1e4),
+    "disturbance.sinusoid.phase": Field("rad", "phase of the sinusoid at its start time", low=-10.0, high=10.0),
     "actuator.torque_scale": Field("1", "applied torque clipped at torque_scale · torque_limit",
                                    low=0.0, low_open=True, high=10.0),
+    # Appended last: a scenario without a start section draws exactly as before.
+    "start.q1": Field("rad", "offset added to the task's start angle of joint 1 (on a surface task: applied "
+                      "to the independent joint, the dependent one is re-solved on the surface)",
+                      low=-math.pi, high=math.pi),
+    "start.q2": Field("rad", "offset added to the task's start angle of joint 2 (as start.q1)",
+                      low=-math.pi, high=math.pi),
+    "start.dq1": Field("rad/s", "offset added to the task's start velocity of joint 1 (on a surface task: "
+                       "the dependent joint's velocity keeps dφ/dt nominal)", low=-10.0, high=10.0),
+    "start.dq2": Field("rad/s", "offset added to the task's start velocity of joint 2 (as start.dq1)",
+                       low=-10.0, high=10.0),
 }
-SECTIONS = ("model_error", "payload", "contact", "surface", "sensor", "disturbance", "actuator")
+SECTIONS = ("model_error", "payload", "contact", "surface", "sensor", "disturbance", "actuator", "start")
 #: ``model_error.base``: ``none`` (the scenario's errors replace the task's) or ``task`` (extend them).
 MODEL_ERROR_BASES = ("none", "task")
+_START_PREFIXES = ("payload.jump_", "disturbance.step.", "disturbance.impulse.", "disturbance.sinusoid.")
+
+
+def _section_model(model_name: str, prefix: str, extra: dict[str, Any] | None = None) -> type[StrictModel]:
+    """A schema whose fields are the :data:`FIELDS` directly under ``prefix`` (all optional: unset = ``None``)."""
+    fields: dict[str, Any] = {key[len(prefix):]: (spec.schema_type(), None) for key, spec in FIELDS.items()
+                              if key.startswith(prefix) and "." not in key[len(prefix):]}
+    return create_model(model_name, __base__=StrictModel, **fields, **(extra or {}))
+
+
+class _TimedSection(StrictModel):
+    """A section with a start time given as ``time`` (s) or ``time_fraction``, not both."""
+
+    @model_validator(mode="after")
+    def _one_start_time(self) -> _TimedSection:
+        if getattr(self, "time", None) is not None and getattr(self, "time_fraction", None) is not None:
+            raise ValueError("give time or time_fraction, not both")
+        return self
+
+
+def _timed_model(model_name: str, prefix: str) -> type[StrictModel]:
+    fields = {key[len(prefix):]: (spec.schema_type(), None) for key, spec in FIELDS.items() if key.startswith(prefix)}
+    return create_model(model_name, __base__=_TimedSection, **fields)
+
+
+class _PayloadBase(StrictModel):
+    @model_validator(mode="after")
+    def _jump_complete(self) -> _PayloadBase:
+        if self.jump_time is not None and self.jump_time_fraction is not None:
+            raise ValueError("give jump_time or jump_time_fraction, not both")
+        if (self.jump_time is not None or self.jump_time_fraction is not None) != (self.jump_mass is not None):
+            raise ValueError("jump_mass and jump_time (or jump_time_fraction) go together")
+        return self
+
+
+ModelErrorSection = _section_model("ModelErrorSection", "model_error.",
+                                   {"base": (choice(*MODEL_ERROR_BASES) | None, None)})
+PayloadSection = create_model("PayloadSection", __base__=_PayloadBase,
+                              **{key.split(".", 1)[1]: (spec.schema_type(), None) for key, spec in FIELDS.items()
+                                 if key.startswith("payload.")})
+DisturbanceSection = create_model(
+    "DisturbanceSection", __base__=StrictModel,
+    **{kind: (_timed_model(f"{kind.capitalize()}Disturbance", f"disturbance.{kind}.") | None, None)
+       for kind in ("step", "impulse", "sinusoid")})
+
+
+ContactSection = _section_model("ContactSection", "contact.")
+SurfaceSection = _section_model("SurfaceSection", "surface.")
+SensorSection = _section_model("SensorSection", "sensor.")
+ActuatorSection = _section_model("ActuatorSection", "actuator.")
+StartSection = _section_model("StartSection", "start.")
+#: The schema of a scenario body: every section of :data:`SECTIONS`, each optional.
+ScenarioBody = create_model("ScenarioBody", __base__=StrictModel,
+                           **{section: (globals()[f"{section.title().replace('_', '')}Section"] | None, None)
+                              for section in SECTIONS})
 
 
 def _flatten(prefix: str, mapping: Mapping[str, Any], out: dict[str, Any]) -> None:
@@ -116,6 +183,28 @@ def _flatten(prefix: str, mapping: Mapping[str, Any], out: dict[str, Any]) -> No
             _flatten(name, value, out)
         else:
             out[name] = value
+
+
+def _unflatten(name: str, params: Mapping[str, Any]) -> dict[str, Any]:
+    """``{"sensor.force_noise": v}`` -> ``{"sensor": {"force_noise": v}}``."""
+    body: dict[str, Any] = {}
+    for key, value in params.items():
+        node = body
+        *parents, leaf = str(key).split(".")
+        for part in parents:
+            node = node.setdefault(part, {})
+            if not isinstance(node, dict):
+                raise ValueError(f"scenario {name!r}: {key!r} is inside a field, not a section")
+        node[leaf] = value
+    return body
+
+
+def _validated(name: str, body: Mapping[str, Any]) -> dict[str, Any]:
+    """The flat ``section.field`` values of ``body`` after :class:`ScenarioBody` validation (unset dropped)."""
+    model = validate(ScenarioBody, dict(body), f"scenario {name!r}")
+    flat: dict[str, Any] = {}
+    _flatten("", model.model_dump(exclude_none=True), flat)
+    return flat
 
 
 @dataclass(frozen=True)
@@ -136,48 +225,30 @@ class Scenario:
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
             raise ValueError(f"scenario name must be a non-empty string, got {self.name!r}")
-        checked: dict[str, Value] = {}
-        for key, value in self.params.items():
-            spec = FIELDS.get(key)
-            if spec is None:
-                section = key.split(".")[0]
-                if section not in SECTIONS:
-                    raise ValueError(f"scenario {self.name!r}: unknown section {section!r} (in {key!r}); "
-                                     f"known: {list(SECTIONS)}")
-                raise ValueError(f"scenario {self.name!r}: unknown perturbation {key!r}; known in {section}: "
-                                 f"{[k for k in FIELDS if k.startswith(section + '.')]}")
-            checked[key] = _check_value(f"scenario {self.name!r}: {key}", spec, value)
-        for prefix in ("payload.jump_", "disturbance.step.", "disturbance.impulse.", "disturbance.sinusoid."):
-            if f"{prefix}time" in checked and f"{prefix}time_fraction" in checked:
-                raise ValueError(f"scenario {self.name!r}: give {prefix}time or {prefix}time_fraction, not both")
-        jump = ("payload.jump_time" in checked) or ("payload.jump_time_fraction" in checked)
-        if jump != ("payload.jump_mass" in checked):
-            raise ValueError(f"scenario {self.name!r}: payload.jump_mass and payload.jump_time "
-                             "(or jump_time_fraction) go together")
         if self.model_error_base not in MODEL_ERROR_BASES:
             raise ValueError(f"scenario {self.name!r}: model_error.base must be one of {list(MODEL_ERROR_BASES)}, "
                              f"got {self.model_error_base!r}")
+        if not isinstance(self.params, Mapping):
+            raise ValueError(f"scenario {self.name!r}: params must be a mapping of section.field names")
+        checked = _validated(self.name, _unflatten(self.name, self.params))
+        if "model_error.base" in checked:
+            raise ValueError(f"scenario {self.name!r}: give model_error.base as model_error_base, not in params")
         object.__setattr__(self, "params", MappingProxyType(checked))
 
     @classmethod
     def from_dict(cls, name: str, body: Mapping[str, Any], description: str = "") -> Scenario:
         """A scenario from nested sections (``{"sensor": {"force_noise": 0.5}}``); ``include`` must be resolved."""
+        if not isinstance(body, Mapping):
+            raise ValueError(f"scenario {name!r} must be a mapping of sections, got {body!r:.80}")
         body = dict(body)
         description = str(body.pop("description", description) or "")
         body.pop("name", None)
         if "include" in body:
             raise ValueError(f"scenario {name!r}: resolve 'include' with load_scenario")
-        unknown = set(body) - set(SECTIONS)
-        if unknown:
-            raise ValueError(f"scenario {name!r}: unknown section(s) {sorted(unknown)}; known: {list(SECTIONS)}")
-        for section, value in body.items():
-            if value is not None and not isinstance(value, Mapping):
-                raise ValueError(f"scenario {name!r}: section {section!r} must be a mapping, got {value!r}")
-        model_error = dict(body.get("model_error") or {})
-        base = model_error.pop("base", "none" if model_error else "task")
-        flat: dict[str, Any] = {}
-        _flatten("", {**{k: v for k, v in body.items() if k != "model_error" and v is not None},
-                      "model_error": model_error}, flat)
+        body = {k: v for k, v in body.items() if v is not None}
+        flat = _validated(name, body)
+        own_errors = any(k.startswith("model_error.") and k != "model_error.base" for k in flat)
+        base = flat.pop("model_error.base", "none" if own_errors else "task")
         return cls(name=name, description=description, params=flat, model_error_base=base)
 
     # --- queries -------------------------------------------------------------------------
@@ -207,16 +278,3 @@ class Scenario:
                 v = int(rng.integers(lo, hi + 1)) if FIELDS[key].integer else float(rng.uniform(lo, hi))
             out[key] = v
         return out
-
-
-def _check_value(name: str, spec: Field, value: Any) -> Value:
-    if isinstance(value, (list, tuple)):
-        if not spec.ranged:
-            raise ValueError(f"{name} must be a fixed number ({spec.unit}), not a range: {value!r}")
-        if len(value) != 2:
-            raise ValueError(f"{name} must be a number or a [low, high] range ({spec.unit}), got {value!r}")
-        lo, hi = spec.check(name + " (low)", value[0]), spec.check(name + " (high)", value[1])
-        if lo > hi:
-            raise ValueError(f"{name}: range low {lo} > high {hi}")
-        return (lo, hi) if lo != hi else lo
-    return spec.check(name, value)
