@@ -2,31 +2,33 @@
 
 A controller is a :class:`~constrained_envs.interfaces.Controller`: reset with
 a :class:`~constrained_envs.interfaces.ControllerContext`, then called every
-physics step. Its gains are a frozen dataclass (``Gains``) whose fields are
-the only keys accepted from ``configs/baselines/<name>.yaml`` or keyword
-overrides: an unknown key is a ``ValueError`` that names it.
+physics step. Its gains are a frozen pydantic schema (``Gains``, a
+:class:`~constrained_envs.schema.StrictModel`) whose fields are the only keys
+accepted from ``configs/baselines/<name>.yaml`` or keyword overrides, and all
+of them are required: the YAML entry sets every gain (no gain has a default in
+code). An unknown, missing or out-of-range gain is a ``ValueError`` naming it
+(``pd.K_P must be ...``).
 
-Gain files (``configs/baselines/<name>.yaml``) map a task name, or
-``default``, to either one flat gain dict or to labelled sets ``paper`` and
-``stable`` (``stable`` is used unless a set is named; the file says why the
-paper's set is unstable in the physical simulation).
+Gain files (``configs/baselines/<name>.yaml``, package data read with
+:mod:`constrained_envs.config_files`) map a task name, or ``default``, to
+either one complete gain set or to labelled sets ``paper`` and ``stable``
+(``stable`` is used unless a set is named; the file says why the paper's set
+is unstable in the physical simulation). A missing file, or a task with
+neither its own entry nor a ``default``, is a ``ValueError`` naming the file.
 """
 
 from __future__ import annotations
 
-import dataclasses
-import math
 from abc import ABC, abstractmethod
-from pathlib import Path
 from typing import Any, ClassVar
 
 import numpy as np
-import yaml
 
+from constrained_envs.config_files import packaged_path, read_mapping
 from constrained_envs.interfaces import ControllerContext, Measurement, Reference
 from constrained_envs.model.params import THETA_NAMES
+from constrained_envs.schema import StrictModel, validate
 
-CONFIG_DIR = Path(__file__).resolve().parents[1] / "configs" / "baselines"
 #: Keys of the parameter estimates θ̂ in every controller's :meth:`~BaseController.signals`.
 THETA_HAT_KEYS = tuple(f"{name}_hat" for name in THETA_NAMES)
 GAIN_SETS = ("paper", "stable")
@@ -56,26 +58,33 @@ def controller_class(name: str) -> type[BaseController]:
 
 
 def load_gains(name: str, task: str | None, gain_set: str | None = None) -> dict[str, Any]:
-    """Gain dict for controller ``name`` on ``task`` from its YAML file.
+    """Gain dict for controller ``name`` on ``task`` from its packaged YAML file.
 
     Looks up ``task`` then ``default``; an entry with labelled sets returns
-    ``gain_set`` (default ``"stable"``). Missing file or entry gives ``{}``.
+    ``gain_set`` (default ``"stable"``). ``ValueError`` naming the file when it
+    is missing, has neither entry, or lacks the set asked for.
     """
-    path = CONFIG_DIR / f"{name}.yaml"
-    if not path.exists():
-        return {}
-    table = yaml.safe_load(path.read_text()) or {}
-    entry = table.get(task) if task in table else table.get("default", {})
-    entry = entry or {}
+    controller_class(name)
+    label = f"configs/baselines/{name}.yaml"
+    table = read_mapping(packaged_path("baselines", name), label)
+    key = task if task in table else "default"
+    if key not in table:
+        raise ValueError(f"{label} has no entry for task {task!r} and no 'default' entry")
+    entry = table[key]
+    if not isinstance(entry, dict) or not entry:
+        raise ValueError(f"{label}: entry {key!r} must be a mapping of gains (or of gain sets), got {entry!r:.80}")
     if any(k in GAIN_SETS for k in entry):
+        if set(entry) - set(GAIN_SETS):
+            raise ValueError(f"{label}: entry {key!r} mixes gain sets {list(GAIN_SETS)} with gains "
+                             f"{sorted(set(entry) - set(GAIN_SETS))}")
         chosen = gain_set or "stable"
         if chosen not in entry:
-            raise ValueError(
-                f"gain_set {chosen!r} not in {path.name} for task {task!r}; have {sorted(entry)}"
-            )
+            raise ValueError(f"gain_set {chosen!r} not in {label} for task {task!r}; have {sorted(entry)}")
+        if not isinstance(entry[chosen], dict):
+            raise ValueError(f"{label}: gain set {key}/{chosen} must be a mapping of gains, got {entry[chosen]!r:.80}")
         return dict(entry[chosen])
     if gain_set not in (None, "paper"):
-        raise ValueError(f"{path.name} has a single gain set for task {task!r}; gain_set must be None or 'paper'")
+        raise ValueError(f"{label} has a single gain set for task {task!r}; gain_set must be None or 'paper'")
     return dict(entry)
 
 
@@ -89,46 +98,21 @@ def make_controller(
     return cls(**gains)
 
 
-def as_vector(value: Any, field: str, n: int = 2, positive: bool = True) -> np.ndarray:
-    """Gain as an ``n``-vector (a scalar broadcasts); the error names ``field``."""
-    arr = np.asarray(value, dtype=float)
-    if arr.ndim == 0:
-        arr = np.full(n, float(arr))
-    if arr.shape != (n,) or not np.all(np.isfinite(arr)):
-        raise ValueError(f"gain {field!r} must be a finite scalar or a length-{n} list, got {value!r}")
-    if positive and np.any(arr <= 0):
-        raise ValueError(f"gain {field!r} must be > 0, got {value!r}")
-    return arr
-
-
-def check_positive(value: float, field: str, allow_zero: bool = False) -> float:
-    """A finite scalar gain > 0 (or >= 0); the error names ``field``."""
-    v = float(value)
-    if not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
-        raise ValueError(f"gain {field!r} must be {'>= 0' if allow_zero else '> 0'}, got {value!r}")
-    return v
-
-
 class BaseController(ABC):
     """Common plumbing: gains from keyword arguments, context checks, signals.
 
-    Subclasses set ``name``, a frozen dataclass ``Gains`` (validated in its
-    ``__post_init__``), ``needs_constraint`` and implement ``_reset`` and
-    ``torque``. The context is available as ``self.context`` after reset.
+    Subclasses set ``name``, a :class:`~constrained_envs.schema.StrictModel`
+    ``Gains`` (every field required), ``needs_constraint`` and implement
+    ``_reset`` and ``torque``. The context is available as ``self.context``
+    after reset. Build one with :func:`make_controller` (the YAML gains).
     """
 
     name: ClassVar[str]
-    Gains: ClassVar[type]
+    Gains: ClassVar[type[StrictModel]]
     needs_constraint: ClassVar[bool] = False
 
     def __init__(self, **gains: Any) -> None:
-        allowed = {f.name for f in dataclasses.fields(self.Gains)}
-        unknown = set(gains) - allowed
-        if unknown:
-            raise ValueError(
-                f"unknown gain(s) {sorted(unknown)} for controller {self.name!r}; allowed: {sorted(allowed)}"
-            )
-        self.gains = self.Gains(**gains)
+        self.gains = validate(self.Gains, gains, self.name)
         self.context: ControllerContext | None = None
         self._signals: dict[str, float] = {}
 

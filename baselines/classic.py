@@ -11,9 +11,9 @@ fixed over the episode. Joint space, angles in rad, torques in N m;
 ``Δq = q − q_d``. Every baseline of this package returns its torque unclipped:
 the environment applies ``context.torque_limit``.
 
-This module also holds the small plain-float helpers shared by the adaptive
-baselines (``slotine_li``, ``parra_vega_free``): gain validation and the
-regressor of SPEC §1 written with floats, which for 2-DOF algebra is several
+This module also holds the small helpers shared by the adaptive baselines
+(``slotine_li``, ``parra_vega_free``, ...): the gain types of every ``Gains``
+schema and the regressor of SPEC §1 written with plain floats, which for 2-DOF algebra is several
 times faster than small numpy arrays (SPEC §6).
 """
 
@@ -21,71 +21,33 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
-from baselines.base import BaseController, as_vector, register
+from baselines.base import BaseController, register
 from constrained_envs.interfaces import ControllerContext, Measurement, Reference
-
-GainValue = float | Sequence[float]
+from constrained_envs.schema import Bool, StrictModel, real, vector
 
 # ---------------------------------------------------------------------------
-# gain validation helpers (used by every Gains.__post_init__ of this package)
+# gain types (the fields of every Gains schema of this package)
 # ---------------------------------------------------------------------------
+#: Largest gain of any kind accepted: far above every tuned value (computed torque's K_P is 60000).
+MAX_GAIN = 1e7
 
 
-def vector_gain(
-    gains: object, field: str, n: int = 2, allow_zero: bool = False
-) -> tuple[float, ...]:
-    """Normalise ``gains.<field>`` (scalar or length-``n`` list) to a tuple of floats.
-
-    Raises ``ValueError`` naming ``field`` on a wrong shape, a non-finite
-    entry, or a negative (or zero unless ``allow_zero``) entry. The frozen
-    dataclass is updated in place with the tuple.
-    """
-    value = getattr(gains, field)
-    if isinstance(value, bool):
-        raise ValueError(f"gain {field!r} must be a number or a list of numbers, got {value!r}")
-    try:
-        arr = as_vector(value, field, n=n, positive=False)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(
-            f"gain {field!r} must be a finite scalar or a length-{n} list, got {value!r}"
-        ) from exc
-    if np.any(arr < 0) or (not allow_zero and np.any(arr == 0)):
-        raise ValueError(f"gain {field!r} must be {'>= 0' if allow_zero else '> 0'}, got {value!r}")
-    out = tuple(float(x) for x in arr)
-    object.__setattr__(gains, field, out)
-    return out
+def gain(unit: str = "", zero: bool = False) -> Any:
+    """A finite scalar gain in ``(0, MAX_GAIN]`` (``[0, MAX_GAIN]`` with ``zero``)."""
+    return real(0.0, MAX_GAIN, low_open=not zero, unit=unit)
 
 
-def scalar_gain(gains: object, field: str, allow_zero: bool = False) -> float:
-    """Normalise ``gains.<field>`` to a finite float > 0 (or >= 0); error names ``field``."""
-    value = getattr(gains, field)
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ValueError(f"gain {field!r} must be a finite number, got {value!r}")
-    v = float(value)
-    if not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
-        raise ValueError(f"gain {field!r} must be {'>= 0' if allow_zero else '> 0'}, got {value!r}")
-    object.__setattr__(gains, field, v)
-    return v
+def gain_vector(n: int = 2, unit: str = "", zero: bool = False) -> Any:
+    """A diagonal gain: ``n`` entries in ``(0, MAX_GAIN]`` (``[0, ...]`` with ``zero``), or one for all."""
+    return vector(n, 0.0, MAX_GAIN, low_open=not zero, unit=unit)
 
 
-def initial_theta_gain(gains: object, field: str = "initial_theta") -> tuple[float, ...] | None:
-    """Normalise an optional initial estimate θ̂(0): ``None`` or 7 finite base parameters.
-
-    The error names ``field``; the frozen dataclass is updated in place.
-    """
-    value = getattr(gains, field)
-    if value is None:
-        return None
-    arr = np.asarray(value, dtype=float) if not isinstance(value, (str, bool)) else np.array([])
-    if arr.shape != (7,) or not np.all(np.isfinite(arr)):
-        raise ValueError(f"gain {field!r} must be None or 7 finite base parameters (θ1..θ5, b1, b2), got {value!r}")
-    out = tuple(float(x) for x in arr)
-    object.__setattr__(gains, field, out)
-    return out
+#: θ̂(0): ``None`` (start at the estimated model) or 7 finite base parameters (θ1..θ5, b1, b2).
+InitialTheta = vector(7, -1e6, 1e6, broadcast=False, nullable=True)
 
 
 def initial_estimate(gains: object, context: ControllerContext) -> list[float]:
@@ -93,22 +55,6 @@ def initial_estimate(gains: object, context: ControllerContext) -> list[float]:
     seed 000 Remark 3), else the estimated model's ``context.model.theta()``."""
     given = getattr(gains, "initial_theta", None)
     return list(given) if given is not None else [float(x) for x in context.model.theta()]
-
-
-def bool_gain(gains: object, field: str) -> bool:
-    """Check that ``gains.<field>`` is a real ``bool`` (YAML ``true``/``false``)."""
-    value = getattr(gains, field)
-    if not isinstance(value, bool):
-        raise ValueError(f"option {field!r} must be true or false, got {value!r}")
-    return value
-
-
-def choice_gain(gains: object, field: str, choices: Sequence[str]) -> str:
-    """Check that ``gains.<field>`` is one of ``choices``."""
-    value = getattr(gains, field)
-    if value not in choices:
-        raise ValueError(f"option {field!r} must be one of {list(choices)}, got {value!r}")
-    return value
 
 
 # ---------------------------------------------------------------------------
@@ -179,22 +125,16 @@ class JointErrorController(BaseController):
         return {"delta_q1": e1, "delta_q2": e2, "delta_dq1": de1, "delta_dq2": de2}
 
 
-@dataclass(frozen=True)
-class PDGains:
+class PDGains(StrictModel):
     """Gains of :class:`PD`.
 
     ``K_P`` (N m/rad) and ``K_D`` (N m s/rad): diagonal, scalar or 2 entries.
     ``gravity_compensation`` adds ``Ĝ(q)`` of the estimated model.
     """
 
-    K_P: GainValue = 800.0
-    K_D: GainValue = 160.0
-    gravity_compensation: bool = False
-
-    def __post_init__(self) -> None:
-        vector_gain(self, "K_P")
-        vector_gain(self, "K_D")
-        bool_gain(self, "gravity_compensation")
+    K_P: gain_vector(unit="N m/rad")
+    K_D: gain_vector(unit="N m s/rad")
+    gravity_compensation: Bool
 
 
 @register
@@ -230,16 +170,11 @@ class PD(JointErrorController):
         return np.array((u1, u2))
 
 
-@dataclass(frozen=True)
-class PDFFGains:
+class PDFFGains(StrictModel):
     """Gains of :class:`PDFeedForward`: ``K_P`` (N m/rad), ``K_D`` (N m s/rad), diagonal."""
 
-    K_P: GainValue = 800.0
-    K_D: GainValue = 160.0
-
-    def __post_init__(self) -> None:
-        vector_gain(self, "K_P")
-        vector_gain(self, "K_D")
+    K_P: gain_vector(unit="N m/rad")
+    K_D: gain_vector(unit="N m s/rad")
 
 
 @register
@@ -281,21 +216,16 @@ class PDFeedForward(JointErrorController):
         )
 
 
-@dataclass(frozen=True)
-class ComputedTorqueGains:
+class ComputedTorqueGains(StrictModel):
     """Gains of :class:`ComputedTorque`, diagonal, scalar or 2 entries.
 
     ``K_P`` (1/s²) and ``K_V`` (1/s) shape the error dynamics
     ``Δddq + K_V Δdq + K_P Δq = 0`` of the exact model, i.e. they are
-    accelerations per error, not torques. Defaults: poles −20, −20.
+    accelerations per error, not torques.
     """
 
-    K_P: GainValue = 400.0
-    K_V: GainValue = 40.0
-
-    def __post_init__(self) -> None:
-        vector_gain(self, "K_P")
-        vector_gain(self, "K_V")
+    K_P: gain_vector(unit="1/s^2")
+    K_V: gain_vector(unit="1/s")
 
 
 @register

@@ -32,12 +32,11 @@ force is not used (a fine-motion task has no contact).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
 from baselines.base import register
-from baselines.classic import GainValue, choice_gain, initial_theta_gain, scalar_gain, vector_gain
+from baselines.classic import InitialTheta, gain, gain_vector
 from baselines.parra_vega_force import (
     THETA_HAT_KEYS,
     ConstrainedAdaptiveController,
@@ -49,13 +48,13 @@ from baselines.parra_vega_force import (
     sat,
 )
 from constrained_envs.interfaces import ControllerContext, Measurement, Reference
+from constrained_envs.schema import StrictModel, choice
 
 STABILIZERS = ("baumgarte", "sliding")
 
 
-@dataclass(frozen=True)
-class ParraVegaFineGains:
-    """Gains of :class:`ParraVegaFine` (seed 000 §6 values as defaults).
+class ParraVegaFineGains(StrictModel):
+    """Gains of :class:`ParraVegaFine` (seed 000 §6 values: ``configs/baselines/parra_vega_fine.yaml``).
 
     * ``Gamma``: adaptation gain, scalar or 7 diagonal entries ≥ 0 (paper 5
       on θ1..θ5; the known-zero joint friction b1, b2 is not adapted by default).
@@ -67,26 +66,19 @@ class ParraVegaFineGains:
     * ``rho`` (m/s²): sliding-mode gain, not given by the paper; needs
       ``rho · dt / boundary ≲ 2`` at 1 kHz (SPEC §3.5: 10–20 works).
     * ``boundary`` (m/s): boundary layer of the sliding-mode sat (paper 0.01).
+    * ``initial_theta``: θ̂(t0), ``null`` for the estimated model.
     """
 
-    Gamma: GainValue = (5.0, 5.0, 5.0, 5.0, 5.0, 0.0, 0.0)
-    K_s: GainValue = (50.0, 10.0)
-    alpha: float = 10.0
-    stabilizer: str = "sliding"
-    a: float = 10.0
-    b: float = 50.0
-    gamma: float = 10.0
-    rho: float = 20.0
-    boundary: float = 0.01
-    initial_theta: GainValue | None = None
-
-    def __post_init__(self) -> None:
-        adaptation_gain(self, "Gamma")
-        initial_theta_gain(self)
-        vector_gain(self, "K_s")
-        for name in ("alpha", "a", "b", "gamma", "rho", "boundary"):
-            scalar_gain(self, name)
-        choice_gain(self, "stabilizer", STABILIZERS)
+    Gamma: adaptation_gain()
+    K_s: gain_vector(unit="N m s/rad")
+    alpha: gain(unit="1/s")
+    stabilizer: choice(*STABILIZERS)
+    a: gain(unit="1/s")
+    b: gain(unit="1/s")
+    gamma: gain(unit="1/s")
+    rho: gain(unit="m/s^2")
+    boundary: gain(unit="m/s")
+    initial_theta: InitialTheta
 
 
 @register

@@ -71,23 +71,16 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from baselines.base import THETA_HAT_KEYS, BaseController, register
-from baselines.classic import (
-    GainValue,
-    bool_gain,
-    choice_gain,
-    initial_estimate,
-    initial_theta_gain,
-    scalar_gain,
-    vector_gain,
-)
+from baselines.classic import InitialTheta, gain, gain_vector, initial_estimate
 from constrained_envs.interfaces import ControllerContext, Measurement, Reference
 from constrained_envs.model.constraints import Constraint
 from constrained_envs.model.params import THETA_NAMES, ArmParams
+from constrained_envs.schema import Bool, StrictModel, choice
 
 ESTIMATORS = ("gradient", "robust", "vss")
 
@@ -207,19 +200,17 @@ def pinv_T_floats(J1: float, J2: float, dJ1: float, dJ2: float) -> tuple[float, 
     return J1 / n2, J2 / n2, dJ1 / n2 - k * J1, dJ2 / n2 - k * J2
 
 
-def adaptation_gain(gains: object, field: str) -> tuple[float, ...]:
-    """Γ as 7 diagonal entries (scalar broadcasts), each ≥ 0.
+def adaptation_gain() -> Any:
+    """Γ as 7 diagonal entries (a scalar broadcasts), each ≥ 0.
 
     A zero entry freezes that base parameter (e.g. the friction b1, b2 of an
-    arm without joint friction); ``0`` turns adaptation off. Raises
-    ``ValueError`` naming ``field``.
+    arm without joint friction); ``0`` turns adaptation off.
     """
-    return vector_gain(gains, field, n=len(THETA_NAMES), allow_zero=True)
+    return gain_vector(len(THETA_NAMES), zero=True)
 
 
-@dataclass(frozen=True)
-class ParraVegaForceGains:
-    """Gains of :class:`ParraVegaForce` (seed 001 §6 values as defaults).
+class ParraVegaForceGains(StrictModel):
+    """Gains of :class:`ParraVegaForce` (the paper's values: ``configs/baselines/parra_vega_force.yaml``).
 
     * ``gamma1`` (rad/s², per unit sat) / ``gamma2`` (N): sliding-mode gains of
       the position and force surfaces (paper 10, 10).
@@ -248,34 +239,24 @@ class ParraVegaForceGains:
       and makes β = 0.2 without feed-through chatter at ~10 N, while β = 0.1
       *with* it then converges (it chatters at ~9 N with ``True``); both
       orderings agree in the ideal simulation (measured on WallPolish).
+    * ``initial_theta``: θ̂(t0), ``null`` for the estimated model.
     """
 
-    gamma1: float = 10.0
-    gamma2: float = 10.0
-    K_d: GainValue = 10.0
-    beta: float = 5.0
-    Gamma: GainValue = (12.0, 12.0, 12.0, 12.0, 12.0, 0.0, 0.0)
-    alpha: float = 2.0
-    kappa: float = 2.0
-    eta: float = 2.0
-    delta: float = 0.01
-    estimator: str = "gradient"
-    Gamma_w: GainValue = 0.01
-    delta_w: float = 1.0
-    force_feedthrough: bool = True
-    integrate_force_first: bool = True
-    initial_theta: GainValue | None = None
-
-    def __post_init__(self) -> None:
-        for name in ("gamma1", "gamma2", "beta", "alpha", "kappa", "eta", "delta", "delta_w"):
-            scalar_gain(self, name)
-        vector_gain(self, "K_d")
-        vector_gain(self, "Gamma_w")
-        adaptation_gain(self, "Gamma")
-        initial_theta_gain(self)
-        choice_gain(self, "estimator", ESTIMATORS)
-        bool_gain(self, "force_feedthrough")
-        bool_gain(self, "integrate_force_first")
+    gamma1: gain()
+    gamma2: gain(unit="N")
+    K_d: gain_vector(unit="N m s/rad")
+    beta: gain(unit="1/kg")
+    Gamma: adaptation_gain()
+    alpha: gain(unit="1/s")
+    kappa: gain(unit="1/s")
+    eta: gain(unit="1/s")
+    delta: gain()
+    estimator: choice(*ESTIMATORS)
+    Gamma_w: gain_vector()
+    delta_w: gain(unit="N m")
+    force_feedthrough: Bool
+    integrate_force_first: Bool
+    initial_theta: InitialTheta
 
 
 class ConstrainedAdaptiveController(BaseController):

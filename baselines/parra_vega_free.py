@@ -54,22 +54,17 @@ With ``γ = 0`` and ``S(t0) = 0`` the law is Slotine-Li with ``Λ = α I``
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from typing import Annotated, Any
 
 import numpy as np
+from pydantic import PlainValidator, model_validator
+from pydantic_core import PydanticCustomError
 
 from baselines.base import THETA_HAT_KEYS, BaseController, register
-from baselines.classic import (
-    GainValue,
-    bool_gain,
-    choice_gain,
-    scalar_gain,
-    vector_gain,
-    y_entries,
-    y_theta,
-)
+from baselines.classic import MAX_GAIN, gain, gain_vector, y_entries, y_theta
 from constrained_envs.interfaces import ControllerContext, Measurement, Reference
 from constrained_envs.model.params import THETA_NAMES, ArmParams
+from constrained_envs.schema import Bool, StrictModel, choice, real_check
 
 ESTIMATORS = ("gradient", "enhanced")
 INITIAL_ESTIMATES = ("model", "zero")
@@ -96,8 +91,24 @@ def physical_map(model: ArmParams) -> np.ndarray:
     )
 
 
-@dataclass(frozen=True)
-class ParraVegaFreeGains:
+_GAMMA_ENTRY, _ = real_check(0.0, MAX_GAIN)
+_GAMMA_ALLOWED = (f"a list of {len(PHYSICAL_NAMES)} (physical) or {len(THETA_NAMES)} (base) finite numbers "
+                  f"in [0, {MAX_GAIN:g}]")
+
+
+def _gamma_entries(value: Any) -> tuple[float, ...]:
+    """Γ's entries (one per adapted parameter; a scalar is broadcast before, by the parametrization)."""
+    if not isinstance(value, (list, tuple, np.ndarray)) or len(value) not in (len(PHYSICAL_NAMES), len(THETA_NAMES)):
+        raise PydanticCustomError("config", "must be {allowed}, got {got}", {"allowed": _GAMMA_ALLOWED,
+                                                                            "got": repr(value)})
+    try:
+        return tuple(_GAMMA_ENTRY(v) for v in value)
+    except PydanticCustomError:
+        raise PydanticCustomError("config", "must be {allowed}, got {got}",
+                                  {"allowed": _GAMMA_ALLOWED, "got": repr(value)}) from None
+
+
+class ParraVegaFreeGains(StrictModel):
     """Gains of :class:`ParraVegaFree` (diagonal matrices as a scalar or a list).
 
     * ``alpha`` (1/s, 2): slope of ``S = Δdq + α Δq``.
@@ -114,31 +125,40 @@ class ParraVegaFreeGains:
     * ``adapt``: integrate the estimates (``false`` keeps the initial ones).
     """
 
-    alpha: GainValue = 4.0
-    kappa: float = 2.0
-    gamma: GainValue = 10.0
-    K_D: GainValue = 10.0
-    Gamma: GainValue = 6.0
-    delta: float = 0.05
-    P: GainValue = 0.01
-    estimator: str = "gradient"
-    initial_estimate: str = "model"
-    parametrization: str = "physical"
-    adapt: bool = True
+    alpha: gain_vector(unit="1/s")
+    kappa: gain(unit="1/s")
+    gamma: gain_vector(unit="rad/s^2", zero=True)
+    K_D: gain_vector(unit="N m s/rad")
+    Gamma: Annotated[tuple[float, ...], PlainValidator(_gamma_entries)]
+    delta: gain(unit="rad/s")
+    P: gain_vector(zero=True)
+    estimator: choice(*ESTIMATORS)
+    initial_estimate: choice(*INITIAL_ESTIMATES)
+    parametrization: choice(*PARAMETRIZATIONS)
+    adapt: Bool
 
-    def __post_init__(self) -> None:
-        choice_gain(self, "estimator", ESTIMATORS)
-        choice_gain(self, "initial_estimate", INITIAL_ESTIMATES)
-        choice_gain(self, "parametrization", PARAMETRIZATIONS)
-        bool_gain(self, "adapt")
-        vector_gain(self, "alpha")
-        scalar_gain(self, "kappa")
-        vector_gain(self, "gamma", allow_zero=True)
-        vector_gain(self, "K_D")
-        n_p = len(THETA_NAMES) if self.parametrization == "base" else len(PHYSICAL_NAMES)
-        vector_gain(self, "Gamma", n=n_p, allow_zero=True)
-        scalar_gain(self, "delta")
-        vector_gain(self, "P", allow_zero=True)
+    @model_validator(mode="before")
+    @classmethod
+    def _broadcast_gamma(cls, data: Any) -> Any:
+        """A scalar Γ stands for every adapted parameter of the chosen parametrization."""
+        if isinstance(data, dict) and data.get("parametrization") in PARAMETRIZATIONS:
+            g = data.get("Gamma")
+            if isinstance(g, (int, float, np.integer, np.floating)) and not isinstance(g, bool):
+                data = {**data, "Gamma": [g] * _adapted(data["parametrization"])}
+        return data
+
+    @model_validator(mode="after")
+    def _gamma_length(self) -> ParraVegaFreeGains:
+        n = _adapted(self.parametrization)
+        if len(self.Gamma) != n:
+            raise ValueError(f"Gamma must have {n} entries with parametrization {self.parametrization!r}, "
+                             f"got {len(self.Gamma)}")
+        return self
+
+
+def _adapted(parametrization: str) -> int:
+    """Number of adapted parameters: 7 (θ) for ``base``, 4 (m1, m2, b1, b2) for ``physical``."""
+    return len(THETA_NAMES) if parametrization == "base" else len(PHYSICAL_NAMES)
 
 
 @register

@@ -35,28 +35,19 @@ is integrated with explicit Euler at ``context.dt``; per SPEC §3.2 Euler at
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
 from baselines.base import THETA_HAT_KEYS, BaseController, register
-from baselines.classic import (
-    GainValue,
-    bool_gain,
-    choice_gain,
-    initial_estimate,
-    initial_theta_gain,
-    vector_gain,
-    y_entries,
-)
+from baselines.classic import InitialTheta, gain_vector, initial_estimate, y_entries
 from constrained_envs.interfaces import ControllerContext, Measurement, Reference
 from constrained_envs.model.params import THETA_NAMES
+from constrained_envs.schema import Bool, StrictModel, choice
 
 SPACES = ("joint", "cartesian")
 
 
-@dataclass(frozen=True)
-class SlotineLiGains:
+class SlotineLiGains(StrictModel):
     """Gains of :class:`SlotineLi` (diagonal matrices as a scalar or a list).
 
     * ``Lambda`` (1/s, 2 entries): sliding-surface slope; joint space, or
@@ -71,30 +62,19 @@ class SlotineLiGains:
     * ``adapt``: integrate θ̂ (``false``: fixed-model passivity controller).
     * ``sliding``: use the sliding surface (seed 004 eq. (7)) or not (eq. (3)).
     * ``space``: ``"joint"`` or ``"cartesian"`` reference.
+    * ``initial_theta``: θ̂(0), ``null`` for the estimated model.
     """
 
-    Lambda: GainValue = 10.0
-    K_D: GainValue = 100.0
-    K_P: GainValue = 800.0
-    Gamma: GainValue = 5.0
-    k: GainValue = 0.0
-    Phi: GainValue = 0.05
-    adapt: bool = True
-    sliding: bool = True
-    space: str = "joint"
-    initial_theta: GainValue | None = None
-
-    def __post_init__(self) -> None:
-        initial_theta_gain(self)
-        vector_gain(self, "Lambda")
-        vector_gain(self, "K_D")
-        vector_gain(self, "K_P")
-        vector_gain(self, "Gamma", n=len(THETA_NAMES), allow_zero=True)
-        vector_gain(self, "k", allow_zero=True)
-        vector_gain(self, "Phi")
-        bool_gain(self, "adapt")
-        bool_gain(self, "sliding")
-        choice_gain(self, "space", SPACES)
+    Lambda: gain_vector(unit="1/s")
+    K_D: gain_vector(unit="N m s/rad")
+    K_P: gain_vector(unit="N m/rad")
+    Gamma: gain_vector(len(THETA_NAMES), zero=True)
+    k: gain_vector(unit="N m", zero=True)
+    Phi: gain_vector(unit="rad/s")
+    adapt: Bool
+    sliding: Bool
+    space: choice(*SPACES)
+    initial_theta: InitialTheta
 
 
 @register

@@ -25,23 +25,19 @@ a force one step old the loop is ``f_k ≈ −K_λ f_{k−1} + …``: keep K_λ 
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
 
 from baselines.base import BaseController, register
-from baselines.classic import scalar_gain, vector_gain
+from baselines.classic import gain, gain_vector
 from baselines.parra_vega_force import constraint_geometry
 from constrained_envs.interfaces import ControllerContext, Measurement, Reference
+from constrained_envs.schema import StrictModel
 
-GainValue = float | Sequence[float]
 
-
-@dataclass(frozen=True)
-class SuStepanenkoGains:
-    """Gains of :class:`SuStepanenko` (seed 003 §V values as defaults).
+class SuStepanenkoGains(StrictModel):
+    """Gains of :class:`SuStepanenko` (seed 003 §V values: ``configs/baselines/su_stepanenko.yaml``).
 
     * ``K_d`` (N m s/rad): PD gain on ``L s1``, diagonal n×n (paper 5).
     * ``K_lambda`` (1): force feedback gain ≥ 0 (paper 0.8).
@@ -52,20 +48,12 @@ class SuStepanenkoGains:
     * ``Lambda`` (1/s): slope of ``s1`` (not given in the paper; SPEC §4.2 uses 10).
     """
 
-    K_d: GainValue = 5.0
-    K_lambda: float = 0.8
-    eta: GainValue = 4.5
-    rho0: GainValue = (2.0, 1.0, 1.0)
-    epsilon: float = 0.05
-    Lambda: float = 10.0
-
-    def __post_init__(self) -> None:
-        vector_gain(self, "K_d")
-        scalar_gain(self, "K_lambda", allow_zero=True)
-        vector_gain(self, "eta", n=3, allow_zero=True)
-        vector_gain(self, "rho0", n=3, allow_zero=True)
-        scalar_gain(self, "epsilon")
-        scalar_gain(self, "Lambda")
+    K_d: gain_vector(unit="N m s/rad")
+    K_lambda: gain(zero=True)
+    eta: gain_vector(3, zero=True)
+    rho0: gain_vector(3, zero=True)
+    epsilon: gain(unit="rad/s")
+    Lambda: gain(unit="1/s")
 
 
 @register

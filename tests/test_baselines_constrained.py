@@ -272,7 +272,8 @@ def test_ideal_sim_bilateral_drift_and_force_loop_are_tight() -> None:
 def test_ideal_sim_rejects_inconsistent_dt() -> None:
     arm, ctx, ref, q0, dq0 = wall_setup()
     with pytest.raises(ValueError, match="dt"):
-        simulate_ideal(arm, WALL, ParraVegaForce(), ctx, ref, q0, dq0, 0.01, dt=2e-3)
+        simulate_ideal(arm, WALL, make_controller("parra_vega_force", "WallPolish", "paper"), ctx, ref, q0, dq0, 0.01,
+                       dt=2e-3)
 
 
 # ---------------------------------------------------------------------------
@@ -473,12 +474,12 @@ def test_su_stepanenko_seed_sign_pulls_away() -> None:
 def _controllers() -> list[tuple[object, tuple]]:
     wall = wall_setup()
     return [
-        (ParraVegaForce(), wall),
-        (ParraVegaForce(estimator="robust"), wall),
-        (ParraVegaForce(estimator="vss"), wall),
-        (ParraVegaFine(), fine_setup()),
-        (ParraVegaFine(stabilizer="baumgarte"), fine_setup()),
-        (SuStepanenko(), circle_setup()[:1] + circle_setup()[2:]),
+        (make_controller("parra_vega_force", "WallPolish", "paper"), wall),
+        (make_controller("parra_vega_force", "WallPolish", "paper", estimator="robust"), wall),
+        (make_controller("parra_vega_force", "WallPolish", "paper", estimator="vss"), wall),
+        (make_controller("parra_vega_fine", "FineMotion"), fine_setup()),
+        (make_controller("parra_vega_fine", "FineMotion", stabilizer="baumgarte"), fine_setup()),
+        (make_controller("su_stepanenko", "CircleConstraint"), circle_setup()[:1] + circle_setup()[2:]),
     ]
 
 
@@ -540,8 +541,8 @@ def test_needs_constraint(name: str) -> None:
     ],
 )
 def test_bad_gains_raise_naming_the_gain(cls, kwargs: dict, field: str) -> None:
-    with pytest.raises(ValueError, match=field):
-        cls(**kwargs)
+    with pytest.raises(ValueError, match=f"{cls.name}.{field} (must be|is not a known field)"):
+        make_controller(cls.name, **kwargs)
 
 
 def test_gain_files_paper_and_stable_sets() -> None:

@@ -16,12 +16,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from pydantic import ValidationError
 
 # Importing these modules registers their controllers (the package __init__ also
 # imports the constrained-motion controllers written in parallel).
 import baselines.classic  # noqa: F401
 import baselines.slotine_li  # noqa: F401
-from baselines.base import THETA_HAT_KEYS, BaseController, controller_class, load_gains
+from baselines.base import THETA_HAT_KEYS, BaseController, load_gains, make_controller
 from baselines.parra_vega_free import physical_map
 from constrained_envs.interfaces import ControllerContext, Measurement, Reference
 from constrained_envs.model import (
@@ -175,7 +176,8 @@ def simulate(
 
 
 def make(name: str, **gains) -> BaseController:
-    return controller_class(name)(**gains)
+    """Controller ``name`` with the ``default`` gains of its YAML file, then ``gains``."""
+    return make_controller(name, **gains)
 
 
 def amax_deg(e: np.ndarray) -> float:
@@ -574,7 +576,7 @@ def test_bad_gains_raise(name: str, gains: dict, field: str) -> None:
 def test_gains_are_frozen_and_normalised() -> None:
     ctrl = make("parra_vega_free", Gamma=[1, 2, 3, 4], alpha=3)
     assert ctrl.gains.Gamma == (1.0, 2.0, 3.0, 4.0) and ctrl.gains.alpha == (3.0, 3.0)
-    with pytest.raises(AttributeError):
+    with pytest.raises(ValidationError, match="frozen"):
         ctrl.gains.alpha = (1.0, 1.0)  # type: ignore[misc]
 
 

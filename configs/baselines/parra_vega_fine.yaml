@@ -19,4 +19,5 @@ FineMotion: &finemotion
   # 10-20 works (1.9 / 0.45 mm from the growth surface), 30 chatters
   rho: 20.0
   boundary: 0.01          # seed 000 §6: boundary layer 0.01
+  initial_theta: null     # θ̂(t0) = the task's estimated model (SPEC §3)
 default: *finemotion

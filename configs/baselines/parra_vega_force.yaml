@@ -27,7 +27,11 @@ WallPolish: &wallpolish
     eta: 2.0              # seed 001 §6
     delta: 0.01           # seed 001 §6: sat(s) = s/(|s| + 0.01); needs >= 1 kHz (SPEC §3.4)
     estimator: gradient   # seed 001 eq. (19)
+    Gamma_w: 0.01         # eqs. (37)/(43) weight, not given by seed 001 (unused by gradient); 0.01-0.1 stable
+    delta_w: 1.0          # N m, vss estimator's boundary layer (unused by gradient)
     force_feedthrough: true
+    integrate_force_first: true  # the newest force sample enters the force integral at once
+    initial_theta: null   # θ̂(t0) = the task's estimated model (SPEC §3)
   stable:
     <<: *paper
     beta: 0.05            # SPEC §3.4: largest measured beta stable with a one-step-old force

@@ -17,6 +17,7 @@ default:
   estimator: gradient        # SPEC §3.3 Theorem 1
   initial_estimate: model    # SPEC §3: start from the task's estimated model
   parametrization: physical  # SPEC §3.3/§4.4: adapting (m1, m2, b1, b2) keeps Ĥ well-conditioned
+  adapt: true                # integrate the estimates
 
 FreeMotion:
   alpha: 4.0                 # SPEC §4.4 / seed 002 §4.1: α = 4
@@ -29,3 +30,4 @@ FreeMotion:
   estimator: gradient        # SPEC §3.3 Theorem 1 (Theorem 2 = estimator: enhanced)
   initial_estimate: zero     # SPEC §4.4 / seed 002 §4.1: masses and friction estimated from zero
   parametrization: physical  # SPEC §4.4: adapt p = (m1, m2, b1, b2), θ = D p with known lengths
+  adapt: true                # integrate the estimates
