@@ -16,8 +16,12 @@ Config resolution follows rl-baselines3-zoo (``rl_zoo3/exp_manager.py``
 ``read_hyperparameters``): the file's entry for the env ID, else its
 ``default`` entry (no merging: entries share blocks through YAML anchors),
 then ``--set`` overrides, then the harness-only keys (``n_timesteps``,
-``n_envs``, ``env_kwargs``, ``normalize``, ``eval_scenario``) are popped; the
-rest must be constructor arguments.
+``n_envs``, ``env_kwargs``, ``normalize``, ``eval_scenario``; schema
+:class:`HarnessKeys`, which holds their defaults) are popped; the rest must be
+constructor arguments. The packaged files are ``configs/agents/<algo>.yaml``
+(read with :mod:`constrained_envs.config_files`); ``env_kwargs`` of our envs
+are validated like ``gym.make`` arguments before anything is built, and the
+resolved :class:`RunConfig` is a schema whose every field is required.
 
 Scenarios and domain randomisation: ``env_kwargs.scenario`` (a scenario or
 suite name, or a list of them; ``scripts/train.py --scenario`` sets it) goes to
@@ -34,7 +38,6 @@ overridden (the evaluation harness always overrides it with the job's scenario).
 from __future__ import annotations
 
 import copy
-import dataclasses
 import inspect
 import math
 import pickle
@@ -42,17 +45,20 @@ import re
 import shlex
 import sys
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
 import gymnasium as gym
 import numpy as np
 import yaml
+from pydantic import PlainValidator
+from pydantic_core import PydanticCustomError
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.on_policy_algorithm import OnPolicyAlgorithm
 from stable_baselines3.common.vec_env import VecNormalize
 
+import constrained_envs
 from agents.factory import (
     RESERVED_KEYS,
     RESIDUAL_ALGOS,
@@ -63,9 +69,12 @@ from agents.factory import (
     make_env,
 )
 from agents.residual import PPO_LOG_STD, SAC_LOG_STD_BIAS
+from constrained_envs.config_files import packaged_dir, read_yaml
+from constrained_envs.env_options import check_env_kwargs
+from constrained_envs.schema import StrictModel, choice, integer, name, validate
 
-REPO_ROOT = Path(__file__).resolve().parents[1]
-CONFIG_DIR = REPO_ROOT / "configs" / "agents"
+#: The packaged ``configs/agents/`` folder (rl-baselines3-zoo hyperparameter files).
+CONFIG_DIR = packaged_dir("agents")
 CONFIG_FILE, MODEL_FILE, VECNORMALIZE_FILE = "config.yaml", "model.zip", "vecnormalize.pkl"
 COMMAND_FILE, SUMMARY_FILE = "command.txt", "summary.yaml"
 CHECKPOINT_DIR, EVAL_DIR, TENSORBOARD_DIR = "checkpoints", "eval", "tensorboard"
@@ -77,9 +86,48 @@ UNSUPPORTED_ZOO_KEYS = ("frame_stack", "env_wrapper", "vec_env_wrapper", "callba
 _NUMBER = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
 
 
-@dataclass(frozen=True)
-class RunConfig:
-    """Everything a run needs, as written to ``config.yaml``.
+def _check_mapping(value: Any) -> dict[str, Any]:
+    if not isinstance(value, Mapping) or not all(isinstance(k, str) for k in value):
+        raise PydanticCustomError("config", "must be {allowed}, got {got}",
+                                  {"allowed": "a mapping with string keys", "got": repr(value)[:80]})
+    return dict(value)
+
+
+def _check_scenario_names(value: Any) -> str | list[str] | None:
+    if value is None or (isinstance(value, str) and value):
+        return value
+    if isinstance(value, (list, tuple)) and value and all(isinstance(v, str) and v for v in value):
+        return list(value)
+    raise PydanticCustomError("config", "must be {allowed}, got {got}",
+                              {"allowed": "a scenario or suite name, a list of them, or null", "got": repr(value)})
+
+
+def _check_normalize(value: Any) -> Any:
+    if isinstance(value, bool) or value is None:
+        return value
+    return _check_mapping(value)
+
+
+#: A mapping with string keys (contents checked by its consumer).
+Mapping_ = Annotated[dict[str, Any], PlainValidator(_check_mapping)]
+#: Scenario or suite names: one, a list, or ``None``.
+ScenarioNames = Annotated[Any, PlainValidator(_check_scenario_names)]
+#: Steps, seeds and counts (rl-baselines3-zoo writes totals as ``!!float 1e6``).
+Count = integer(1, 10**12, integral_floats=True)
+
+
+class HarnessKeys(StrictModel):
+    """The harness-only keys of a zoo entry (popped before the SB3 constructor), with their defaults."""
+
+    n_timesteps: integer(1, 10**12, integral_floats=True) | None = None
+    n_envs: integer(1, 1024) = 1
+    env_kwargs: Annotated[dict[str, Any], PlainValidator(lambda v: {} if v is None else _check_mapping(v))] = {}
+    normalize: Annotated[Any, PlainValidator(_check_normalize)] = False
+    eval_scenario: ScenarioNames = None
+
+
+class RunConfig(StrictModel):
+    """Everything a run needs, as written to ``config.yaml``; every field is required.
 
     ``hyperparameters`` are the SB3 constructor arguments as configured
     (YAML values: schedules as ``lin_<x>`` strings); ``sb3_defaults`` records
@@ -89,47 +137,45 @@ class RunConfig:
     ``env_kwargs.scenario`` holds).
     """
 
-    algo: str
-    env_id: str
-    seed: int
-    n_timesteps: int
-    env_kwargs: dict[str, Any] = field(default_factory=dict)
-    n_envs: int = 1
-    normalize: dict[str, Any] | None = None
-    hyperparameters: dict[str, Any] = field(default_factory=dict)
-    eval_freq: int = 5000
-    n_eval_episodes: int = 1
-    checkpoint_freq: int = 10000
-    torch_threads: int = 1
-    vec_env: str = "dummy"
-    config_file: str | None = None
-    overrides: list[str] = field(default_factory=list)
-    sb3_defaults: dict[str, Any] = field(default_factory=dict)
-    versions: dict[str, str] = field(default_factory=dict)
-    eval_scenario: str | list[str] | None = None
+    algo: name("an algorithm name")
+    env_id: name("a Gymnasium env ID")
+    seed: integer(0, 2**32 - 1)
+    n_timesteps: Count
+    env_kwargs: Mapping_
+    n_envs: integer(1, 1024)
+    normalize: Mapping_ | None
+    hyperparameters: Mapping_
+    eval_freq: Count
+    n_eval_episodes: Count
+    checkpoint_freq: Count
+    torch_threads: integer(1, 1024)
+    vec_env: choice("dummy", "subproc")
+    config_file: name("a path") | None
+    overrides: Annotated[list[str], PlainValidator(lambda v: _check_overrides(v))]
+    sb3_defaults: Mapping_
+    versions: Mapping_
+    eval_scenario: ScenarioNames
 
     def to_dict(self) -> dict[str, Any]:
-        return dataclasses.asdict(self)
+        return self.model_dump()
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> RunConfig:
-        """Inverse of :meth:`to_dict`; unknown or missing keys are a ``ValueError``."""
+        """Inverse of :meth:`to_dict`; unknown, missing or invalid keys are a ``ValueError`` naming them."""
         if not isinstance(data, Mapping):
             raise ValueError(f"a run config must be a mapping, got {type(data).__name__}")
-        names = {f.name for f in dataclasses.fields(cls)}
-        unknown = sorted(set(data) - names)
-        if unknown:
-            raise ValueError(f"unknown run-config key(s) {unknown}; allowed: {sorted(names)}")
-        missing = sorted(f.name for f in dataclasses.fields(cls)
-                         if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING
-                         and f.name not in data)
-        if missing:
-            raise ValueError(f"run config lacks {missing}")
-        return cls(**data)
+        return validate(cls, dict(data), "RunConfig")
 
     @property
     def env_name(self) -> str:
         return env_name(self.env_id)
+
+
+def _check_overrides(value: Any) -> list[str]:
+    if not isinstance(value, (list, tuple)) or not all(isinstance(v, str) for v in value):
+        raise PydanticCustomError("config", "must be {allowed}, got {got}",
+                                  {"allowed": "a list of key=value strings", "got": repr(value)[:80]})
+    return list(value)
 
 
 @dataclass
@@ -156,7 +202,8 @@ class LoadedAgent:
 
 # --- config resolution -----------------------------------------------------------------------
 def default_config_path(algo: str) -> Path:
-    return CONFIG_DIR / f"{algo}.yaml"
+    """The packaged ``configs/agents/<algo>.yaml``."""
+    return Path(str(CONFIG_DIR / f"{algo}.yaml"))
 
 
 def env_name(env_id: str) -> str:
@@ -169,13 +216,10 @@ def default_run_dir(algo: str, env_id: str, seed: int, root: str | Path = "runs"
 
 
 def _read_yaml(path: Path, missing: str) -> Any:
-    """The YAML content of ``path``; ``ValueError(missing)`` if absent, or naming the parse error."""
+    """The YAML content of ``path``; ``ValueError(missing)`` if absent, else :func:`read_yaml`'s errors."""
     if not path.is_file():
         raise ValueError(missing)
-    try:
-        return yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        raise ValueError(f"{path} is not valid YAML: {exc}") from None
+    return read_yaml(path)
 
 
 def read_entry(path: str | Path, env_id: str) -> dict[str, Any]:
@@ -258,18 +302,15 @@ def resolve_config(
     unsupported = sorted(set(entry) & set(UNSUPPORTED_ZOO_KEYS))
     if unsupported:
         raise ValueError(f"zoo key(s) {unsupported} are not supported by scripts/train.py")
-    harness = {k: entry.pop(k) for k in HARNESS_KEYS if k in entry}
-    env_kwargs = harness.get("env_kwargs") or {}
-    if not isinstance(env_kwargs, Mapping):
-        raise ValueError(f"env_kwargs must be a mapping, got {env_kwargs!r}")
-    env_kwargs = dict(env_kwargs)
+    harness = validate(HarnessKeys, {k: entry.pop(k) for k in HARNESS_KEYS if k in entry}, f"{path} [{env_id}]")
+    env_kwargs = dict(harness.env_kwargs)
     if scenario is not None:
         if "scenario" in env_kwargs:
             raise ValueError(f"give --scenario or env_kwargs.scenario ({env_kwargs['scenario']!r}), not both")
         env_kwargs["scenario"] = _scenario_value(scenario)
     if "scenario" in env_kwargs:
         check_scenario_value("env_kwargs.scenario", env_kwargs["scenario"])
-    evaluation_scenario = harness.get("eval_scenario")
+    evaluation_scenario = harness.eval_scenario
     if eval_scenario is not None:
         if evaluation_scenario is not None:
             raise ValueError(f"give --eval-scenario or eval_scenario ({evaluation_scenario!r}), not both")
@@ -284,25 +325,26 @@ def resolve_config(
     elif env_kwargs.get("prior") is not None:
         _check_prior(algo, env_kwargs)
     check_hyperparameters(algo, hyper)
-    normalize = check_normalize(harness.get("normalize", False))
-    n_envs = _positive_int("n_envs", n_envs if n_envs is not None else harness.get("n_envs", 1))
-    total = n_timesteps if n_timesteps is not None else harness.get("n_timesteps")
+    if env_id in constrained_envs.ENV_IDS:  # our envs: env_kwargs are gym.make arguments
+        check_env_kwargs(env_name(env_id), env_kwargs)
+    normalize = check_normalize(harness.normalize)
+    n_envs = validate(HarnessKeys, {"n_envs": n_envs}, "resolve_config").n_envs if n_envs is not None \
+        else harness.n_envs
+    total = n_timesteps if n_timesteps is not None else harness.n_timesteps
     if total is None:
         raise ValueError(f"no n_timesteps in the {env_id!r} entry of {path} and no --timesteps")
-    total = _round_up(_positive_int("n_timesteps", total), _rollout_size(cls, hyper, n_envs))
-    _check_seed(seed)
-    return RunConfig(
-        algo=algo, env_id=env_id, seed=int(seed), n_timesteps=total, env_kwargs=env_kwargs, n_envs=n_envs,
+    total = validate(HarnessKeys, {"n_timesteps": total}, "resolve_config").n_timesteps
+    total = _round_up(total, _rollout_size(cls, hyper, n_envs))
+    return RunConfig.from_dict(dict(
+        algo=algo, env_id=env_id, seed=seed, n_timesteps=total, env_kwargs=env_kwargs, n_envs=n_envs,
         normalize=normalize, hyperparameters=hyper,
-        eval_freq=_positive_int("eval_freq", eval_freq if eval_freq is not None else min(5000, total)),
-        n_eval_episodes=_positive_int("n_eval_episodes", n_eval_episodes),
-        checkpoint_freq=_positive_int("checkpoint_freq", checkpoint_freq if checkpoint_freq is not None
-                                      else min(10000, total)),
-        torch_threads=_positive_int("torch_threads", torch_threads), vec_env=vec_env,
-        eval_scenario=evaluation_scenario,
+        eval_freq=eval_freq if eval_freq is not None else min(5000, total),
+        n_eval_episodes=n_eval_episodes,
+        checkpoint_freq=checkpoint_freq if checkpoint_freq is not None else min(10000, total),
+        torch_threads=torch_threads, vec_env=vec_env, eval_scenario=evaluation_scenario,
         config_file=str(path), overrides=overrides, sb3_defaults=_sb3_defaults(cls, hyper),
         versions=_versions(),
-    )
+    ))
 
 
 def _scenario_value(names: Iterable[str]) -> str | list[str]:
@@ -359,17 +401,6 @@ def _round_up(n: int, chunk: int) -> int:
     return rounded
 
 
-def _positive_int(name: str, value: Any) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or value != int(value) or value <= 0:
-        raise ValueError(f"{name} must be a positive integer, got {value!r}")
-    return int(value)
-
-
-def _check_seed(seed: Any) -> None:
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
-
-
 def _sb3_defaults(cls: type[BaseAlgorithm], hyper: Mapping[str, Any]) -> dict[str, Any]:
     out = {}
     for p in inspect.signature(cls.__init__).parameters.values():
@@ -411,7 +442,7 @@ def load_config(run_dir: str | Path) -> RunConfig:
     data = _read_yaml(path, f"{run_dir} is not a run directory: no {CONFIG_FILE}")
     try:
         config = RunConfig.from_dict(data)
-    except (TypeError, ValueError) as exc:
+    except ValueError as exc:
         raise ValueError(f"{path}: {exc}") from None
     algo_class(config.algo)
     return config

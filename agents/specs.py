@@ -195,17 +195,14 @@ def parse_policy(text: str) -> PolicySpec:
 
 
 def _parse_run_dir(text: str, path: Path) -> PolicySpec:
-    import yaml
+    from constrained_envs.config_files import read_yaml
 
     if not path.is_dir():
         raise ValueError(f"run directory {text!r} does not exist")
     missing = [f for f in ("model.zip", "config.yaml") if not (path / f).is_file()]
     if missing:
         raise ValueError(f"run directory {text!r} lacks {missing} (not a finished training run?)")
-    try:
-        config = yaml.safe_load((path / "config.yaml").read_text())
-    except yaml.YAMLError as exc:
-        raise ValueError(f"{path / 'config.yaml'} is not valid YAML: {exc}") from None
+    config = read_yaml(path / "config.yaml")
     if not isinstance(config, dict) or not {"algo", "env_id"} <= set(config):
         raise ValueError(f"{path / 'config.yaml'} must hold at least 'algo' and 'env_id'")
     env_id = str(config["env_id"])
