@@ -44,7 +44,7 @@ class ReferenceWindow:
             raise IndexError(f"reference row {k} is outside 0 … {self.rows - 1}")
         start = k - k % self.window_rows
         stop = min(start + self.window_rows, self.rows)
-        self._table = self.task.reference_table(np.arange(start, stop) * self.dt)
+        self._table = self.task.checked_reference_table(np.arange(start, stop) * self.dt)
         self._start, self._stop = start, stop
 
     def locate(self, k: int) -> tuple[ReferenceTable, int]:

@@ -1,0 +1,1 @@
+"""The RL-vs-adaptive study: a YAML definition, trials and evaluations on Ray, rliable statistics, a report."""
