@@ -24,8 +24,8 @@ DEFAULT_CONTROL_HZ = 100
 #: Residual authority with a prior (fraction of the torque limit) when none is given.
 DEFAULT_RESIDUAL_SCALE = 0.2
 RENDER_MODES = ("rgb_array", "human")
-#: Longest episode in physics steps (the trace and reference tables hold one row each: ~250 bytes).
-MAX_PHYSICS_STEPS = 1_000_000
+#: Longest episode in physics steps (an hour at 1 kHz; the trace grows to one row of ~100 bytes per step).
+MAX_PHYSICS_STEPS = 3_600_000
 
 
 class EnvOptions(StrictModel):

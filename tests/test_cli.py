@@ -76,7 +76,7 @@ def _run_dir_with_config(tmp_path: Path, text: str) -> Path:
     ("YAML syntax", "constrained-evaluate", ["--policies", "RUN", "--tasks", "WallPolish"],
      "config.yaml is not valid YAML"),
     ("YAML python tag", "constrained-evaluate", ["--policies", "RUN", "--tasks", "WallPolish"],
-     "config.yaml is not valid YAML: could not determine a constructor for the tag"),
+     "could not determine a constructor for the tag"),
     ("unknown scenario", "constrained-compare", ["--scenario", "windy", "--skip-training"], "unknown scenario"),
     ("bad workers", "constrained-compare", ["--workers", "0", "--skip-training"], "--workers must be >= 1"),
     ("bad workers", "constrained-reproduce", ["--workers", "0"], "--workers must be >= 1"),

@@ -36,12 +36,12 @@ def _make(task: str, **kwargs):
     ("CircleConstraint", {"reward": "abc"}, "CircleConstraint.reward must be a mapping of ['position'"),
     ("CircleConstraint", {"arm": {"l2": 1e300}}, "CircleConstraint.arm.l2 must be a finite number in [0.05, 10] m, "
                                                   "got 1e+300"),
-    ("FineMotion", {"duration": 1e9, "path_speed": 0}, "FineMotion.duration must be a finite number in (0, 1000] s"),
+    ("FineMotion", {"duration": 1e9, "path_speed": 0}, "FineMotion.duration must be a finite number in (0, 3600] s"),
     ("FineMotion", {"path_start_z": "1.0"}, "FineMotion.path_start_z must be a finite number in [-10, 10] m, "
                                             "got '1.0'"),
     ("WallPolish", {"torque_limit": ["a", "b"]}, "WallPolish.torque_limit must be a list of 2 finite numbers"),
     # accepted silently before
-    ("WallPolish", {"duration": True}, "WallPolish.duration must be a finite number in (0, 1000] s, got True"),
+    ("WallPolish", {"duration": True}, "WallPolish.duration must be a finite number in (0, 3600] s, got True"),
     ("FineMotion", {"terminate_on_collision": [1, 2, 3]}, "FineMotion.terminate_on_collision must be true or false"),
     ("WallPolish", {"contact": {"friction": False}}, "WallPolish.contact.friction must be a finite number in [0, 10]"),
     ("WallPolish", {"path_speed": math.nan}, "WallPolish.path_speed must be a finite number in [-10, 10] m/s, got nan"),

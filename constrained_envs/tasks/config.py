@@ -24,8 +24,8 @@ from constrained_envs.model.params import ArmParams
 from constrained_envs.schema import StrictModel, pair, real, validate
 from constrained_envs.sim.contact import MAX_FRICTION
 
-#: Longest task duration (s): an episode's tables hold duration × sim_hz rows.
-MAX_DURATION = 1000.0
+#: Longest task duration (s, one hour): the trace grows to duration × sim_hz rows (in chunks).
+MAX_DURATION = 3600.0
 
 _MERGED_FIELDS = ("arm", "model_error", "contact", "reward")
 
@@ -128,8 +128,8 @@ class TaskConfig(StrictModel):
     arm: ArmField
     model_error: ModelErrorField
     duration: real(0.0, MAX_DURATION, low_open=True, unit="s")
-    torque_limit: pair(0.0, 1e4, low_open=True, unit="N m")
-    force_limit: real(0.0, 1e5, low_open=True, unit="N")
+    torque_limit: pair(0.0, 1e7, low_open=True, unit="N m")
+    force_limit: real(0.0, 1e7, low_open=True, unit="N")
     max_tracking_error: real(0.0, 10.0, low_open=True, unit="m")
     max_joint_velocity: real(0.0, 1000.0, low_open=True, unit="rad/s")
     transient_time: real(0.0, MAX_DURATION, unit="s")
