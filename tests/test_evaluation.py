@@ -340,13 +340,13 @@ def test_compare_agent_verdicts_against_prior_and_best_baseline(tmp_path):
                         "task_err_rms_post": e, "force_err_rms": f, "force_err_rms_post": fp,
                         "termination": "time_limit"} for p, k, e, f, fp in rows])
     df.reindex(columns=list(CSV_COLUMNS)).to_csv(tmp_path / "episodes.csv", index=False)
-    (line,) = compare.agent_verdicts(tmp_path, budget)
+    (line,) = compare.agent_verdicts(tmp_path, budget, "nominal")
     assert line.startswith(f"`{label}` on WallPolish")
     assert "prior `parra_vega_force` 1, -50%" in line  # force_err_rms: 0.5 vs the prior's 1.0
     assert "fails within the budget (force_err_rms_post" in line  # 0.004 N > 0.002 N of the best baseline
     df.loc[df["policy"] == label, "force_err_rms_post"] = 0.001
     df.reindex(columns=list(CSV_COLUMNS)).to_csv(tmp_path / "episodes.csv", index=False)
-    (line,) = compare.agent_verdicts(tmp_path, budget)
+    (line,) = compare.agent_verdicts(tmp_path, budget, "nominal")
     assert "matches or beats the best baseline on force_err_rms_post" in line
 
 
@@ -367,7 +367,7 @@ def test_compare_agent_without_the_primary_error_fails_without_crashing(tmp_path
                    "task_err_rms_post": e, "force_err_rms": f, "force_err_rms_post": fp, "termination": end}
                   for p, k, t, e, f, fp, end in rows]).reindex(columns=list(CSV_COLUMNS)).to_csv(
         tmp_path / "episodes.csv", index=False)
-    wall, fine = compare.agent_verdicts(tmp_path, budget)
+    wall, fine = compare.agent_verdicts(tmp_path, budget, "nominal")
     assert "force_err_rms 20 N (best baseline `pd` 1)" in wall  # shown, but not the primary error
     assert wall.endswith("terminations collision: 1; fails within the budget (no force_err_rms_post: every episode "
                          "ended before the post-transient window)")

@@ -1,7 +1,7 @@
 """The project's main job: every baseline on every task, then SAC, PPO and residual SAC.
 
     constrained-compare [--budget small|full|smoke] [--skip-training] [--out DIR] [--update-committed]
-                        [--workers 2] [--scenario nominal friction ...] [--no-progress]
+                        [--workers 2] [--scenario varied_start friction ...] [--no-progress]
 
 1. Every registered baseline on all five tasks (a baseline that cannot serve
    a task is listed as skipped), plus ``name@paper`` wherever the baseline's
@@ -13,11 +13,12 @@
    thread; residual priors from ``configs/agents/residual_sac.yaml``:
    ``parra_vega_force`` on WallPolish, ``su_stepanenko`` on CircleConstraint,
    ``parra_vega_fine`` on FineMotion) into
-   ``<out>/runs/<algo>/<Task>_<seed>``.
-   A finished run (``model.zip``) is reused, an interrupted one resumed.
+   ``<out>/runs/<algo>/<Task>_<seed>``, under ``--scenario varied_start`` (the
+   task's start perturbed at every reset). A finished run (``model.zip``) is
+   reused, an interrupted one resumed.
 3. Evaluates everything (on each scenario of ``--scenario``: scenario or suite
-   names, default ``nominal``; agents keep training on the nominal env, their
-   config's ``env_kwargs``) into ``<out>/episodes.csv``, ``summary.md`` (post-transient
+   names, default ``varied_start``, so that evaluation seeds give different
+   episodes) into ``<out>/episodes.csv``, ``summary.md`` (post-transient
    errors and termination counts beside returns; with several scenarios a
    degradation table) and ``*.png``; traces of the first episode of each policy
    and task (on the first scenario) go to ``<out>/traces/`` for the plots.
@@ -64,6 +65,9 @@ from agents.specs import (
 
 ALGOS = ("sac", "residual_sac", "ppo")  # longest first: the pool starts them first
 TRAIN_TASKS = ("WallPolish", "CircleConstraint", "FineMotion")
+#: The world agents train in and everything is evaluated in by default: the task's start perturbed
+#: (configs/scenarios/study.yaml), so evaluation seeds give different episodes and CIs mean something.
+SCENARIO = "varied_start"
 #: The committed main-job folder the run is checked against (relative to the current directory).
 COMMITTED = Path("results") / "compare"
 #: The report files of the main job (what is committed: traces and run directories are not).
@@ -82,9 +86,9 @@ class Budget:
 
 BUDGETS = {
     # Measured here: SAC [64, 64] ~175 env steps/s after its warm-up, PPO ~1k/s, one core each. Per
-    # worker lane (one task): 60k SAC ~6 min + 30k residual SAC ~3 min + 200k PPO ~3.5 min ~ 12.5 min;
-    # the two tasks run on two cores side by side, baselines and evaluation add ~1 min: ~14 min.
-    "small": Budget({"sac": 60_000, "residual_sac": 30_000, "ppo": 200_000}, (0,), (0, 1), 1),
+    # task: 60k SAC ~6 min + 30k residual SAC ~3 min + 200k PPO ~3.5 min ~ 12.5 min; three tasks on
+    # two cores ~19 min, baselines and evaluation add ~2 min: ~21 min.
+    "small": Budget({"sac": 60_000, "residual_sac": 30_000, "ppo": 200_000}, (0,), (0, 1, 2), 1),
     # SPEC §7: pure SAC needs >= 100k, PPO >= 300k to be fair; residual SAC is near its best after 30k.
     "full": Budget({"sac": 300_000, "residual_sac": 100_000, "ppo": 1_000_000}, (0, 1, 2), (0, 1, 2), 2),
     # seconds: checks the plumbing (training shorter than the warm-up: residual SAC equals its prior)
@@ -105,8 +109,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--update-committed", action="store_true",
                    help="copy the run's report files over --committed (nothing else ever writes there)")
     p.add_argument("--workers", type=int, default=2, help="processes (default 2: one per core)")
-    p.add_argument("--scenario", "--scenarios", dest="scenario", nargs="+", default=["nominal"],
-                   help="evaluation scenario or suite names (a suite expands to its members; default nominal); "
+    p.add_argument("--scenario", "--scenarios", dest="scenario", nargs="+", default=[SCENARIO],
+                   help=f"evaluation scenario or suite names (a suite expands to its members; default {SCENARIO}: "
+                        "the task's start perturbed, the agents' training world); "
                         + known_scenarios())
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
     return p
@@ -157,7 +162,7 @@ def train_command(algo: str, task: str, seed: int, run_dir: Path, steps: int) ->
         return cmd + ["--resume"]
     if run_dir.exists():
         cmd.append("--overwrite")  # a run that failed before its first checkpoint
-    return cmd + ["--timesteps", str(steps)]
+    return cmd + ["--timesteps", str(steps), "--scenario", SCENARIO]
 
 
 def train_all(budget: Budget, out: Path, workers: int) -> list[str]:
@@ -222,10 +227,10 @@ def with_first_traces(jobs: list[Job], budget: Budget) -> list[Job]:
 HEADLINE = (("task_err_rms_post", "mm", 1e3), ("force_err_rms", "N", 1.0), ("force_err_rms_post", "N", 1.0))
 
 
-def agent_verdicts(out: Path, budget: Budget) -> list[str]:
+def agent_verdicts(out: Path, budget: Budget, scenario: str = SCENARIO) -> list[str]:
     """One line per trained agent: its headline errors beside its prior's and the best baseline's.
 
-    Nominal scenario, means over episodes. The primary error is
+    On ``scenario`` (the first evaluation scenario), means over episodes. The primary error is
     ``force_err_rms_post`` where a force is desired (the baselines have it),
     else ``task_err_rms_post``; an agent worse than the best baseline on it, or
     without it (every episode ended before the post-transient window), "fails
@@ -237,7 +242,7 @@ def agent_verdicts(out: Path, budget: Budget) -> list[str]:
     from agents.results import read_episodes
 
     df = read_episodes(out / EPISODES_CSV)
-    df = df[df["scenario"] == "nominal"]
+    df = df[df["scenario"] == scenario]
     lines = []
     for algo, task, _, run_dir in training_runs(budget, out):
         label = f"{algo}/{run_dir.name}"
@@ -308,7 +313,7 @@ def main(argv: list[str] | None = None) -> int:
              "(configs/agents/residual_sac.yaml)"]
     notes += [f"FAILED: {f}" for f in train_failures]
     if not args.skip_training:
-        notes += agent_verdicts(out, budget)
+        notes += agent_verdicts(out, budget, scenarios[0])
     summary = write_summary(out, title="Comparison of baselines and agents", errors=errors, notes=notes)
     pngs = plot_all(out)
     print(f"done in {time.perf_counter() - t0:.0f} s: {out / EPISODES_CSV}, {summary}, {len(pngs)} plots")
