@@ -10,9 +10,9 @@ tasks:
     priors: [parra_vega_fine]
     headline: task_err_rms_post
     failure_value: 0.5          # m: max_tracking_error of the task (the env's own limit)
-    train_scenario: model_error_10
-    in_distribution: [model_error_10]
-    held_out: [payload_jump]
+    train_scenario: randomised
+    in_distribution: [randomised]
+    held_out: [held_out_push]
 baselines: [parra_vega_fine, pd]
 evaluation: {seeds: [0], episodes: 2}
 curves: {seed: 900, episodes: 1}

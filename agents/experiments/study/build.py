@@ -95,18 +95,28 @@ def make_report(study: StudyConfig, out: str | Path, *, title: str | None = None
     _export(results, sessions, out)
     _atomic_write_text(out / "cost.md", "\n".join([f"# Cost of study `{study.name}`", ""]
                                                    + _cost(results, sessions)) + "\n")
-    budgets = ["| algorithm | env steps | training seeds | curve interval |", "|---|---|---|---|"]
-    budgets += [f"| `{a}` | {p.timesteps} | {len(p.seeds)} | {p.curve_interval} |"
-                for a, p in study.algorithms.items()]
     header = [study.description.strip(), "",
-              f"Study `{study.name}`: {len(results.episodes)} evaluation episodes "
-              f"({len(study.evaluation.seeds)} seeds × {study.evaluation.episodes} episode(s) per scenario), "
-              f"learning curves on {study.curves.episodes} fixed episodes of the training distribution.", ""]
-    header += budgets
+              f"{len(results.episodes)} evaluation episodes ({len(study.evaluation.seeds)} seeds × "
+              f"{study.evaluation.episodes} episode(s) per scenario and policy). Cells: IQM [95 % CI] of the "
+              "headline error and, in parentheses, its ratio to the row's reference prior [95 % CI]; setup, "
+              "sample cost and method below."]
+    setup = ["| algorithm | env steps | training seeds | curve interval [env steps] |", "|---|---|---|---|"]
+    setup += [f"| `{a}` | {p.timesteps} | {len(p.seeds)} | {p.curve_interval} |" for a, p in study.algorithms.items()]
+    setup += ["", "| task | priors | training scenario | in-distribution | held-out | failure value |",
+              "|---|---|---|---|---|---|"]
+    for task, plan in study.tasks.items():
+        u, scale = unit(plan.headline)
+        setup.append(f"| {task} | {', '.join(f'`{p}`' for p in plan.priors)} | "
+                     f"{', '.join(f'`{s}`' for s in plan.train_scenarios)} | "
+                     f"{', '.join(f'`{s}`' for s in plan.in_distribution)} | "
+                     f"{', '.join(f'`{s}`' for s in plan.held_out)} | {plan.failure_value * scale:g} {u} |")
+    setup += ["", f"Learning curves: {study.curves.episodes} fixed episodes of the training distribution "
+                  f"(reset seeds {study.curves.seed} · 1000 + e). Scenario definitions: "
+                  "`configs/scenarios/study.yaml`."]
     failures = [f"- trial `{r['label']}` failed: {r['error']}" for r in results.trials.to_dict("records")
                 if r["status"] == "failed"] if len(results.trials) else []
     return write_summary(out, analyses, title=title or f"Study `{study.name}`: RL vs adaptive control",
-                         header=header, per_scenario=_per_scenario(results, analyses),
+                         header=header, setup=setup, per_scenario=_per_scenario(results, analyses),
                          failures=failures, method=METHOD)
 
 

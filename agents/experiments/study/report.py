@@ -40,7 +40,8 @@ def _cell_text(cell: Cell | None, scale: float) -> str:
         return "not evaluated"
     early = sum(v for k, v in cell.terminations.items() if k != "time_limit")
     tail = f"; {early}/{cell.episodes} ended early" if early else ""
-    return cell.iqm.text(scale) + _ratio_text(cell.ratio) + tail
+    spread = " (no spread: every run scored the same)" if cell.iqm.low == cell.iqm.high else ""
+    return cell.iqm.text(scale) + spread + _ratio_text(cell.ratio) + tail
 
 
 def _p_text(row: FamilyRow) -> str:
@@ -118,12 +119,13 @@ def sample_cost_table(analyses: list[TaskAnalysis]) -> list[str]:
 
 
 def write_summary(out: str | Path, analyses: list[TaskAnalysis], *, title: str, header: list[str],
-                  per_scenario: list[str], failures: list[str], method: list[str]) -> Path:
+                  setup: list[str], per_scenario: list[str], failures: list[str], method: list[str]) -> Path:
     """Write ``<out>/summary.md`` (results only, so that a rerun reproduces it byte for byte; the run's
     timing is in ``cost.md``); returns its path."""
     lines = [f"# {title}", ""] + header + [""]
     for a in analyses:
         lines += [f"## {a.task}", ""] + task_table(a) + [""] + [f"- {v}" for v in verdicts(a)] + [""]
+    lines += ["## Setup", ""] + setup + [""]
     lines += ["## Sample cost (learning curves on the training distribution)", ""] + sample_cost_table(analyses)
     lines += ["", "## Per scenario (IQM over runs of the episode mean; display units as above)", ""]
     lines += (per_scenario or ["(none)"]) + [""]
