@@ -78,7 +78,7 @@ _DELETE = object()
     ("tasks.FineMotion.headline", "speed", "tasks.FineMotion.headline"),
     ("tasks.FineMotion.failure_value", float("nan"), "tasks.FineMotion.failure_value"),
     ("tasks.FineMotion.held_out", ["no_such_scenario"], "tasks.FineMotion.held_out"),
-    ("tasks.FineMotion.held_out", ["model_error_10"], "tasks.FineMotion.held_out"),
+    ("tasks.FineMotion.held_out", ["randomised"], "tasks.FineMotion.held_out"),
     ("tasks.FineMotion.train_scenario", "no_such_scenario", "tasks.FineMotion.train_scenario"),
     ("baselines", ["pd", "nope"], "baselines"),
     ("curves.seed", 0, "curves.seed"),
