@@ -31,6 +31,13 @@ def _plt():
     return plt
 
 
+def _save(plt, fig, path: Path) -> Path:
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def _log_if_wide(ax, values: list[float]) -> None:
     v = np.asarray([x for x in values if np.isfinite(x) and x > 0])
     if len(v) and v.max() / v.min() > 10:
@@ -62,11 +69,7 @@ def learning_curves(results: StudyResults, analyses: list[TaskAnalysis], out: Pa
         ax.set_xlabel("env steps")
         ax.set_ylabel(f"{a.headline} [{u}] (curve episodes)")
         ax.legend(fontsize=7)
-    fig.tight_layout()
-    path = out / "learning_curves.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, out / "learning_curves.png")
 
 
 def iqm_bars(analyses: list[TaskAnalysis], out: Path) -> Path:
@@ -89,11 +92,7 @@ def iqm_bars(analyses: list[TaskAnalysis], out: Path) -> Path:
         ax.set_title(a.task)
         ax.set_ylabel(f"IQM {a.headline} [{u}]")
         ax.legend(fontsize=7)
-    fig.tight_layout()
-    path = out / "iqm.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, out / "iqm.png")
 
 
 def profiles(results: StudyResults, analyses: list[TaskAnalysis], out: Path, seed: int = 0) -> Path:
@@ -122,11 +121,7 @@ def profiles(results: StudyResults, analyses: list[TaskAnalysis], out: Path, see
             ax.set_xlabel(f"τ: {a.headline} [{u}]")
             ax.set_ylabel("fraction of episodes with error < τ")
             ax.legend(fontsize=6)
-    fig.tight_layout()
-    path = out / "profiles.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, out / "profiles.png")
 
 
 __all__ = ["iqm_bars", "learning_curves", "profiles"]
