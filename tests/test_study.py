@@ -201,3 +201,39 @@ def test_a_crashing_trial_is_reported_and_the_study_goes_on(tmp_path):
     summary = (out / "summary.md").read_text()
     assert f"trial `{broken.label}` failed" in summary
     assert "residual_sac[parra_vega_fine]" in summary  # the other trial finished and was evaluated
+
+
+@pytest.mark.slow
+def test_an_interrupted_study_resumes_without_training_twice_or_losing_rows(tmp_path):
+    """Kill a running study (the whole process group, as a lost session does) once a trial has a
+    checkpoint, run it again: every trial completes once, every evaluation row is there once."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    data = load_study("tiny").model_dump(mode="json")
+    data["algorithms"] = {"residual_sac": {"timesteps": 3000, "seeds": [0], "curve_interval": 500},
+                          "sac": {"timesteps": 3000, "seeds": [0], "curve_interval": 500}}
+    study_file = tmp_path / "interrupt.yaml"
+    study_file.write_text(yaml.safe_dump(data))
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-m", "agents.cli.study", str(study_file), "--out", str(out), "--no-progress",
+           "--num-cpus", "2", "--committed", str(tmp_path / "none")]
+    proc = subprocess.Popen(cmd, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 300
+    while time.time() < deadline and not list(out.glob("runs/*/*/checkpoints/rl_model_*_steps.zip")):
+        time.sleep(0.2)
+    assert list(out.glob("runs/*/*/checkpoints/rl_model_*_steps.zip")), "no checkpoint within 300 s"
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert not all((d / "model.zip").exists() for d in out.glob("runs/*/*")), "killed too late"
+    assert subprocess.run(cmd, capture_output=True).returncode == 0
+    with sqlite3.connect(out / "study.sqlite") as db:
+        statuses = db.execute("SELECT label, status FROM trials").fetchall()
+    trained = [label for label, status in statuses if status in ("trained", "resumed")]
+    assert sorted(trained) == sorted(t.label for t in plan_trials(parse_study(data)))  # each exactly once
+    assert "resumed" in {status for _, status in statuses}
+    rows = _rows(out / "results.sqlite")
+    assert len(rows) == len(set(rows)) == 2 * 2 * 2 * (2 + 2)  # 2 scenarios x 2 episodes x (2 baselines + 2 agents)
