@@ -236,4 +236,4 @@ def test_an_interrupted_study_resumes_without_training_twice_or_losing_rows(tmp_
     assert sorted(trained) == sorted(t.label for t in plan_trials(parse_study(data)))  # each exactly once
     assert "resumed" in {status for _, status in statuses}
     rows = _rows(out / "results.sqlite")
-    assert len(rows) == len(set(rows)) == 2 * 2 * 2 * (2 + 2)  # 2 scenarios x 2 episodes x (2 baselines + 2 agents)
+    assert len(rows) == len(set(rows)) == 1 * 2 * 2 * (2 + 2)  # 1 seed x 2 episodes x 2 scenarios x 4 policies
