@@ -58,21 +58,28 @@ def _per_scenario(results: StudyResults, analyses) -> list[str]:
 
 
 def _cost(results: StudyResults, sessions: pd.DataFrame) -> list[str]:
+    """Core-minutes of training, learning curves and evaluation; wall time; overhead; trials per hour."""
     t = results.trials
     done = t[t["status"].isin(["trained", "resumed"])] if len(t) else t
-    train_cpu = float(done["cpu_s"].sum()) if len(done) else 0.0
     curve = float(done["curve_s"].sum()) if len(done) else 0.0
-    lines = [f"- trials trained: {len(done)}; training CPU {train_cpu / 60:.1f} core-min, of which learning-curve "
-             f"evaluation {curve / 60:.1f} min"]
+    train = (float(done["cpu_s"].sum()) if len(done) else 0.0) - curve  # the learning curves run inside
+    lines = [f"- trials trained: {len(done)}; training {train / 60:.1f} core-min (CPU time, learning curves "
+             f"excluded); learning-curve evaluations {curve / 60:.1f} min"]
     if len(sessions):
         wall = float(sessions["wall_s"].sum())
         eval_cpu = float(sessions["eval_cpu_s"].sum())
         ray = float(sessions["ray_start_s"].sum())
         cpus = float(sessions["num_cpus"].max())
-        lines += [f"- {len(sessions)} session(s): wall {wall / 60:.1f} min on {cpus:g} CPUs; Ray start "
-                  f"{ray:.1f} s; final evaluation {eval_cpu / 60:.1f} core-min",
-                  f"- overhead (Ray start + learning-curve and final evaluation + idle CPU) / training: "
-                  f"{(wall * cpus - train_cpu + curve) / max(train_cpu - curve, 1e-9):.1%}"]
+        idle = wall * cpus - train - curve - eval_cpu
+        lines += [f"- {len(sessions)} session(s): wall {wall / 60:.1f} min on {cpus:g} CPUs "
+                  f"({wall * cpus / 60:.1f} core-min available); {len(done) / (wall / 3600):.1f} trials per hour",
+                  f"- final evaluation {eval_cpu / 60:.1f} core-min; Ray start {ray:.1f} s",
+                  f"- overhead as a fraction of training: learning curves {curve / max(train, 1e-9):.1%}, "
+                  f"final evaluation {eval_cpu / max(train, 1e-9):.1%}, Ray start, scheduling and idle or "
+                  f"busy-elsewhere cores {idle / max(train, 1e-9):.1%}; total "
+                  f"{(wall * cpus - train) / max(train, 1e-9):.1%}",
+                  "- the idle share includes the tail of the run (fewer trials left than CPUs) and CPU taken "
+                  "by other processes on the machine during the run"]
     return lines
 
 
