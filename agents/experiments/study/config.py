@@ -32,38 +32,27 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
-import yaml
-from pydantic import (
-    BaseModel,
-    ConfigDict,
-    Field,
-    StrictInt,
-    StrictStr,
-    ValidationError,
-    field_validator,
-    model_validator,
-)
+from pydantic import Field, field_validator, model_validator
+
+from constrained_envs.config_files import packaged_names, read_packaged, read_yaml
+from constrained_envs.schema import StrictModel, integer, name, real, validate
 
 #: The algorithms a study can train (names of :data:`agents.factory.ALGOS`).
 STUDY_ALGOS = ("residual_sac", "residual_ppo", "sac", "ppo")
 RESIDUAL = frozenset({"residual_sac", "residual_ppo"})
-STUDY_DIR = Path(__file__).resolve().parents[3] / "configs" / "studies"
+#: The packaged folder of study files (``configs/studies/``).
+STUDY_FOLDER = "studies"
 
-PositiveInt = Annotated[StrictInt, Field(gt=0)]
-Seed = Annotated[StrictInt, Field(ge=0, lt=2**31)]
-FiniteFloat = Annotated[float, Field(strict=True, allow_inf_nan=False)]
-
-
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
+Seed = integer(0, 2**31 - 1)
+Names = Annotated[list[name()], Field(min_length=1)]
 
 
-class AlgorithmPlan(_Strict):
-    """Training budget of one algorithm."""
+class AlgorithmPlan(StrictModel):
+    """Training budget of one algorithm: env steps, training seeds, learning-curve interval (env steps)."""
 
-    timesteps: PositiveInt
+    timesteps: integer(1, 10**9, unit="env steps")
     seeds: Annotated[list[Seed], Field(min_length=1)]
-    curve_interval: PositiveInt
+    curve_interval: integer(1, 10**9, unit="env steps")
 
     @field_validator("seeds")
     @classmethod
@@ -79,15 +68,15 @@ class AlgorithmPlan(_Strict):
         return self
 
 
-class TaskPlan(_Strict):
-    """What is trained and evaluated on one task."""
+class TaskPlan(StrictModel):
+    """What is trained and evaluated on one task (``failure_value`` in the headline metric's SI unit)."""
 
-    priors: Annotated[list[StrictStr], Field(min_length=1)]
-    headline: StrictStr
-    failure_value: Annotated[FiniteFloat, Field(gt=0)]
-    train_scenario: StrictStr | Annotated[list[StrictStr], Field(min_length=1)]
-    in_distribution: Annotated[list[StrictStr], Field(min_length=1)]
-    held_out: Annotated[list[StrictStr], Field(min_length=1)]
+    priors: Names
+    headline: name("a metric column name")
+    failure_value: real(0.0, 1e6, low_open=True)
+    train_scenario: name("a scenario name") | Names
+    in_distribution: Names
+    held_out: Names
 
     @property
     def train_scenarios(self) -> list[str]:
@@ -95,47 +84,35 @@ class TaskPlan(_Strict):
         return [self.train_scenario] if isinstance(self.train_scenario, str) else list(self.train_scenario)
 
 
-class EvaluationPlan(_Strict):
+class EvaluationPlan(StrictModel):
     seeds: Annotated[list[Seed], Field(min_length=1)]
-    episodes: Annotated[StrictInt, Field(gt=0, le=1000)]
+    episodes: integer(1, 1000)
 
 
-class CurvePlan(_Strict):
+class CurvePlan(StrictModel):
     seed: Seed
-    episodes: Annotated[StrictInt, Field(gt=0, le=1000)]
+    episodes: integer(1, 1000)
 
 
-class StudyConfig(_Strict):
+class StudyConfig(StrictModel):
     """A whole study (see the module docstring)."""
 
-    name: StrictStr
-    description: StrictStr
-    algorithms: dict[Literal["residual_sac", "residual_ppo", "sac", "ppo"], AlgorithmPlan]
-    tasks: Annotated[dict[StrictStr, TaskPlan], Field(min_length=1)]
-    baselines: Literal["all"] | Annotated[list[StrictStr], Field(min_length=1)]
+    name: name()
+    description: name("a description")
+    algorithms: Annotated[dict[Literal["residual_sac", "residual_ppo", "sac", "ppo"], AlgorithmPlan],
+                          Field(min_length=1)]
+    tasks: Annotated[dict[name("a task name"), TaskPlan], Field(min_length=1)]
+    baselines: Literal["all"] | Names
     evaluation: EvaluationPlan
     curves: CurvePlan
-    bootstrap_reps: Annotated[StrictInt, Field(ge=100)]
+    bootstrap_reps: integer(100, 10**6)
 
     @model_validator(mode="after")
     def _seeds_apart(self) -> StudyConfig:
         if self.curves.seed in self.evaluation.seeds:
             raise ValueError(f"curves.seed {self.curves.seed} is also an evaluation seed: the learning curves "
                              "must not evaluate on the evaluation episodes")
-        if not self.algorithms:
-            raise ValueError("algorithms: at least one of " + ", ".join(STUDY_ALGOS))
         return self
-
-
-def _format(exc: ValidationError, source: str) -> str:
-    """One line per error: ``<source>: <field path> <message>, got <value>``."""
-    lines = []
-    for err in exc.errors():
-        path = ".".join(str(p) for p in err["loc"]) or "(top level)"
-        msg = err["msg"].removeprefix("Value error, ")
-        got = "" if err["type"] == "missing" else f", got {err.get('input')!r}"
-        lines.append(f"{source}: {path}: {msg}{got}")
-    return "; ".join(lines)
 
 
 def parse_study(data: Any, source: str = "study") -> StudyConfig:
@@ -144,10 +121,7 @@ def parse_study(data: Any, source: str = "study") -> StudyConfig:
     Raises ``ValueError`` naming the field path (e.g. ``tasks.WallPolish.priors``)."""
     if not isinstance(data, dict):
         raise ValueError(f"{source}: a study must be a mapping, got {type(data).__name__}")
-    try:
-        study = StudyConfig.model_validate(data)
-    except ValidationError as exc:
-        raise ValueError(_format(exc, source)) from None
+    study = validate(StudyConfig, data, source)
     _check_names(study, source)
     return study
 
@@ -172,12 +146,11 @@ def _check_names(study: StudyConfig, source: str) -> None:
         if plan.headline not in METRIC_COLUMNS:
             raise ValueError(f"{where}.headline: unknown metric {plan.headline!r}; known: {list(METRIC_COLUMNS)}")
         groups = {}
-        for name in ("train_scenario", "in_distribution", "held_out"):
-            value = getattr(plan, name)
+        for group in ("train_scenario", "in_distribution", "held_out"):
             try:
-                groups[name] = expand_scenarios(value)
+                groups[group] = expand_scenarios(getattr(plan, group))
             except ValueError as exc:
-                raise ValueError(f"{where}.{name}: {exc}") from None
+                raise ValueError(f"{where}.{group}: {exc}") from None
         seen = set(groups["train_scenario"])
         overlap = sorted(seen & set(groups["held_out"]))
         if overlap:
@@ -190,21 +163,15 @@ def _check_names(study: StudyConfig, source: str) -> None:
 
 
 def load_study(name_or_path: str | Path) -> StudyConfig:
-    """The study ``configs/studies/<name>.yaml``, or a YAML file by path (``ValueError`` naming the file)."""
-    path = Path(name_or_path)
-    if not path.suffix:
-        candidate = STUDY_DIR / f"{name_or_path}.yaml"
-        if not candidate.is_file():
-            known = sorted(p.stem for p in STUDY_DIR.glob("*.yaml"))
-            raise ValueError(f"unknown study {str(name_or_path)!r}: no {candidate}; known: {known} or a YAML path")
-        path = candidate
-    if not path.is_file():
-        raise ValueError(f"study file {path} not found")
-    try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        raise ValueError(f"{path} is not valid YAML: {exc}") from None
-    return parse_study(data, source=str(path))
+    """The packaged study ``configs/studies/<name>.yaml``, or a study YAML file by path
+    (``ValueError`` naming the file, or the known study names)."""
+    text = str(name_or_path)
+    if not Path(text).suffix:
+        if text not in packaged_names(STUDY_FOLDER):
+            raise ValueError(f"unknown study {text!r}; known: {list(packaged_names(STUDY_FOLDER))} "
+                             "or a YAML path")
+        return parse_study(read_packaged(STUDY_FOLDER, text), source=f"configs/{STUDY_FOLDER}/{text}.yaml")
+    return parse_study(read_yaml(Path(text)), source=text)
 
 
 __all__ = ["RESIDUAL", "STUDY_ALGOS", "AlgorithmPlan", "StudyConfig", "TaskPlan", "load_study", "parse_study"]
