@@ -157,9 +157,10 @@ def _check_names(study: StudyConfig, source: str) -> None:
             raise ValueError(f"{where}.held_out: {overlap} are training scenarios; held-out scenarios must be "
                              f"unseen in training ({known_scenarios()})")
     if study.baselines != "all":
-        for name in study.baselines:
-            if name not in controllers:
-                raise ValueError(f"{source}: baselines: unknown controller {name!r}; known: {controllers} or 'all'")
+        for baseline in study.baselines:
+            if baseline not in controllers:
+                raise ValueError(f"{source}: baselines: unknown controller {baseline!r}; known: {controllers} "
+                                 "or 'all'")
 
 
 def load_study(name_or_path: str | Path) -> StudyConfig:
