@@ -3,8 +3,12 @@
 * :mod:`agents.factory` — ``sac``, ``ppo``, ``residual_sac``, ``residual_ppo``
   models and their (normalised) vectorised envs, with hyperparameter checks;
 * :mod:`agents.residual` — start a residual agent exactly at its prior (SPEC §7);
-* :mod:`agents.run_dir` — zoo-format config resolution, the run directory
-  layout, and :func:`load_agent` / :func:`make_eval_env` for evaluation;
+* :mod:`agents.run_config` — the run-config schema (``config.yaml``);
+* :mod:`agents.zoo_config` — rl-baselines3-zoo files and ``--set`` overrides;
+* :mod:`agents.config_resolution` — :func:`resolve_config` with :class:`RunOptions`;
+* :mod:`agents.sb3_introspection` — SB3 signatures, rollout size, library versions;
+* :mod:`agents.run_dir` — the run directory layout and its files;
+* :mod:`agents.loading` — :func:`load_agent` / :func:`make_eval_env` for evaluation;
 * :mod:`agents.callbacks` — atomic, resumable checkpoints and evaluations;
 * :mod:`agents.training` — :func:`agents.training.train`: a fresh or resumed run;
 * :mod:`agents.store`, :mod:`agents.results` — the results store and ``episodes.csv``.
@@ -28,12 +32,13 @@ _EXPORTS = {
     "make_training_env": "agents.factory",
     "ResidualSAC": "agents.residual",
     "init_residual_policy": "agents.residual",
-    "LoadedAgent": "agents.run_dir",
-    "RunConfig": "agents.run_dir",
-    "load_agent": "agents.run_dir",
+    "LoadedAgent": "agents.loading",
+    "RunConfig": "agents.run_config",
+    "RunOptions": "agents.config_resolution",
+    "load_agent": "agents.loading",
     "load_config": "agents.run_dir",
-    "make_eval_env": "agents.run_dir",
-    "resolve_config": "agents.run_dir",
+    "make_eval_env": "agents.loading",
+    "resolve_config": "agents.config_resolution",
 }
 
 __all__ = sorted(_EXPORTS)

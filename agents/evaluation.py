@@ -3,8 +3,8 @@
 What is evaluated (policy specs, tasks, scenarios, the job list) is :mod:`agents.specs`.
 Baselines run through the env's per-physics-step hook (``prior=controller,
 residual_scale=0``), so they act at ``sim_hz`` as designed; agents are loaded with
-:func:`agents.run_dir.load_agent` and run deterministically with ``predict`` on
-:func:`agents.run_dir.make_eval_env` (observations normalised as in training).
+:func:`agents.loading.load_agent` and run deterministically with ``predict`` on
+:func:`agents.loading.make_eval_env` (observations normalised as in training).
 
 Episode ``e`` of seed ``s`` calls ``reset(seed=s·1000 + e)``. A baseline that
 cannot serve a task (``ValueError`` when built, e.g. a force controller on a task
@@ -174,19 +174,19 @@ _AGENTS: dict[str, Any] = {}
 
 
 def _load_agent(run_dir: str) -> Any:
-    """``agents.run_dir.load_agent`` cached per process (one load per worker)."""
+    """``agents.loading.load_agent`` cached per process (one load per worker)."""
     if run_dir not in _AGENTS:
         try:
-            from agents.run_dir import load_agent
+            from agents.loading import load_agent
         except ImportError as exc:
-            raise NotApplicable(f"agents.run_dir is not available, cannot evaluate trained runs: {exc}") from None
+            raise NotApplicable(f"agents.loading is not available, cannot evaluate trained runs: {exc}") from None
         _AGENTS[run_dir] = load_agent(run_dir)
     return _AGENTS[run_dir]
 
 
 def _make_agent_env(loaded: Any, record_trace: bool, scenario: str = "nominal") -> Any:
     """The agent's eval env on ``scenario`` (replacing a training scenario or scenario list)."""
-    from agents.run_dir import make_eval_env
+    from agents.loading import make_eval_env
 
     extra = {"record_trace": True} if record_trace else {}
     return make_eval_env(loaded, scenario=scenario, **extra)

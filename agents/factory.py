@@ -9,7 +9,6 @@ is a ``ValueError`` naming it, before any env or file is made.
 
 from __future__ import annotations
 
-import inspect
 from collections.abc import Mapping
 from typing import Any
 
@@ -23,6 +22,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv,
 
 import constrained_envs  # noqa: F401  (registers the env IDs)
 from agents.residual import ResidualSAC, init_residual_policy
+from agents.sb3_introspection import parameter_names
 
 #: Algorithm name -> SB3 class.
 ALGOS: dict[str, type[BaseAlgorithm]] = {
@@ -58,7 +58,7 @@ def is_residual(algo: str) -> bool:
 def check_hyperparameters(algo: str, hyperparameters: Mapping[str, Any]) -> None:
     """Raise ``ValueError`` naming any key the constructor (or its policy) does not take."""
     cls = algo_class(algo)
-    allowed = _parameters(cls.__init__) - {"self"}
+    allowed = parameter_names(cls.__init__) - {"self"}
     reserved = sorted(set(hyperparameters) & RESERVED_KEYS)
     if reserved:
         raise ValueError(f"hyperparameter(s) {reserved} are set by the harness (--seed, run dir), not by a config")
@@ -76,7 +76,7 @@ def check_hyperparameters(algo: str, hyperparameters: Mapping[str, Any]) -> None
         raise ValueError(
             f"policy_kwargs must be a mapping (nested YAML), got {type(policy_kwargs).__name__}: {policy_kwargs!r}"
         )
-    policy_allowed = _parameters(cls.policy_aliases[policy].__init__) - {
+    policy_allowed = parameter_names(cls.policy_aliases[policy].__init__) - {
         "self", "observation_space", "action_space", "lr_schedule"}
     unknown = sorted(set(policy_kwargs) - policy_allowed)
     if unknown:
@@ -96,7 +96,7 @@ def check_normalize(normalize: bool | Mapping[str, Any]) -> dict[str, Any] | Non
         return {}
     if not isinstance(normalize, Mapping):
         raise ValueError(f"normalize must be true/false or a mapping of VecNormalize arguments, got {normalize!r}")
-    allowed = _parameters(VecNormalize.__init__) - {"self", "venv", "training"}
+    allowed = parameter_names(VecNormalize.__init__) - {"self", "venv", "training"}
     unknown = sorted(set(normalize) - allowed)
     if unknown:
         raise ValueError(f"unknown normalize key(s) {unknown}; allowed: {sorted(allowed)}")
@@ -216,11 +216,6 @@ def _schedule(key: str, value: Any) -> Any:
         except ValueError:
             pass
     raise ValueError(f"{key} must be a number or 'lin_<number>', got {value!r}")
-
-
-def _parameters(fn: Any) -> set[str]:
-    return {p.name for p in inspect.signature(fn).parameters.values()
-            if p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)}
 
 
 __all__ = [

@@ -43,6 +43,7 @@ from agents.callbacks import (
 )
 from agents.factory import algo_class, make_model, make_training_env
 from agents.normalization import NormalizationStats, load_normalization, save_normalization
+from agents.run_config import RunConfig
 from agents.run_dir import (
     CHECKPOINT_DIR,
     CONFIG_FILE,
@@ -51,10 +52,8 @@ from agents.run_dir import (
     SUMMARY_FILE,
     TENSORBOARD_DIR,
     VECNORMALIZE_FILE,
-    RunConfig,
     append_command,
     config_yaml,
-    eval_env_kwargs,
     load_config,
 )
 
@@ -127,7 +126,7 @@ def make_envs(config: RunConfig, wrap_normalize: bool = True):
     except TypeError as exc:  # e.g. an env keyword the env does not take
         raise ValueError(f"cannot make {config.env_id} with env_kwargs {config.env_kwargs}: {exc}") from exc
     try:
-        eval_env = make_training_env(config.env_id, eval_env_kwargs(config), n_envs=1,
+        eval_env = make_training_env(config.env_id, config.eval_env_kwargs(), n_envs=1,
                                      seed=config.seed + EVAL_SEED_OFFSET, normalize=config.normalize, gamma=gamma,
                                      eval_env=True)
     except BaseException:

@@ -11,18 +11,13 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import constrained_envs
 from agents.callbacks import ResidualInitCallback
+from agents.config_resolution import RunOptions, resolve_config
 from agents.factory import ALGOS, algo_class, check_hyperparameters, make_env, make_model, make_training_env
+from agents.loading import load_agent
 from agents.residual import ResidualSAC, initial_log_std
-from agents.run_dir import (
-    CONFIG_DIR,
-    RunConfig,
-    apply_overrides,
-    env_name,
-    load_agent,
-    parse_override,
-    resolve_config,
-    write_config,
-)
+from agents.run_config import RunConfig, env_name
+from agents.run_dir import write_config
+from agents.zoo_config import CONFIG_DIR, apply_overrides, parse_override
 
 WALL = "constrained_envs/WallPolish-v0"
 SHORT = {"duration": 0.3}  # 30 env steps: keeps every rollout here fast
@@ -134,7 +129,8 @@ def test_fresh_residual_agent_reproduces_the_prior_return(algo):
     prior_return, prior_rewards, *_ = _episode(make_env(WALL, **kwargs), lambda o: np.zeros(2))
     normalize = {"norm_obs": True, "norm_reward": False} if algo == "residual_ppo" else None
     venv = make_training_env(WALL, kwargs, normalize=normalize)
-    model = make_model(algo, venv, resolve_config(algo, WALL, overrides=["env_kwargs.prior=pd"]).hyperparameters)
+    config = resolve_config(algo, WALL, RunOptions(overrides=["env_kwargs.prior=pd"]))
+    model = make_model(algo, venv, config.hyperparameters)
     env = make_env(WALL, **kwargs)
     vn = venv if normalize else None
 
@@ -157,7 +153,7 @@ def test_residual_sac_init_zeroes_the_mean_and_sets_log_std():
     # the hidden layers keep their random init (so the zeroed layers still get gradients)
     assert th.count_nonzero(actor.latent_pi[0].weight) > 0
     # SAC's entropy weight starts at 0.01 when configured so (SPEC §7)
-    cfg = resolve_config("residual_sac", WALL, overrides=["env_kwargs.prior=pd"])
+    cfg = resolve_config("residual_sac", WALL, RunOptions(overrides=["env_kwargs.prior=pd"]))
     model = make_model("residual_sac", venv, cfg.hyperparameters)
     assert th.exp(model.log_ent_coef.detach()).item() == pytest.approx(0.01)
 
@@ -230,7 +226,7 @@ def test_config_priors_follow_the_tasks():
 
 
 def test_default_entry_is_used_for_other_envs():
-    cfg = resolve_config("sac", "Pendulum-v1", overrides=["n_timesteps=1000"])
+    cfg = resolve_config("sac", "Pendulum-v1", RunOptions(overrides=["n_timesteps=1000"]))
     assert cfg.hyperparameters["ent_coef"] == "auto_0.01" and cfg.n_timesteps == 1000
 
 
@@ -268,11 +264,11 @@ def test_overrides_are_yaml_never_eval():
 def test_resolve_config_rejects_bad_input(kwargs, match):
     args = {"algo": "residual_sac", "env_id": WALL, **kwargs}
     with pytest.raises(ValueError, match=match):
-        resolve_config(args.pop("algo"), args.pop("env_id"), **args)
+        resolve_config(args.pop("algo"), args.pop("env_id"), RunOptions(**args))
 
 
 def test_ppo_total_is_rounded_to_whole_rollouts():
-    cfg = resolve_config("ppo", WALL, n_timesteps=250, overrides=["n_steps=100"], n_envs=2)
+    cfg = resolve_config("ppo", WALL, RunOptions(n_timesteps=250, overrides=["n_steps=100"], n_envs=2))
     assert cfg.n_timesteps == 400 and cfg.n_envs == 2
 
 
@@ -286,7 +282,7 @@ def test_load_agent_reports_why(tmp_path):
         load_agent(tmp_path / "missing")
     with pytest.raises(ValueError, match="no config.yaml"):
         load_agent(tmp_path)
-    cfg = resolve_config("sac", WALL, n_timesteps=100)
+    cfg = resolve_config("sac", WALL, RunOptions(n_timesteps=100))
     write_config(tmp_path, cfg)
     with pytest.raises(ValueError, match="no model.zip"):
         load_agent(tmp_path)
@@ -306,8 +302,22 @@ def test_load_agent_reports_why(tmp_path):
 
 
 def test_run_config_round_trip(tmp_path):
-    cfg = resolve_config("residual_ppo", WALL, overrides=["env_kwargs.prior=pd"], seed=3)
+    cfg = resolve_config("residual_ppo", WALL, RunOptions(overrides=["env_kwargs.prior=pd"], seed=3))
     write_config(tmp_path, cfg)
     assert RunConfig.from_dict(yaml.safe_load((tmp_path / "config.yaml").read_text())) == cfg
     assert cfg.normalize == {"norm_obs": True, "norm_reward": True}
     assert gym.spec(cfg.env_id) is not None
+
+
+def test_train_command_line_sets_only_what_it_is_given():
+    """Every RunOptions field has its option, and an option not given keeps RunOptions' default (one place)."""
+    import dataclasses
+
+    from agents.cli.train import DEFAULTS, OPTION_FIELDS, parse_args
+
+    assert set(OPTION_FIELDS.values()) == {f.name for f in dataclasses.fields(RunOptions)}
+    args = parse_args(["--algo", "sac", "--env", WALL])
+    given = {field: getattr(args, dest) for dest, field in OPTION_FIELDS.items() if getattr(args, dest) is not None}
+    assert set(given) == {"overrides"} and DEFAULTS == RunOptions()
+    args = parse_args(["--algo", "sac", "--env", WALL, "--torch-threads", "2", "--eval-episodes", "3"])
+    assert (args.torch_threads, args.eval_episodes) == (2, 3)

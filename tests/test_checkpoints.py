@@ -16,14 +16,16 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 from agents.callbacks import list_checkpoints
+from agents.config_resolution import RunOptions, resolve_config
 from agents.factory import make_env
+from agents.loading import load_agent
 from agents.normalization import (
     NormalizationStats,
     convert_trusted_pickle,
     load_normalization,
     save_normalization,
 )
-from agents.run_dir import load_agent, load_config, resolve_config
+from agents.run_dir import load_config
 from agents.training import TrainingFailed, train
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -51,8 +53,8 @@ class _Stop(_Crash):
 
 def _config(algo, *extra, timesteps=300):
     fast = SAC_FAST if "sac" in algo else PPO_FAST
-    return resolve_config(algo, WALL, overrides=[*FAST, *fast, *extra], n_timesteps=timesteps, eval_freq=100,
-                          checkpoint_freq=100)
+    return resolve_config(algo, WALL, RunOptions(overrides=[*FAST, *fast, *extra], n_timesteps=timesteps,
+                                                 eval_freq=100, checkpoint_freq=100))
 
 
 def _crashed(tmp_path, algo, *extra, crash_at=250, name="run"):

@@ -12,7 +12,7 @@ import pytest
 from pydantic import BaseModel
 
 import constrained_envs  # noqa: F401  (registers the IDs)
-from agents.run_dir import HarnessKeys, RunConfig
+from agents.run_config import HarnessKeys, RunConfig
 from baselines import controller_class, controller_names, load_gains, make_controller
 from constrained_envs import config_files
 from constrained_envs.env import ConstrainedArmEnv

@@ -183,17 +183,18 @@ def test_train_scenario_flag_is_recorded_and_trains(tmp_path):
     assert rc == 0 and (run_dir / "model.zip").is_file()
     cfg = yaml.safe_load((run_dir / "config.yaml").read_text())
     assert cfg["env_kwargs"]["scenario"] == "friction" and cfg["eval_scenario"] is None
-    from agents.run_dir import eval_env_kwargs, load_config, resolve_config
+    from agents.config_resolution import RunOptions, resolve_config
+    from agents.run_dir import load_config
 
-    assert "scenario" not in eval_env_kwargs(load_config(run_dir))  # the training eval env is nominal
+    assert "scenario" not in load_config(run_dir).eval_env_kwargs()  # the training eval env is nominal
     # the same through --set, as a list; both at once is an error; a bad name is rejected before anything runs
-    cfg2 = resolve_config("sac", "constrained_envs/FineMotion-v0",
-                          overrides=["env_kwargs.scenario=[friction_0.1, sensor_noise]"], eval_scenario=["paper"])
+    cfg2 = resolve_config("sac", "constrained_envs/FineMotion-v0", RunOptions(
+        overrides=["env_kwargs.scenario=[friction_0.1, sensor_noise]"], eval_scenario=["paper"]))
     assert cfg2.env_kwargs["scenario"] == ["friction_0.1", "sensor_noise"] and cfg2.eval_scenario == "paper"
-    assert eval_env_kwargs(cfg2)["scenario"] == "paper"
+    assert cfg2.eval_env_kwargs()["scenario"] == "paper"
     with pytest.raises(ValueError, match="not both"):
-        resolve_config("sac", "constrained_envs/FineMotion-v0", overrides=["env_kwargs.scenario=friction"],
-                       scenario=["friction"])
+        resolve_config("sac", "constrained_envs/FineMotion-v0", RunOptions(
+            overrides=["env_kwargs.scenario=friction"], scenario=["friction"]))
     assert train.main(["--algo", "sac", "--env", "constrained_envs/FineMotion-v0", "--timesteps", "300",
                        "--run-dir", str(tmp_path / "bad"), "--scenario", "windy"]) == 2
     assert not (tmp_path / "bad").exists()

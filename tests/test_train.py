@@ -12,8 +12,9 @@ import yaml
 from stable_baselines3.common.callbacks import BaseCallback
 
 from agents.callbacks import list_checkpoints
+from agents.config_resolution import RunOptions, resolve_config
 from agents.factory import make_env
-from agents.run_dir import load_agent, make_eval_env, resolve_config
+from agents.loading import load_agent, make_eval_env
 from agents.training import TrainingFailed
 from agents.training import train as train_run
 
@@ -137,8 +138,8 @@ def crash_run(tmp_path, algo, *extra, timesteps=300, crash_at=150, name="run"):
     """Train like :func:`_run` through the library, crashing at ``crash_at`` env steps; returns the run dir."""
     fast = SAC_FAST if "sac" in algo else PPO_FAST
     overrides = [a for a in [*FAST, *fast, *extra] if "=" in a]
-    config = resolve_config(algo, WALL, overrides=overrides, n_timesteps=timesteps, eval_freq=100,
-                            checkpoint_freq=100)
+    config = resolve_config(algo, WALL, RunOptions(overrides=overrides, n_timesteps=timesteps, eval_freq=100,
+                                                   checkpoint_freq=100))
     run_dir = tmp_path / name
     with pytest.raises(TrainingFailed, match="simulated crash"):
         train_run(config, run_dir, extra_callbacks=[_Crash(crash_at)], command=["test"])

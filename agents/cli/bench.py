@@ -188,11 +188,11 @@ def training_rate(algo: str, n_envs: int, timesteps: int) -> float:
     Warm-up (SAC ``learning_starts``) is shortened to a tenth of the run so the
     figure is dominated by gradient steps, as in a real run.
     """
+    from agents.config_resolution import RunOptions, resolve_config
     from agents.factory import make_model, make_training_env
-    from agents.run_dir import resolve_config
 
-    cfg = resolve_config(algo, "constrained_envs/WallPolish-v0", n_timesteps=timesteps, n_envs=n_envs,
-                         vec_env="subproc" if n_envs > 1 else "dummy")
+    cfg = resolve_config(algo, "constrained_envs/WallPolish-v0", RunOptions(
+        n_timesteps=timesteps, n_envs=n_envs, vec_env="subproc" if n_envs > 1 else "dummy"))
     hyper = dict(cfg.hyperparameters)
     if "learning_starts" in hyper:
         hyper["learning_starts"] = timesteps // 10

@@ -24,7 +24,7 @@ of ``configs/scenarios``) sets ``env_kwargs.scenario`` (recorded in
 then draws one member uniformly at each reset. The evaluation env of the
 training run (``eval/evaluations.npz``) stays nominal unless
 ``--eval-scenario`` is given, so learning curves compare across runs with and
-without randomisation (see :mod:`agents.run_dir`).
+without randomisation (see :mod:`agents.config_resolution`).
 """
 
 from __future__ import annotations
@@ -33,9 +33,18 @@ import argparse
 import sys
 from pathlib import Path
 
+from agents.config_resolution import CHECKPOINT_FREQ_CAP, EVAL_FREQ_CAP, RunOptions, resolve_config
 from agents.factory import ALGOS, algo_class
-from agents.run_dir import MODEL_FILE, default_run_dir, load_config, resolve_config
+from agents.run_dir import MODEL_FILE, default_run_dir, load_config
 from agents.training import TrainingFailed, TrainResult, train
+
+#: The run options' defaults (shown in --help; an option not given keeps its default).
+DEFAULTS = RunOptions()
+#: Command-line option (argparse dest) -> RunOptions field.
+OPTION_FIELDS = {"config": "config", "overrides": "overrides", "seed": "seed", "timesteps": "n_timesteps",
+                 "n_envs": "n_envs", "eval_freq": "eval_freq", "eval_episodes": "n_eval_episodes",
+                 "checkpoint_freq": "checkpoint_freq", "torch_threads": "torch_threads", "vec_env": "vec_env",
+                 "scenario": "scenario", "eval_scenario": "eval_scenario"}
 
 
 def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
@@ -44,7 +53,7 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--env", required=True, help="env ID, e.g. constrained_envs/WallPolish-v0")
     p.add_argument("--config", help="zoo-format hyperparameter YAML (default configs/agents/<algo>.yaml)")
     p.add_argument("--timesteps", type=int, help="total env steps (overrides n_timesteps)")
-    p.add_argument("--seed", type=int, help="random seed (default 0)")
+    p.add_argument("--seed", type=int, help=f"random seed (default {DEFAULTS.seed})")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override a config key; YAML value, dotted keys nest (repeatable):\n"
                         "  --set policy_kwargs.net_arch=[64,64] --set env_kwargs.residual_scale=0.1")
@@ -58,12 +67,15 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--resume", action="store_true", help="continue from the newest intact checkpoint to the same total")
     p.add_argument("--overwrite", action="store_true", help="delete an existing run directory first")
     p.add_argument("--n-envs", type=int, help="parallel envs (overrides n_envs)")
-    p.add_argument("--vec-env", choices=("dummy", "subproc"), default="dummy", help="VecEnv class for n_envs > 1")
-    p.add_argument("--eval-freq", type=int, help="evaluate every N env steps (default min(5000, total))")
-    p.add_argument("--eval-episodes", type=int, default=1,
-                   help="episodes per evaluation (default 1: env and deterministic policy are deterministic)")
-    p.add_argument("--checkpoint-freq", type=int, help="checkpoint every N env steps (default min(10000, total))")
-    p.add_argument("--torch-threads", type=int, default=1, help="torch.set_num_threads (default 1, SPEC §7)")
+    p.add_argument("--vec-env", choices=("dummy", "subproc"),
+                   help=f"VecEnv class for n_envs > 1 (default {DEFAULTS.vec_env})")
+    p.add_argument("--eval-freq", type=int, help=f"evaluate every N env steps (default min({EVAL_FREQ_CAP}, total))")
+    p.add_argument("--eval-episodes", type=int, help=f"episodes per evaluation (default {DEFAULTS.n_eval_episodes}: "
+                                                     "env and deterministic policy are deterministic)")
+    p.add_argument("--checkpoint-freq", type=int,
+                   help=f"checkpoint every N env steps (default min({CHECKPOINT_FREQ_CAP}, total))")
+    p.add_argument("--torch-threads", type=int,
+                   help=f"torch.set_num_threads (default {DEFAULTS.torch_threads}, SPEC §7)")
     p.add_argument("--verbose", type=int, default=0, help="SB3 verbosity (1 prints the training tables)")
     p.add_argument("--no-progress-bar", action="store_true", help="disable the tqdm/rich progress bar")
     return p.parse_args(argv)
@@ -90,14 +102,8 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _train_new(args: argparse.Namespace, command: list[str]) -> TrainResult:
-    seed = 0 if args.seed is None else args.seed
-    config = resolve_config(
-        args.algo, args.env, config=args.config, overrides=args.overrides, seed=seed,
-        n_timesteps=args.timesteps, n_envs=args.n_envs, eval_freq=args.eval_freq,
-        n_eval_episodes=args.eval_episodes, checkpoint_freq=args.checkpoint_freq,
-        torch_threads=args.torch_threads, vec_env=args.vec_env, scenario=args.scenario,
-        eval_scenario=args.eval_scenario,
-    )
+    given = {field: getattr(args, dest) for dest, field in OPTION_FIELDS.items() if getattr(args, dest) is not None}
+    config = resolve_config(args.algo, args.env, RunOptions(**given))
     run_dir = args.run_dir or default_run_dir(config.algo, config.env_id, config.seed, args.runs_root)
     return train(config, run_dir, overwrite=args.overwrite, command=command, verbose=args.verbose,
                  progress_bar=not args.no_progress_bar)
@@ -109,7 +115,7 @@ def _resume(args: argparse.Namespace, command: list[str]) -> TrainResult:
         raise ValueError("--resume uses the run's config.yaml: --config, --set, --timesteps, --n-envs, --scenario, "
                          "--eval-scenario and --overwrite are not allowed with it")
     algo_class(args.algo)
-    run_dir = args.run_dir or default_run_dir(args.algo, args.env, 0 if args.seed is None else args.seed,
+    run_dir = args.run_dir or default_run_dir(args.algo, args.env, DEFAULTS.seed if args.seed is None else args.seed,
                                               args.runs_root)
     if not run_dir.is_dir():
         raise ValueError(f"nothing to resume: {run_dir} does not exist")

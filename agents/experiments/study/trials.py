@@ -77,17 +77,16 @@ def plan_trials(study: StudyConfig) -> list[Trial]:
 
 
 def trial_run_config(trial: Trial, study: StudyConfig):
-    """The :class:`agents.run_dir.RunConfig` of ``trial``: the agent's zoo config, the trial's prior,
+    """The :class:`agents.run_config.RunConfig` of ``trial``: the agent's zoo config, the trial's prior,
     budget and seed, the task's training scenario; checkpoints at every learning-curve point; SB3's
     own evaluation callback only at the start and the end (the learning curve replaces it)."""
-    from agents.run_dir import resolve_config
+    from agents.config_resolution import RunOptions, resolve_config
 
     overrides = [f"env_kwargs.prior={trial.prior}"] if trial.prior else []
-    return resolve_config(
-        trial.algo, trial.env_id, overrides=overrides, seed=trial.seed, n_timesteps=trial.timesteps,
-        eval_freq=trial.timesteps, checkpoint_freq=trial.curve_interval,
-        scenario=study.tasks[trial.task].train_scenarios,
-    )
+    return resolve_config(trial.algo, trial.env_id, RunOptions(
+        overrides=overrides, seed=trial.seed, n_timesteps=trial.timesteps, eval_freq=trial.timesteps,
+        checkpoint_freq=trial.curve_interval, scenario=study.tasks[trial.task].train_scenarios,
+    ))
 
 
 __all__ = ["SUBMIT_ORDER", "Trial", "family_name", "plan_trials", "trial_run_config"]

@@ -1,0 +1,72 @@
+"""What the SB3 classes say about themselves: constructor parameters and defaults, rollout size, versions.
+
+Read with :func:`inspect.signature`, so a config is checked against the SB3
+version installed (:func:`agents.factory.check_hyperparameters`) and a run
+records the defaults it did not set (``RunConfig.sb3_defaults``).
+"""
+
+from __future__ import annotations
+
+import inspect
+import math
+import sys
+from collections.abc import Collection, Mapping
+from typing import Any
+
+from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.on_policy_algorithm import OnPolicyAlgorithm
+
+
+def parameter_names(fn: Any) -> set[str]:
+    """Names of ``fn``'s parameters, ``*args`` and ``**kwargs`` left out."""
+    return {p.name for p in inspect.signature(fn).parameters.values()
+            if p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)}
+
+
+def rollout_size(cls: type[BaseAlgorithm], hyper: Mapping[str, Any], n_envs: int) -> int:
+    """Env steps per collect/train cycle: totals are rounded up to it so that resume is exact."""
+    defaults = {p.name: p.default for p in inspect.signature(cls.__init__).parameters.values()}
+    if issubclass(cls, OnPolicyAlgorithm):
+        return int(hyper.get("n_steps", defaults["n_steps"])) * n_envs
+    freq = hyper.get("train_freq", defaults.get("train_freq", 1))
+    return int(freq) * n_envs if isinstance(freq, int) else n_envs
+
+
+def round_up(n: int, chunk: int) -> int:
+    """``n`` rounded up to a multiple of ``chunk`` (a note on stderr when it changes)."""
+    rounded = int(math.ceil(n / chunk) * chunk)
+    if rounded != n:
+        print(f"note: n_timesteps {n} rounded up to {rounded} (a multiple of the rollout size {chunk})",
+              file=sys.stderr)
+    return rounded
+
+
+def constructor_defaults(cls: type[BaseAlgorithm], hyper: Mapping[str, Any], reserved: Collection[str]
+                         ) -> dict[str, Any]:
+    """The plain (YAML-able) constructor defaults ``hyper`` does not set, ``reserved`` keys left out.
+
+    ``device`` is recorded as ``cpu``, what :func:`agents.factory.make_model` passes.
+    """
+    out = {}
+    for p in inspect.signature(cls.__init__).parameters.values():
+        if p.name in hyper or p.name in reserved or p.default is inspect.Parameter.empty:
+            continue
+        if p.default is None or isinstance(p.default, (bool, int, float, str)):
+            out[p.name] = p.default
+    if "device" in out:
+        out["device"] = "cpu"
+    return out
+
+
+def library_versions() -> dict[str, str]:
+    """Versions of Python and of the libraries a run depends on."""
+    import gymnasium  # noqa: PLC0415
+    import numpy  # noqa: PLC0415
+    import stable_baselines3  # noqa: PLC0415
+    import torch  # noqa: PLC0415
+
+    return {"python": sys.version.split()[0], "stable_baselines3": str(stable_baselines3.__version__),
+            "torch": str(torch.__version__), "gymnasium": str(gymnasium.__version__), "numpy": str(numpy.__version__)}
+
+
+__all__ = ["constructor_defaults", "library_versions", "parameter_names", "rollout_size", "round_up"]
