@@ -13,30 +13,12 @@ from types import SimpleNamespace
 import pytest
 
 from agents.experiments.reproduction import paper_claims as paper_claims_module
+from agents.experiments.reproduction import rules
 from agents.experiments.reproduction.claims import SIM_TITLES, Claim, Measured, ResultIndex, judge, judge_all
 from agents.experiments.reproduction.figures import figures
 from agents.experiments.reproduction.paper_claims import paper_claims
 from agents.experiments.reproduction.report import DOCUMENTED_CHOICES, write_csv, write_report
-from agents.experiments.reproduction.rules import (
-    NA,
-    NOT,
-    PART,
-    REP,
-    RULE_KINDS,
-    AllLower,
-    Below,
-    CollidesAt,
-    Converge,
-    ConvergesBy,
-    DoesNotComplete,
-    Factor,
-    NeverCollides,
-    Ordering,
-    RatioAtLeast,
-    Toward,
-    gap,
-    overall,
-)
+from agents.experiments.reproduction.rules import NA, NOT, PART, REP, RULE_KINDS, gap, overall
 from agents.experiments.reproduction.runs import IDENTIFIED_FOLLOW_UPS, SIMS, Run, experiment_runs
 from agents.experiments.reproduction.simulation import RunResult, execute, simulate
 from constrained_envs.metrics import METRIC_COLUMNS
@@ -63,7 +45,8 @@ def test_short_circle_experiment_writes_row_and_figure(tmp_path: Path) -> None:
     assert all(title in report for title in SIM_TITLES.values())
     # generated sections: every documented choice, the description of each rule the claims use, and no other
     assert all(f"* {choice}" in report for choice in DOCUMENTED_CHOICES)
-    assert Below.DESCRIPTION in report and Factor.DESCRIPTION in report and Converge.DESCRIPTION not in report
+    assert rules.Below.DESCRIPTION in report and rules.Factor.DESCRIPTION in report
+    assert rules.Converge.DESCRIPTION not in report
 
 
 def test_reproduction_rejects_unknown_simulation_and_pybullet_delayed_force() -> None:
@@ -92,34 +75,32 @@ def test_overall_verdict_from_ideal_rk4_and_pybullet(rk4, pybullet, expected) ->
     assert overall({"ideal_rk4": rk4, "ideal_euler": NOT, "pybullet": pybullet}) == expected
 
 
-@pytest.mark.parametrize("rule, value, expected", [
-    (Factor(2.0), 3.9, REP), (Factor(2.0), 0.5, PART), (Factor(2.0), 10.1, NOT), (Factor(2.0), 0.0, NOT),
-    (Factor(2.0), None, NOT), (Factor(2.0), math.nan, NOT),
-    (Ordering(), [3.0, 2.0, 1.0], REP), (Ordering(), [3.0, 3.0, 1.0], NOT), (Ordering(), [3.0, None], NOT),
-    (Below(0.01, "δ"), 0.01, REP), (Below(0.01, "δ"), 0.05, PART), (Below(0.01, "δ"), 0.2, NOT),
-    (RatioAtLeast(100), 100.0, REP), (RatioAtLeast(100), 10.0, PART), (RatioAtLeast(100), 9.9, NOT),
-    (AllLower(), [True, True], REP), (AllLower(), [True, False], PART), (AllLower(), [False], NOT),
-    (AllLower(), None, NA),
-    (Toward("m", 7.0), (8.0, 7.5), REP), (Toward("m", 7.0), (8.0, 5.0), NOT), (Toward("m", 7.0), None, NOT),
-    (NeverCollides(), 0.0, REP), (NeverCollides(), 3.0, NOT), (NeverCollides(), None, NOT),
-    (CollidesAt(0.1), 0.19, REP), (CollidesAt(0.1), 0.005, PART), (CollidesAt(0.1), None, NOT),
-    (DoesNotComplete(), False, REP), (DoesNotComplete(), True, NOT),
+@pytest.mark.parametrize("rule, cases", [
+    (rules.Factor(2.0), [(3.9, REP), (0.5, PART), (10.1, NOT), (0.0, NOT), (None, NOT), (math.nan, NOT)]),
+    (rules.Ordering(), [([3.0, 2.0, 1.0], REP), ([3.0, 3.0, 1.0], NOT), ([3.0, None], NOT)]),
+    (rules.Below(0.01, "δ"), [(0.01, REP), (0.05, PART), (0.2, NOT), (None, NOT)]),
+    (rules.RatioAtLeast(100), [(100.0, REP), (10.0, PART), (9.9, NOT)]),
+    (rules.AllLower(), [([True, True], REP), ([True, False], PART), ([False], NOT), (None, NA)]),
+    (rules.Toward("m", 7.0), [((8.0, 7.5), REP), ((8.0, 5.0), NOT), (None, NOT)]),
+    (rules.NeverCollides(), [(0.0, REP), (3.0, NOT), (None, NOT)]),
+    (rules.CollidesAt(0.1), [(0.19, REP), (0.005, PART), (None, NOT)]),
+    (rules.DoesNotComplete(), [(False, REP), (True, NOT)]),
 ])
-def test_verdict_rules(rule, value, expected) -> None:
-    assert rule.verdict(value) == expected
+def test_verdict_rules(rule, cases) -> None:
+    assert [rule.verdict(value) for value, _ in cases] == [expected for _, expected in cases]
 
 
 def test_converge_counts_only_the_estimates_that_moved() -> None:
     d = {"theta_err_start": [1.0, 1.0, 2.0], "theta_hat_start": [0.0, 0.0, 0.0]}
-    assert Converge().verdict({**d, "theta_err_end": [0.4, 0.5, 2.0], "theta_hat_end": [1.0, 1.0, 0.0]}) == REP
-    assert Converge().verdict({**d, "theta_err_end": [0.4, 0.9, 2.0], "theta_hat_end": [1.0, 1.0, 0.0]}) == PART
-    assert Converge().verdict({**d, "theta_err_end": [1.4, 0.9, 2.0], "theta_hat_end": [1.0, 1.0, 0.0]}) == NOT
-    assert Converge().verdict({**d, "theta_err_end": [1.0, 1.0, 2.0], "theta_hat_end": [0.0, 0.0, 0.0]}) == NOT
-    assert Converge().verdict(None) == NOT
+    assert rules.Converge().verdict({**d, "theta_err_end": [0.4, 0.5, 2.0], "theta_hat_end": [1.0, 1.0, 0.0]}) == REP
+    assert rules.Converge().verdict({**d, "theta_err_end": [0.4, 0.9, 2.0], "theta_hat_end": [1.0, 1.0, 0.0]}) == PART
+    assert rules.Converge().verdict({**d, "theta_err_end": [1.4, 0.9, 2.0], "theta_hat_end": [1.0, 1.0, 0.0]}) == NOT
+    assert rules.Converge().verdict({**d, "theta_err_end": [1.0, 1.0, 2.0], "theta_hat_end": [0.0, 0.0, 0.0]}) == NOT
+    assert rules.Converge().verdict(None) == NOT
 
 
 def test_converges_by_judges_at_its_time_then_the_final_values() -> None:
-    rule = ConvergesBy(3.0, 0.05, 20.0)
+    rule = rules.ConvergesBy(3.0, 0.05, 20.0)
     assert rule.label == "converge (3 s, 5 %)"
     d = {"dz0": 0.2, "dz_3s": 0.009, "df_3s": 0.9, "dz_final": 0.0, "df_final": 0.0}
     assert rule.verdict(d) == REP
@@ -135,7 +116,7 @@ def _result(label: str, sim: str, completed: bool = True, **derived) -> RunResul
 
 def _claim(**kw) -> Claim:
     return Claim(**{"experiment": "FreeMotion", "reads": ("a",), "statement": "s", "paper": "p",
-                    "rule": Below(1.0, "1"), "reason": "why", "measure": lambda runs: Measured(
+                    "rule": rules.Below(1.0, "1"), "reason": "why", "measure": lambda runs: Measured(
                         runs[0].derived["x"] if runs[0] else None, "text"), **kw})
 
 
@@ -191,11 +172,11 @@ def test_claims_read_their_numbers_from_the_task_and_gain_files(monkeypatch) -> 
         claims = paper_claims()
     finally:
         paper_claims.cache_clear()
-    m2 = [c for c in claims if isinstance(c.rule, Toward)]
+    m2 = [c for c in claims if isinstance(c.rule, rules.Toward)]
     assert m2 and all(c.rule.true == 8.0 and "8.0 kg" in c.statement for c in m2)
-    assert all(c.rule.force_scale == 30.0 for c in claims if isinstance(c.rule, ConvergesBy))
+    assert all(c.rule.force_scale == 30.0 for c in claims if isinstance(c.rule, rules.ConvergesBy))
     rate = [c for c in claims if "exponential convergence" in c.statement]
-    assert rate[0].rule == Factor(3.0) and rate[0].paper == "rate κ = 3 /s"
+    assert rate[0].rule == rules.Factor(3.0) and rate[0].paper == "rate κ = 3 /s"
 
 
 def test_cli_only_help_lists_the_experiments() -> None:

@@ -144,13 +144,5 @@ def metric_of(run: RunResult | None, key: str) -> Any:
     return run.row[key] if run is not None else None
 
 
-def derived_number(key: str, spec: str = ".3g", unit: str = "") -> Measure:
-    """Measure: the derived number ``key`` of the first run, formatted."""
-    def measure(runs: Sequence[RunResult | None]) -> Measured:
-        v = derived_of(runs[0], key)
-        return Measured(v, fmt(v, spec, unit))
-    return measure
-
-
-__all__ = ["SIM_TITLES", "Claim", "ClaimVerdict", "Measure", "Measured", "ResultIndex", "derived_number",
-           "derived_of", "fmt", "judge", "judge_all", "metric_of", "signed"]
+__all__ = ["SIM_TITLES", "Claim", "ClaimVerdict", "Measure", "Measured", "ResultIndex", "derived_of", "fmt", "judge",
+           "judge_all", "metric_of", "signed"]

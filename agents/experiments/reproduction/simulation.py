@@ -81,10 +81,6 @@ class _Recorder:
         self.inner = inner
         self.rows: list[dict[str, float]] = []
 
-    @property
-    def gains(self) -> Any:
-        return getattr(self.inner, "gains", None)
-
     def reset(self, context: Any) -> None:
         self.rows = []
         self.inner.reset(context)
