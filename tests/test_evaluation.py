@@ -391,7 +391,7 @@ def test_main_job_works_in_a_fresh_folder_and_checks_itself_against_the_committe
     # a changed committed cell is found and named
     import pandas as pd
 
-    from agents.experiments.reproduction_check import compare_folders
+    from agents.experiments.committed_check import compare_folders
 
     csv = committed / "episodes.csv"
     df = pd.read_csv(csv, dtype=str, keep_default_na=False)

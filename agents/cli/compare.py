@@ -317,7 +317,7 @@ def main(argv: list[str] | None = None) -> int:
     summary = write_summary(out, title="Comparison of baselines and agents", errors=errors, notes=notes)
     pngs = plot_all(out)
     print(f"done in {time.perf_counter() - t0:.0f} s: {out / EPISODES_CSV}, {summary}, {len(pngs)} plots")
-    from agents.experiments.reproduction_check import report_reproduction, update_committed
+    from agents.experiments.committed_check import report_reproduction, update_committed
 
     report_reproduction(out, args.committed, REPORT_FILES,
                         keys={EPISODES_CSV: ("policy", "task", "seed", "episode", "scenario"),

@@ -49,7 +49,7 @@ def build_parser() -> argparse.ArgumentParser:
 @exits_on_bad_input
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    from agents.experiments.reproduction_check import report_reproduction, update_committed
+    from agents.experiments.committed_check import report_reproduction, update_committed
     from agents.experiments.study.build import make_report
     from agents.experiments.study.config import load_study
 
