@@ -14,8 +14,11 @@ not run on a task without one. Writes ``<out>/episodes.csv``
 ``skipped.csv`` when a baseline cannot serve a task (or a scenario is not run), and with ``--traces``
 one ``traces/*.npz`` per episode; ``--out`` is relative to the current
 directory. Rerunning the same command resumes: finished episodes are not
-re-run. Bad input exits with status 2 and one line ``error: ...`` before
-anything is written; status 1 when some episodes failed (the others are kept).
+re-run. ``--committed DIR`` compares the report files with a committed
+folder at the end (file by file, ``<out>/reproduction.md``);
+``--update-committed`` then copies them over it. Bad input exits with status 2
+and one line ``error: ...`` before anything is written; status 1 when some
+episodes failed (the others are kept).
 """
 
 from __future__ import annotations
@@ -55,6 +58,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="scenario or suite names (a suite expands to its members; default nominal); "
                         + known_scenarios())
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    p.add_argument("--committed", type=Path,
+                   help="a committed result folder this run should reproduce: say, file by file, whether it does")
+    p.add_argument("--update-committed", action="store_true", help="copy the report files over --committed")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     return p
 
@@ -79,9 +85,17 @@ def prepare(args: argparse.Namespace):
     return jobs, not_run
 
 
+#: The report files of an evaluation folder (what a committed folder holds; traces and the store are not).
+REPORT_FILES = ("episodes.csv", "skipped.csv", "summary.md", "*.png")
+
+
 @exits_on_bad_input
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    if args.committed is not None and args.out.resolve() == args.committed.resolve():
+        raise ValueError(f"--out {args.out} is the committed folder: work elsewhere and use --update-committed")
+    if args.update_committed and args.committed is None:
+        raise ValueError("--update-committed needs --committed DIR")
     jobs, not_run = prepare(args)  # a ValueError here: status 2, nothing written
     try:
         report = run_jobs(jobs, args.out, workers=args.workers, progress=not args.no_progress, not_run=not_run)
@@ -111,6 +125,16 @@ def main(argv: list[str] | None = None) -> int:
         print(f"FAILED {e['policy']} {e['task']} {e['scenario']} seed {e['seed']} episode {e['episode']}: "
               f"{e['error']}",
               file=sys.stderr)
+    if args.committed is not None:
+        from agents.experiments.committed_check import report_reproduction, update_committed
+
+        report_reproduction(args.out, args.committed, REPORT_FILES,
+                            keys={EPISODES_CSV: ("policy", "task", "seed", "episode", "scenario"),
+                                  "skipped.csv": ("policy", "task", "scenario")},
+                            ignore_columns=("wall_clock_s",))
+        if args.update_committed:
+            copied = update_committed(args.out, args.committed, REPORT_FILES)
+            print(f"updated {len(copied)} file(s) in {args.committed}")
     return 1 if report.errors else 0
 
 
