@@ -1,5 +1,10 @@
-"""Numpy-only model of the planar 2-link arm: parameters, kinematics, dynamics,
-regressor and constraint geometry (SPEC §1–§2). Imports no simulator."""
+"""Model of the planar 2-link arm: parameters, kinematics, dynamics, regressor and
+constraint geometry (SPEC §1–§2), numpy and plain floats only (imports no simulator).
+
+:mod:`~constrained_envs.model.planar` holds the plain-float hot-path functions
+(kinematics, regressor, fused constraint geometry) that the env's loop and
+every controller share; the numpy functions exported here serve batch and
+one-off use and are built from, or checked against, them."""
 
 from constrained_envs.model.constraints import (
     CircleConstraint,

@@ -50,12 +50,21 @@ class Constraint(ABC):
         return np.array([self.surface_value(p) for p in points])
 
     @abstractmethod
-    def gradient(self, p: np.ndarray) -> np.ndarray:
-        """Unit gradient ∇φ(p) (2,): the outward normal pointing from the robot into the surface."""
+    def normal_at(self, x: float, z: float) -> tuple[float, float]:
+        """Unit gradient ∇φ at the point ``(x, z)`` (m) as two floats: the outward normal
+        pointing from the robot into the surface (the hot-path form of :meth:`gradient`)."""
 
     @abstractmethod
+    def hessian_at(self, x: float, z: float) -> tuple[float, float, float, float]:
+        """Second derivative ∇²φ at ``(x, z)`` (1/m) as four floats, row-major."""
+
+    def gradient(self, p: np.ndarray) -> np.ndarray:
+        """Unit gradient ∇φ(p) (2,), :meth:`normal_at` as an array."""
+        return np.array(self.normal_at(float(p[0]), float(p[1])))
+
     def hessian(self, p: np.ndarray) -> np.ndarray:
-        """Second derivative ∇²φ(p) (2×2, 1/m)."""
+        """Second derivative ∇²φ(p) (2×2, 1/m), :meth:`hessian_at` as an array."""
+        return np.array(self.hessian_at(float(p[0]), float(p[1]))).reshape(2, 2)
 
     # --- joint-space quantities -------------------------------------------------
     def phi(self, params: ArmParams, q: np.ndarray) -> float:
@@ -149,11 +158,11 @@ class PlaneConstraint(Constraint):
     def surface_values(self, points: np.ndarray) -> np.ndarray:
         return points @ np.asarray(self.normal, dtype=float) - self.distance
 
-    def gradient(self, p: np.ndarray) -> np.ndarray:
-        return np.array(self.normal, dtype=float)
+    def normal_at(self, x: float, z: float) -> tuple[float, float]:
+        return float(self.normal[0]), float(self.normal[1])
 
-    def hessian(self, p: np.ndarray) -> np.ndarray:
-        return np.zeros((2, 2))
+    def hessian_at(self, x: float, z: float) -> tuple[float, float, float, float]:
+        return 0.0, 0.0, 0.0, 0.0
 
 
 @dataclass(frozen=True)
@@ -176,11 +185,13 @@ class CircleConstraint(Constraint):
     def surface_values(self, points: np.ndarray) -> np.ndarray:
         return self.radius - np.hypot(points[:, 0], points[:, 1])
 
-    def gradient(self, p: np.ndarray) -> np.ndarray:
-        rho = math.hypot(float(p[0]), float(p[1]))
-        return -np.asarray(p, dtype=float) / rho
+    def normal_at(self, x: float, z: float) -> tuple[float, float]:
+        rho = math.hypot(x, z)
+        return -x / rho, -z / rho
 
-    def hessian(self, p: np.ndarray) -> np.ndarray:
-        p = np.asarray(p, dtype=float)
-        rho = math.hypot(p[0], p[1])
-        return -(np.eye(2) / rho - np.outer(p, p) / rho**3)
+    def hessian_at(self, x: float, z: float) -> tuple[float, float, float, float]:
+        # −(I/ρ − p pᵀ/ρ³), entry by entry
+        rho = math.hypot(x, z)
+        r3 = rho**3
+        off = -(0.0 / rho - x * z / r3)
+        return -(1.0 / rho - x * x / r3), off, off, -(1.0 / rho - z * z / r3)

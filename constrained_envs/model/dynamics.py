@@ -16,6 +16,7 @@ import math
 import numpy as np
 
 from constrained_envs.model.params import ArmParams
+from constrained_envs.model.planar import regressor_entries
 
 
 def mass_matrix(params: ArmParams, q: np.ndarray) -> np.ndarray:
@@ -51,21 +52,16 @@ def regressor(
     """Regressor ``Y(q, dq, v, a)`` (2×7) with ``Y θ = H a + C(q, dq) v + G + B0 v``.
 
     Columns follow :data:`~constrained_envs.model.params.THETA_NAMES`; ``g`` is
-    the gravity of the motion plane (m/s²).
+    the gravity of the motion plane (m/s²). The entries are those of
+    :func:`~constrained_envs.model.planar.regressor_entries` (the controllers' plain-float regressor).
     """
     q1, q2 = float(q[0]), float(q[1])
     dq1, dq2 = float(dq[0]), float(dq[1])
     v1, v2 = float(v[0]), float(v[1])
     a1, a2 = float(a[0]), float(a[1])
-    c1, c2, s2 = math.cos(q1), math.cos(q2), math.sin(q2)
-    c12 = math.cos(q1 + q2)
-    return np.array(
-        [
-            [a1, a1 + a2, c2 * (2.0 * a1 + a2) - s2 * (dq2 * v1 + (dq1 + dq2) * v2),
-             g * c1, g * c12, v1, 0.0],
-            [0.0, a1 + a2, c2 * a1 + s2 * dq1 * v1, 0.0, g * c12, 0.0, v2],
-        ]
-    )
+    a12, y13, y23 = regressor_entries(math.cos(q2), math.sin(q2), dq1, dq2, v1, v2, a1, a2)
+    gc12 = g * math.cos(q1 + q2)
+    return np.array([[a1, a12, y13, g * math.cos(q1), gc12, v1, 0.0], [0.0, a12, y23, 0.0, gc12, 0.0, v2]])
 
 
 def inverse_dynamics(

@@ -3,8 +3,9 @@
 Frame: the motion plane with joint 1 at the origin, first axis ``x``
 (horizontal), second axis ``z`` (up, against gravity). ``q1`` is measured from
 the x-axis, ``q2`` relative to link 1, both in rad, counter-clockwise positive.
-Positions in m, velocities in m/s. Code written with plain floats: for 2×2
-algebra they are several times faster than small numpy arrays (SPEC §6).
+Positions in m, velocities in m/s. The single-point functions are the
+plain-float ones of :mod:`~constrained_envs.model.planar` as arrays; the
+``*_batch`` functions vectorise the same formulas over rows.
 """
 
 from __future__ import annotations
@@ -14,42 +15,24 @@ import math
 import numpy as np
 
 from constrained_envs.model.params import ArmParams
+from constrained_envs.model.planar import tool_kinematics, tool_point
 
 
 def tool_position(params: ArmParams, q: np.ndarray) -> np.ndarray:
     """Tool-centre position ``p = (x, z)`` (m) in the motion plane."""
-    q1, q2 = float(q[0]), float(q[1])
-    q12 = q1 + q2
-    return np.array(
-        [
-            params.l1 * math.cos(q1) + params.l2 * math.cos(q12),
-            params.l1 * math.sin(q1) + params.l2 * math.sin(q12),
-        ]
-    )
+    return np.array(tool_point(params.l1, params.l2, float(q[0]), float(q[1])))
 
 
 def jacobian(params: ArmParams, q: np.ndarray) -> np.ndarray:
     """Tool Jacobian ``J_x = ∂p/∂q`` (2×2, m/rad)."""
-    q1, q2 = float(q[0]), float(q[1])
-    s1, c1 = math.sin(q1), math.cos(q1)
-    s12, c12 = math.sin(q1 + q2), math.cos(q1 + q2)
-    l1, l2 = params.l1, params.l2
-    return np.array([[-l1 * s1 - l2 * s12, -l2 * s12], [l1 * c1 + l2 * c12, l2 * c12]])
+    k = tool_kinematics(params.l1, params.l2, float(q[0]), float(q[1]), 0.0, 0.0)
+    return np.array(k[2:6]).reshape(2, 2)
 
 
 def jacobian_dot(params: ArmParams, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
     """Time derivative ``dJ_x/dt`` (2×2, m/(rad s)) along the motion ``dq``."""
-    q1, q2 = float(q[0]), float(q[1])
-    w1, w12 = float(dq[0]), float(dq[0] + dq[1])
-    s1, c1 = math.sin(q1), math.cos(q1)
-    s12, c12 = math.sin(q1 + q2), math.cos(q1 + q2)
-    l1, l2 = params.l1, params.l2
-    return np.array(
-        [
-            [-l1 * c1 * w1 - l2 * c12 * w12, -l2 * c12 * w12],
-            [-l1 * s1 * w1 - l2 * s12 * w12, -l2 * s12 * w12],
-        ]
-    )
+    k = tool_kinematics(params.l1, params.l2, float(q[0]), float(q[1]), float(dq[0]), float(dq[1]))
+    return np.array(k[6:10]).reshape(2, 2)
 
 
 def tool_velocity(params: ArmParams, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
