@@ -104,18 +104,9 @@ def check_normalize(normalize: bool | Mapping[str, Any]) -> dict[str, Any] | Non
 
 
 def make_env(env_id: str, **env_kwargs: Any) -> gym.Env:
-    """``gym.make(env_id, **env_kwargs)`` with a ``TimeLimit`` matching the env's own duration.
-
-    Our envs truncate themselves at ``duration · control_hz`` steps; the
-    registered limit is the default duration, so overriding ``duration`` or
-    ``control_hz`` re-makes the env with the matching ``max_episode_steps``.
-    """
-    env = gym.make(env_id, **env_kwargs)
-    own = getattr(env.unwrapped, "max_steps", None)
-    if own is not None and env.spec is not None and env.spec.max_episode_steps != own:
-        env.close()
-        env = gym.make(env_id, max_episode_steps=own, **env_kwargs)
-    return env
+    """``gym.make(env_id, **env_kwargs)``: our envs end their episodes themselves at the task's
+    duration (``env.unwrapped.max_steps``), so no ``TimeLimit`` needs matching."""
+    return gym.make(env_id, **env_kwargs)
 
 
 def check_env_id(env_id: str) -> None:

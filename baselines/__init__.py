@@ -1,7 +1,10 @@
 """The papers' analytical controllers as baselines (SPEC §3).
 
 Importing this package registers every controller; build one with
-:func:`make_controller` by name (``controller_names()`` lists them).
+:func:`make_controller` by name (``controller_names()`` lists them). The
+package is the provider of the entry-point group ``constrained_envs.controllers``
+(``pyproject.toml``) through which the env resolves ``prior="name"``
+(:mod:`constrained_envs.controllers`) without importing it.
 """
 
 from baselines import (  # noqa: F401  (imported for registration)

@@ -10,103 +10,19 @@
 fixed over the episode. Joint space, angles in rad, torques in N m;
 ``Δq = q − q_d``. Every baseline of this package returns its torque unclipped:
 the environment applies ``context.torque_limit``.
-
-This module also holds the small helpers shared by the adaptive baselines
-(``slotine_li``, ``parra_vega_free``, ...): the gain types of every ``Gains``
-schema and the regressor of SPEC §1 written with plain floats, which for 2-DOF algebra is several
-times faster than small numpy arrays (SPEC §6).
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
-from typing import Any
 
 import numpy as np
 
 from baselines.base import BaseController, register
+from baselines.common import gain_vector
 from constrained_envs.interfaces import ControllerContext, Measurement, Reference
-from constrained_envs.schema import Bool, StrictModel, real, vector
-
-# ---------------------------------------------------------------------------
-# gain types (the fields of every Gains schema of this package)
-# ---------------------------------------------------------------------------
-#: Largest gain of any kind accepted: far above every tuned value (computed torque's K_P is 60000).
-MAX_GAIN = 1e7
-
-
-def gain(unit: str = "", zero: bool = False) -> Any:
-    """A finite scalar gain in ``(0, MAX_GAIN]`` (``[0, MAX_GAIN]`` with ``zero``)."""
-    return real(0.0, MAX_GAIN, low_open=not zero, unit=unit)
-
-
-def gain_vector(n: int = 2, unit: str = "", zero: bool = False) -> Any:
-    """A diagonal gain: ``n`` entries in ``(0, MAX_GAIN]`` (``[0, ...]`` with ``zero``), or one for all."""
-    return vector(n, 0.0, MAX_GAIN, low_open=not zero, unit=unit)
-
-
-#: θ̂(0): ``None`` (start at the estimated model) or 7 finite base parameters (θ1..θ5, b1, b2).
-InitialTheta = vector(7, -1e6, 1e6, broadcast=False, nullable=True)
-
-
-def initial_estimate(gains: object, context: ControllerContext) -> list[float]:
-    """θ̂(t0): ``gains.initial_theta`` when given (e.g. an identification run's estimate,
-    seed 000 Remark 3), else the estimated model's ``context.model.theta()``."""
-    given = getattr(gains, "initial_theta", None)
-    return list(given) if given is not None else [float(x) for x in context.model.theta()]
-
-
-# ---------------------------------------------------------------------------
-# plain-float regressor (SPEC §1)
-# ---------------------------------------------------------------------------
-# Y(q, dq, v, a) (2×7), columns THETA_NAMES = (θ1..θ5, b1, b2):
-#   row 1: [a1, a1+a2, c2(2a1+a2) − s2(dq2 v1 + (dq1+dq2) v2), g c1, g c12, v1, 0]
-#   row 2: [0,  a1+a2, c2 a1 + s2 dq1 v1,                       0,    g c12, 0,  v2]
-# Only four entries depend on (v, a) beyond v, a themselves: a1+a2, y13, y23,
-# and the gravity entries g c1, g c12 depend on q only.
-
-
-def y_entries(
-    c2: float, s2: float, dq1: float, dq2: float, v1: float, v2: float, a1: float, a2: float
-) -> tuple[float, float, float]:
-    """The (v, a)-dependent entries ``(a1 + a2, y13, y23)`` of ``Y(q, dq, v, a)`` (SPEC §1)."""
-    a12 = a1 + a2
-    return (
-        a12,
-        c2 * (a1 + a12) - s2 * (dq2 * v1 + (dq1 + dq2) * v2),
-        c2 * a1 + s2 * dq1 * v1,
-    )
-
-
-def y_theta(
-    th: Sequence[float],
-    gc1: float,
-    gc12: float,
-    c2: float,
-    s2: float,
-    dq1: float,
-    dq2: float,
-    v1: float,
-    v2: float,
-    a1: float,
-    a2: float,
-) -> tuple[float, float]:
-    """``Y(q, dq, v, a) θ = H a + C(q, dq) v + G + B0 v`` (N m) with precomputed trig.
-
-    ``gc1 = g cos q1`` and ``gc12 = g cos(q1 + q2)`` carry the gravity columns
-    (pass 0 for both to drop them).
-    """
-    a12, y13, y23 = y_entries(c2, s2, dq1, dq2, v1, v2, a1, a2)
-    return (
-        th[0] * a1 + th[1] * a12 + th[2] * y13 + th[3] * gc1 + th[4] * gc12 + th[5] * v1,
-        th[1] * a12 + th[2] * y23 + th[4] * gc12 + th[6] * v2,
-    )
-
-
-# ---------------------------------------------------------------------------
-# controllers
-# ---------------------------------------------------------------------------
+from constrained_envs.model.planar import regressor_entries, regressor_times
+from constrained_envs.schema import Bool, StrictModel
 
 
 class JointErrorController(BaseController):
@@ -155,10 +71,10 @@ class PD(JointErrorController):
         self._called = False
 
     def torque(self, measurement: Measurement, reference: Reference) -> np.ndarray:
-        q, dq, qd, dqd = measurement.q, measurement.dq, reference.q, reference.dq
-        q1, q2 = float(q[0]), float(q[1])
-        e1, e2 = q1 - float(qd[0]), q2 - float(qd[1])
-        de1, de2 = float(dq[0]) - float(dqd[0]), float(dq[1]) - float(dqd[1])
+        m, r = measurement, reference
+        q1, q2 = m.q1, m.q2
+        e1, e2 = q1 - r.q1, q2 - r.q2
+        de1, de2 = m.dq1 - r.dq1, m.dq2 - r.dq2
         u1 = -self._kp1 * e1 - self._kd1 * de1  # SPEC §3.1
         u2 = -self._kp2 * e2 - self._kd2 * de2
         if self._g5 != 0.0 or self._g4 != 0.0:  # + Ĝ(q), SPEC §1
@@ -198,17 +114,14 @@ class PDFeedForward(JointErrorController):
         self._called = False
 
     def torque(self, measurement: Measurement, reference: Reference) -> np.ndarray:
-        q, dq = measurement.q, measurement.dq
-        q1, q2, dq1, dq2 = float(q[0]), float(q[1]), float(dq[0]), float(dq[1])
-        vd1, vd2 = float(reference.dq[0]), float(reference.dq[1])
-        ad1, ad2 = float(reference.ddq[0]), float(reference.ddq[1])
-        e1, e2 = q1 - float(reference.q[0]), q2 - float(reference.q[1])
+        m, r = measurement, reference
+        q1, q2, dq1, dq2 = m.q1, m.q2, m.dq1, m.dq2
+        vd1, vd2, ad1, ad2 = r.dq1, r.dq2, r.ddq1, r.ddq2
+        e1, e2 = q1 - r.q1, q2 - r.q2
         de1, de2 = dq1 - vd1, dq2 - vd2
         g = self._g
-        ff1, ff2 = y_theta(  # Y(q, dq, dq_d, ddq_d) θ̂, SPEC §3.1
-            self._th, g * math.cos(q1), g * math.cos(q1 + q2), math.cos(q2), math.sin(q2),
-            dq1, dq2, vd1, vd2, ad1, ad2,
-        )
+        y = regressor_entries(math.cos(q2), math.sin(q2), dq1, dq2, vd1, vd2, ad1, ad2)
+        ff1, ff2 = regressor_times(y, g * math.cos(q1), g * math.cos(q1 + q2), vd1, vd2, ad1, self._th)  # SPEC §3.1
         self._e = (e1, e2, de1, de2)
         self._called = True
         return np.array(
@@ -249,17 +162,15 @@ class ComputedTorque(JointErrorController):
         self._called = False
 
     def torque(self, measurement: Measurement, reference: Reference) -> np.ndarray:
-        q, dq = measurement.q, measurement.dq
-        q1, q2, dq1, dq2 = float(q[0]), float(q[1]), float(dq[0]), float(dq[1])
-        e1, e2 = q1 - float(reference.q[0]), q2 - float(reference.q[1])
-        de1, de2 = dq1 - float(reference.dq[0]), dq2 - float(reference.dq[1])
-        a1 = float(reference.ddq[0]) - self._kv1 * de1 - self._kp1 * e1  # seed 000 §6
-        a2 = float(reference.ddq[1]) - self._kv2 * de2 - self._kp2 * e2
+        m, r = measurement, reference
+        q1, q2, dq1, dq2 = m.q1, m.q2, m.dq1, m.dq2
+        e1, e2 = q1 - r.q1, q2 - r.q2
+        de1, de2 = dq1 - r.dq1, dq2 - r.dq2
+        a1 = r.ddq1 - self._kv1 * de1 - self._kp1 * e1  # seed 000 §6
+        a2 = r.ddq2 - self._kv2 * de2 - self._kp2 * e2
         g = self._g
-        u1, u2 = y_theta(  # Y(q, dq, dq, a) θ̂, SPEC §3.1
-            self._th, g * math.cos(q1), g * math.cos(q1 + q2), math.cos(q2), math.sin(q2),
-            dq1, dq2, dq1, dq2, a1, a2,
-        )
+        y = regressor_entries(math.cos(q2), math.sin(q2), dq1, dq2, dq1, dq2, a1, a2)
+        u1, u2 = regressor_times(y, g * math.cos(q1), g * math.cos(q1 + q2), dq1, dq2, a1, self._th)  # SPEC §3.1
         self._e = (e1, e2, de1, de2)
         self._called = True
         return np.array((u1, u2))

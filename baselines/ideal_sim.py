@@ -86,6 +86,7 @@ from constrained_envs.model.constraints import Constraint
 from constrained_envs.model.dynamics import inverse_dynamics, mass_matrix
 from constrained_envs.model.kinematics import tool_position
 from constrained_envs.model.params import ArmParams
+from constrained_envs.sensing import DelayLine
 
 #: Keys of the arrays returned by :func:`simulate_ideal` (besides ``signals``).
 TRACE_KEYS = (
@@ -103,7 +104,8 @@ class DelayedForce:
     measurement ``steps`` calls earlier (the first measurement is held until
     then), with the current time and joint state. Models a sampled force
     sensor, as in PyBullet where the contact force read at step k was solved in
-    step k − 1 (SPEC §3.4).
+    step k − 1 (SPEC §3.4); the delay is the env's sensor delay line
+    (:class:`constrained_envs.sensing.DelayLine`).
     """
 
     def __init__(self, inner: Controller, steps: int = 1) -> None:
@@ -111,23 +113,19 @@ class DelayedForce:
             raise ValueError(f"DelayedForce.steps must be >= 1, got {steps}")
         self.inner = inner
         self.steps = steps
-        self._past: list[tuple[np.ndarray, float]] = []
+        self._line = DelayLine(steps)
 
     @property
     def gains(self) -> Any:
         return getattr(self.inner, "gains", None)
 
     def reset(self, context: ControllerContext) -> None:
-        self._past = []
+        self._line.clear()
         self.inner.reset(context)
 
     def torque(self, measurement: Measurement, reference: Reference) -> np.ndarray:
-        self._past.append((measurement.force, measurement.normal_force))
-        if len(self._past) > self.steps + 1:
-            self._past.pop(0)
-        force, f_n = self._past[0]
-        late = Measurement(measurement.t, measurement.q, measurement.dq, force, f_n)
-        return self.inner.torque(late, reference)
+        fx, fz, f_n = self._line.push((measurement.fx, measurement.fz, measurement.normal_force))
+        return self.inner.torque(measurement._replace(fx=fx, fz=fz, normal_force=f_n), reference)
 
     def signals(self) -> dict[str, float]:
         return self.inner.signals()
@@ -173,7 +171,7 @@ def _solve_force(
     """
 
     def u_of(f: float) -> np.ndarray:
-        return _probe(controller, memo, Measurement(t, q.copy(), dq.copy(), -normal * f, f), ref)
+        return _probe(controller, memo, Measurement.from_arrays(t, q, dq, -normal * f, f), ref)
 
     def g_of(u: np.ndarray) -> float:
         return (float(JHinv @ (u - bias)) - rhs) / m_inv
@@ -332,10 +330,10 @@ def simulate_ideal(
                     controller, memo, t, q, dq, normal, ref, plant.JHinv, plant.m_inv,
                     plant.bias, plant.rhs, f_prev, slope,
                 )
-                meas = Measurement(t, q.copy(), dq.copy(), -normal * f_seen, f_seen)
+                meas = Measurement.from_arrays(t, q, dq, -normal * f_seen, f_seen)
             else:
                 f_seen = 0.0
-                meas = Measurement(t, q.copy(), dq.copy(), zeros2.copy(), 0.0)
+                meas = Measurement.from_arrays(t, q, dq, zeros2, 0.0)
             u = np.asarray(controller.torque(meas, ref), dtype=float)
             ddq, f = _acceleration(plant, u)  # f: the force consistent with u
             out["force_mismatch"][k] = f - f_seen

@@ -35,19 +35,15 @@ import math
 
 import numpy as np
 
-from baselines.base import register
-from baselines.classic import InitialTheta, gain, gain_vector
-from baselines.parra_vega_force import (
-    THETA_HAT_KEYS,
-    ConstrainedAdaptiveController,
-    adaptation_gain,
+from baselines.base import THETA_HAT_KEYS, register
+from baselines.common import ConstrainedAdaptiveController, InitialTheta, adaptation_gain, gain, gain_vector, sat
+from constrained_envs.interfaces import ControllerContext, Measurement, Reference
+from constrained_envs.model.planar import (
     constraint_geometry,
     regressor_entries,
-    regressor_T_times,
     regressor_times,
-    sat,
+    regressor_transpose_times,
 )
-from constrained_envs.interfaces import ControllerContext, Measurement, Reference
 from constrained_envs.schema import StrictModel, choice
 
 STABILIZERS = ("baumgarte", "sliding")
@@ -100,22 +96,21 @@ class ParraVegaFine(ConstrainedAdaptiveController):
 
     def torque(self, measurement: Measurement, reference: Reference) -> np.ndarray:
         g = self.gains
-        model, surf, i = self._model, self._surface, self._i
-        q, dq = measurement.q, measurement.dq
-        q1, q2, dq1, dq2 = float(q[0]), float(q[1]), float(dq[0]), float(dq[1])
+        m, r = measurement, reference
+        q1, q2, dq1, dq2 = m.q1, m.q2, m.dq1, m.dq2
 
         # growth-surface geometry (SPEC §2), φ' includes the offset δ
-        phi, J1, J2, dJ1, dJ2, Q1, Q2, dQ1, dQ2 = constraint_geometry(
-            surf, model, q1, q2, dq1, dq2
-        )
+        phi, J1, J2, dJ1, dJ2, Q1, Q2, dQ1, dQ2 = constraint_geometry(self._surface, self._l1, self._l2,
+                                                                      q1, q2, dq1, dq2)
         dphi = J1 * dq1 + J2 * dq2
         dJdq = dJ1 * dq1 + dJ2 * dq2
 
         # nominal reference on the growth surface (seed 000 eq. 16)
-        e = float(q[i]) - float(reference.q[i])
-        de = float(dq[i]) - float(reference.dq[i])
-        v = float(reference.dq[i]) - g.alpha * e
-        acc = float(reference.ddq[i]) - g.alpha * de
+        qi, dqi, qdi, dqdi, ddqdi = (q1, dq1, r.q1, r.dq1, r.ddq1) if self._i == 0 else (q2, dq2, r.q2, r.dq2, r.ddq2)
+        e = qi - qdi
+        de = dqi - dqdi
+        v = dqdi - g.alpha * e
+        acc = ddqdi - g.alpha * de
         vr1, vr2 = Q1 * v, Q2 * v
         ar1, ar2 = dQ1 * v + Q1 * acc, dQ2 * v + Q2 * acc
         S1, S2 = dq1 - vr1, dq2 - vr2
@@ -149,7 +144,7 @@ class ParraVegaFine(ConstrainedAdaptiveController):
         u1, u2 = u01 + J1 * lam_c, u02 + J2 * lam_c
 
         # gradient estimator, seed 000 eq. (19), explicit Euler
-        grad = regressor_T_times(yr, gc1, gc12, vr1, vr2, ar1, S1, S2)
+        grad = regressor_transpose_times(yr, gc1, gc12, vr1, vr2, ar1, S1, S2)
         dt, Gam = self._dt, g.Gamma
         self._th = [th[k] - dt * Gam[k] * grad[k] for k in range(7)]
         self._last = (e, S1, S2, phi, dphi, Scs, ucs, lam_c, *th)

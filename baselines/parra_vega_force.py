@@ -9,7 +9,7 @@ context's constraint (``constraint.independent_joint``) carries the position
 task, the normal direction ``J_φ`` the force task. ``Q``/``dQ`` (motion
 directions), ``J_φ⁺ᵀ = J_φᵀ/‖J_φ‖²`` and its derivative are those of
 :mod:`constrained_envs.model.constraints` (computed once per call by
-:func:`constraint_geometry`), evaluated with the controller's estimated arm
+:func:`~constrained_envs.model.planar.constraint_geometry`), evaluated with the controller's estimated arm
 (only its lengths matter there). Forces in N, force integrals in
 N s, torques in N m.
 
@@ -71,143 +71,22 @@ force is solved together with the torque; with a force one step old β must be
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
-from typing import Any
 
 import numpy as np
 
-from baselines.base import THETA_HAT_KEYS, BaseController, register
-from baselines.classic import InitialTheta, gain, gain_vector, initial_estimate
+from baselines.base import THETA_HAT_KEYS, register
+from baselines.common import ConstrainedAdaptiveController, InitialTheta, adaptation_gain, gain, gain_vector, sat
 from constrained_envs.interfaces import ControllerContext, Measurement, Reference
-from constrained_envs.model.constraints import Constraint
-from constrained_envs.model.params import THETA_NAMES, ArmParams
+from constrained_envs.model.planar import (
+    constraint_geometry,
+    constraint_pinv,
+    regressor_entries,
+    regressor_times,
+    regressor_transpose_times,
+)
 from constrained_envs.schema import Bool, StrictModel, choice
 
 ESTIMATORS = ("gradient", "robust", "vss")
-
-
-def sat(s: float, delta: float) -> float:
-    """Smooth signum ``s / (|s| + δ)`` (SPEC notation line)."""
-    return s / (abs(s) + delta)
-
-
-def regressor_entries(
-    c2: float, s2: float, dq1: float, dq2: float, v1: float, v2: float, a1: float, a2: float
-) -> tuple[float, float, float]:
-    """``(a1 + a2, Y13, Y23)``: the entries of ``Y(q, dq, v, a)`` (SPEC §1) that mix v and a.
-
-    Full regressor (columns THETA_NAMES)::
-
-        [[a1, a1+a2, Y13, g c1, g c12, v1, 0 ],
-         [0,  a1+a2, Y23, 0,    g c12, 0,  v2]]
-    """
-    a12 = a1 + a2
-    return (
-        a12,
-        c2 * (a1 + a12) - s2 * (dq2 * v1 + (dq1 + dq2) * v2),
-        c2 * a1 + s2 * dq1 * v1,
-    )
-
-
-def regressor_T_times(
-    y: tuple[float, float, float],
-    gc1: float,
-    gc12: float,
-    v1: float,
-    v2: float,
-    a1: float,
-    w1: float,
-    w2: float,
-) -> tuple[float, float, float, float, float, float, float]:
-    """``Yᵀ w`` (7,) for the regressor with entries ``y = regressor_entries(...)``."""
-    a12, y13, y23 = y
-    w12 = w1 + w2
-    return (a1 * w1, a12 * w12, y13 * w1 + y23 * w2, gc1 * w1, gc12 * w12, v1 * w1, v2 * w2)
-
-
-def regressor_times(
-    y: tuple[float, float, float],
-    gc1: float,
-    gc12: float,
-    v1: float,
-    v2: float,
-    a1: float,
-    th: Sequence[float],
-) -> tuple[float, float]:
-    """``Y θ`` (2,) for the regressor with entries ``y = regressor_entries(...)``."""
-    a12, y13, y23 = y
-    return (
-        th[0] * a1 + th[1] * a12 + th[2] * y13 + th[3] * gc1 + th[4] * gc12 + th[5] * v1,
-        th[1] * a12 + th[2] * y23 + th[4] * gc12 + th[6] * v2,
-    )
-
-
-def constraint_geometry(
-    surface: Constraint, params: ArmParams, q1: float, q2: float, dq1: float, dq2: float
-) -> tuple[float, float, float, float, float, float, float, float, float]:
-    """Fused, plain-float constraint geometry at ``(q, dq)`` (SPEC §2).
-
-    Returns ``(φ', J1, J2, dJ1, dJ2, Q1, Q2, dQ1, dQ2)``: the constraint value
-    with the growth offset (m), ``J_φ`` and ``dJ_φ/dt`` (m/rad, m/(rad s)), and
-    the motion direction ``Q`` (2×1) with its derivative. The same formulas as
-    :class:`~constrained_envs.model.constraints.Constraint` (``phi``,
-    ``J_phi``, ``dJ_phi``, ``Q``, ``dQ``), evaluated once instead of five
-    times (35 µs → ~4 µs); ``tests/test_baselines_constrained.py`` checks it
-    against those methods. Raises ``ValueError`` where the dependent joint is
-    singular, like :meth:`Constraint.Q`.
-    """
-    l1, l2 = params.l1, params.l2
-    s1, c1 = math.sin(q1), math.cos(q1)
-    s12, c12 = math.sin(q1 + q2), math.cos(q1 + q2)
-    w12 = dq1 + dq2
-    # J_x and dJ_x/dt (kinematics.jacobian, jacobian_dot)
-    j11, j12 = -l1 * s1 - l2 * s12, -l2 * s12
-    j21, j22 = l1 * c1 + l2 * c12, l2 * c12
-    d11, d12 = -l1 * c1 * dq1 - l2 * c12 * w12, -l2 * c12 * w12
-    d21, d22 = -l1 * s1 * dq1 - l2 * s12 * w12, -l2 * s12 * w12
-    p = (l1 * c1 + l2 * c12, l1 * s1 + l2 * s12)
-    n1, n2 = surface.gradient(p)
-    hs = surface.hessian(p)
-    px, pz = j11 * dq1 + j12 * dq2, j21 * dq1 + j22 * dq2  # dp = J_x dq
-    h1 = float(hs[0, 0]) * px + float(hs[0, 1]) * pz
-    h2 = float(hs[1, 0]) * px + float(hs[1, 1]) * pz
-    n1, n2 = float(n1), float(n2)
-    J1, J2 = n1 * j11 + n2 * j21, n1 * j12 + n2 * j22
-    dJ1 = h1 * j11 + h2 * j21 + n1 * d11 + n2 * d21
-    dJ2 = h1 * j12 + h2 * j22 + n1 * d12 + n2 * d22
-    phi = surface.surface_value(p) + surface.offset
-    if surface.dependent_joint == 1:
-        Jd, Ji, dJd, dJi = J2, J1, dJ2, dJ1
-    else:
-        Jd, Ji, dJd, dJi = J1, J2, dJ1, dJ2
-    if abs(Jd) < 1e-9:
-        raise ValueError(
-            f"dependent joint q{surface.dependent_joint + 1} is singular here "
-            f"(J_phi = {Jd:.3g}); choose the other dependent joint"
-        )
-    qd = -Ji / Jd
-    dqd = -(dJi * Jd - Ji * dJd) / (Jd * Jd)
-    if surface.dependent_joint == 1:
-        return phi, J1, J2, dJ1, dJ2, 1.0, qd, 0.0, dqd
-    return phi, J1, J2, dJ1, dJ2, qd, 1.0, dqd, 0.0
-
-
-def pinv_T_floats(J1: float, J2: float, dJ1: float, dJ2: float) -> tuple[float, float, float, float]:
-    """``J_φ⁺ᵀ`` and ``d(J_φ⁺ᵀ)/dt`` (m = 1) as floats: the formulas of
-    :func:`~constrained_envs.model.constraints.pinv_T` and
-    :func:`~constrained_envs.model.constraints.pinv_T_dot` (SPEC §3.4)."""
-    n2 = J1 * J1 + J2 * J2
-    k = 2.0 * (J1 * dJ1 + J2 * dJ2) / (n2 * n2)
-    return J1 / n2, J2 / n2, dJ1 / n2 - k * J1, dJ2 / n2 - k * J2
-
-
-def adaptation_gain() -> Any:
-    """Γ as 7 diagonal entries (a scalar broadcasts), each ≥ 0.
-
-    A zero entry freezes that base parameter (e.g. the friction b1, b2 of an
-    arm without joint friction); ``0`` turns adaptation off.
-    """
-    return gain_vector(len(THETA_NAMES), zero=True)
 
 
 class ParraVegaForceGains(StrictModel):
@@ -261,24 +140,6 @@ class ParraVegaForceGains(StrictModel):
     initial_theta: InitialTheta
 
 
-class ConstrainedAdaptiveController(BaseController):
-    """Shared reset of the adaptive controllers on a constraint (seeds 000 and 001).
-
-    Stores the estimated model, the constraint, its independent joint, gravity,
-    the physics step and θ̂(t0) (:func:`~baselines.classic.initial_estimate`).
-    """
-
-    needs_constraint = True
-
-    def _reset_common(self, context: ControllerContext) -> None:
-        self._model = context.model
-        self._surface = context.constraint
-        self._i = context.constraint.independent_joint
-        self._g = float(context.model.g)
-        self._dt = float(context.dt)
-        self._th = initial_estimate(self.gains, context)  # θ̂(t0)
-
-
 @register
 class ParraVegaForce(ConstrainedAdaptiveController):
     """Orthogonalised adaptive sliding-mode position-force controller (seed 001, SPEC §3.4).
@@ -306,20 +167,20 @@ class ParraVegaForce(ConstrainedAdaptiveController):
 
     def torque(self, measurement: Measurement, reference: Reference) -> np.ndarray:
         g = self.gains
-        model, surf, i = self._model, self._surface, self._i
-        q, dq = measurement.q, measurement.dq
-        q1, q2, dq1, dq2 = float(q[0]), float(q[1]), float(dq[0]), float(dq[1])
-        t = float(measurement.t)
+        m, r = measurement, reference
+        t, q1, q2, dq1, dq2 = m.t, m.q1, m.q2, m.dq1, m.dq2
         if self._t0 is None:
             self._t0 = t
 
         # constraint geometry (SPEC §2): J_φ, dJ_φ, Q, dQ, J_φ⁺ᵀ, d(J_φ⁺ᵀ)/dt
-        _, J1, J2, dJ1, dJ2, Q1, Q2, dQ1, dQ2 = constraint_geometry(surf, model, q1, q2, dq1, dq2)
-        Jp1, Jp2, dJp1, dJp2 = pinv_T_floats(J1, J2, dJ1, dJ2)
+        _, J1, J2, dJ1, dJ2, Q1, Q2, dQ1, dQ2 = constraint_geometry(self._surface, self._l1, self._l2,
+                                                                    q1, q2, dq1, dq2)
+        Jp1, Jp2, dJp1, dJp2 = constraint_pinv(J1, J2, dJ1, dJ2)
+        qi, dqi, qdi, dqdi, ddqdi = (q1, dq1, r.q1, r.dq1, r.ddq1) if self._i == 0 else (q2, dq2, r.q2, r.dq2, r.ddq2)
 
         # position errors of the independent joint, seed 001 eq. (14)
-        e = float(q[i]) - float(reference.q[i])
-        de = float(dq[i]) - float(reference.dq[i])
+        e = qi - qdi
+        de = dqi - dqdi
         Sp = de + g.alpha * e
         if t == self._t0:
             self._Sp0 = Sp
@@ -329,8 +190,8 @@ class ParraVegaForce(ConstrainedAdaptiveController):
         sat_p = sat(Sqp, g.delta)
 
         # force errors, seed 001 eq. (15)
-        f_d = float(reference.f_d)
-        dlam = float(measurement.normal_force) - f_d
+        f_d = r.f_d
+        dlam = m.normal_force - f_d
         if g.integrate_force_first and t != self._t0:  # ΔF(t_k) includes this step's sample
             # Right rectangle, ΔF(t_k) = Σ_{j=1..k} Δλ_j dt: ΔF(t0) = 0, so the sample at t0
             # (in PyBullet the force sensor's 0 before the first physics step) is not added.
@@ -340,9 +201,9 @@ class ParraVegaForce(ConstrainedAdaptiveController):
         sat_F = sat(SqF, g.delta)
 
         # nominal reference, seed 001 eq. (10) and its derivative (SPEC §3.4)
-        vp = float(reference.dq[i]) - g.alpha * e + Sdp - g.gamma1 * self._int_sat_p
+        vp = dqdi - g.alpha * e + Sdp - g.gamma1 * self._int_sat_p
         vF = self._dF - SdF + g.gamma2 * self._int_sat_F
-        ap = float(reference.ddq[i]) - g.alpha * de - g.kappa * Sdp - g.gamma1 * sat_p
+        ap = ddqdi - g.alpha * de - g.kappa * Sdp - g.gamma1 * sat_p
         aF = (dlam if g.force_feedthrough else 0.0) + g.eta * SdF + g.gamma2 * sat_F
         b = g.beta
         vr1 = Q1 * vp - b * Jp1 * vF
@@ -364,7 +225,7 @@ class ParraVegaForce(ConstrainedAdaptiveController):
         u2 = yth2 - kd2 * S2 + J2 * lam_c
 
         # estimator, eqs. (19), (37), (43)
-        grad = regressor_T_times(yr, gc1, gc12, vr1, vr2, ar1, S1, S2)
+        grad = regressor_transpose_times(yr, gc1, gc12, vr1, vr2, ar1, S1, S2)
         Gam = g.Gamma
         Svp = Sqp + g.gamma1 * self._int_sat_p
         SvF = SqF + g.gamma2 * self._int_sat_F
@@ -385,7 +246,7 @@ class ParraVegaForce(ConstrainedAdaptiveController):
             else:
                 w1, w2 = self._gw[0] * E1, self._gw[1] * E2
             yw = (yr[0] + yc[0], yr[1] + yc[1], yr[2] + yc[2])  # Y_w = Y_r + Y_c
-            rob = regressor_T_times(yw, gc1, gc12, vr1 + S1, vr2 + S2, ar1 + as1, w1, w2)
+            rob = regressor_transpose_times(yw, gc1, gc12, vr1 + S1, vr2 + S2, ar1 + as1, w1, w2)
             dth = [Gam[k] * (rob[k] - grad[k]) for k in range(7)]
 
         # advance the integrators by one physics step (explicit Euler)

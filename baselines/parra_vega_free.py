@@ -61,9 +61,10 @@ from pydantic import PlainValidator, model_validator
 from pydantic_core import PydanticCustomError
 
 from baselines.base import THETA_HAT_KEYS, BaseController, register
-from baselines.classic import MAX_GAIN, gain, gain_vector, y_entries, y_theta
+from baselines.common import MAX_GAIN, gain, gain_vector
 from constrained_envs.interfaces import ControllerContext, Measurement, Reference
 from constrained_envs.model.params import THETA_NAMES, ArmParams
+from constrained_envs.model.planar import regressor_entries, regressor_times, regressor_transpose_times
 from constrained_envs.schema import Bool, StrictModel, choice, real_check
 
 ESTIMATORS = ("gradient", "enhanced")
@@ -216,11 +217,10 @@ class ParraVegaFree(BaseController):
         th[6] = b2
 
     def torque(self, measurement: Measurement, reference: Reference) -> np.ndarray:
-        t = float(measurement.t)
-        q, dq = measurement.q, measurement.dq
-        q1, q2, dq1, dq2 = float(q[0]), float(q[1]), float(dq[0]), float(dq[1])
-        e1, e2 = q1 - float(reference.q[0]), q2 - float(reference.q[1])
-        de1, de2 = dq1 - float(reference.dq[0]), dq2 - float(reference.dq[1])
+        m, r = measurement, reference
+        t, q1, q2, dq1, dq2 = m.t, m.q1, m.q2, m.dq1, m.dq2
+        e1, e2 = q1 - r.q1, q2 - r.q2
+        de1, de2 = dq1 - r.dq1, dq2 - r.dq2
         al1, al2 = self._a1, self._a2
         gm1, gm2 = self._gm1, self._gm2
         delta = self._delta
@@ -235,45 +235,35 @@ class ParraVegaFree(BaseController):
         sat1, sat2 = Sq1 / (abs(Sq1) + delta), Sq2 / (abs(Sq2) + delta)
         i1, i2 = self._int1, self._int2
         # seed 002 eq. (3): dq_r = dq_d − α Δq + S_d − γ ∫ sat(S_q)
-        vr1 = float(reference.dq[0]) - al1 * e1 + Sd1 - gm1 * i1
-        vr2 = float(reference.dq[1]) - al2 * e2 + Sd2 - gm2 * i2
+        vr1 = r.dq1 - al1 * e1 + Sd1 - gm1 * i1
+        vr2 = r.dq2 - al2 * e2 + Sd2 - gm2 * i2
         # d/dt of dq_r (SPEC §3.3)
-        ad1 = float(reference.ddq[0]) - al1 * de1 - self._kappa * Sd1  # = ddq_r + γ sat(S_q)
-        ad2 = float(reference.ddq[1]) - al2 * de2 - self._kappa * Sd2
+        ad1 = r.ddq1 - al1 * de1 - self._kappa * Sd1  # = ddq_r + γ sat(S_q)
+        ad2 = r.ddq2 - al2 * de2 - self._kappa * Sd2
         gs1, gs2 = gm1 * sat1, gm2 * sat2
         ar1, ar2 = ad1 - gs1, ad2 - gs2
         Sr1, Sr2 = dq1 - vr1, dq2 - vr2  # S_r = dq − dq_r
 
         c1, c2, s2 = math.cos(q1), math.cos(q2), math.sin(q2)
         gc1, gc12 = self._g * c1, self._g * math.cos(q1 + q2)
-        a12, y13, y23 = y_entries(c2, s2, dq1, dq2, vr1, vr2, ar1, ar2)
+        yr = regressor_entries(c2, s2, dq1, dq2, vr1, vr2, ar1, ar2)
         th = self._th
-        # u = Y_r θ̂ − K_D S_r   (seed 002 eq. (5))
-        u1 = (th[0] * ar1 + th[1] * a12 + th[2] * y13 + th[3] * gc1 + th[4] * gc12
-              + th[5] * vr1 - self._kd1 * Sr1)
-        u2 = th[1] * a12 + th[2] * y23 + th[4] * gc12 + th[6] * vr2 - self._kd2 * Sr2
+        y1, y2 = regressor_times(yr, gc1, gc12, vr1, vr2, ar1, th)
+        u1, u2 = y1 - self._kd1 * Sr1, y2 - self._kd2 * Sr2  # u = Y_r θ̂ − K_D S_r   (seed 002 eq. (5))
 
         active = False
         if self._adapt:
-            # w = Y_rᵀ S_r (Theorem 1)
-            ss = Sr1 + Sr2
-            w0, w1, w2 = ar1 * Sr1, a12 * ss, y13 * Sr1 + y23 * Sr2
-            w3, w4, w5, w6 = gc1 * Sr1, gc12 * ss, vr1 * Sr1, vr2 * Sr2
+            w0, w1, w2, w3, w4, w5, w6 = regressor_transpose_times(yr, gc1, gc12, vr1, vr2, ar1, Sr1, Sr2)  # Y_rᵀ S_r
             if self._enhanced and abs(Sq1) <= delta and abs(Sq2) <= delta:
                 # Theorem 2, eq. (15): + Y_wᵀ P (K_D S_r + Y_c θ̂)
                 active = True
-                yc1, yc2 = y_theta(th, 0.0, 0.0, c2, s2, dq1, dq2, Sr1, Sr2, gs1, gs2)
+                yc = regressor_entries(c2, s2, dq1, dq2, Sr1, Sr2, gs1, gs2)
+                yc1, yc2 = regressor_times(yc, 0.0, 0.0, Sr1, Sr2, gs1, th)
                 z1 = self._P1 * (self._kd1 * Sr1 + yc1)
                 z2 = self._P2 * (self._kd2 * Sr2 + yc2)
-                b12, b13, b23 = y_entries(c2, s2, dq1, dq2, dq1, dq2, ad1, ad2)  # Y_w
-                zz = z1 + z2
-                w0 += ad1 * z1
-                w1 += b12 * zz
-                w2 += b13 * z1 + b23 * z2
-                w3 += gc1 * z1
-                w4 += gc12 * zz
-                w5 += dq1 * z1
-                w6 += dq2 * z2
+                yw = regressor_entries(c2, s2, dq1, dq2, dq1, dq2, ad1, ad2)  # Y_w
+                x0, x1, x2, x3, x4, x5, x6 = regressor_transpose_times(yw, gc1, gc12, dq1, dq2, ad1, z1, z2)
+                w0, w1, w2, w3, w4, w5, w6 = w0 + x0, w1 + x1, w2 + x2, w3 + x3, w4 + x4, w5 + x5, w6 + x6
             dt, G = self._dt, self._gam
             if self._physical:
                 # dp/dt = −Γ Dᵀ w, then θ̂ = D p̂

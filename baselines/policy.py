@@ -6,9 +6,9 @@ run a baseline controller in a plain :class:`~constrained_envs.env.ConstrainedAr
 (no prior). The observation is not used: like the env's prior hook, the
 controller reads the sensor :class:`~constrained_envs.interfaces.Measurement`
 and the task :class:`~constrained_envs.interfaces.Reference` of the env's
-current physics step, which :func:`controller_inputs` takes from the env (the
-one place that reads env internals). The action is the torque as a fraction
-of the task's torque limit, ``clip(τ / limit, −1, 1)``.
+current physics step, which :func:`controller_inputs` reads from the env's
+public ``measurement`` and ``physics_step``. The action is the torque as a
+fraction of the task's torque limit, ``clip(τ / limit, −1, 1)``.
 
 The controller is then called once per *env* step and its torque held for
 ``sim_hz / control_hz`` physics steps, so it is reset with the control period
@@ -33,13 +33,13 @@ def controller_inputs(env: Any) -> tuple[Measurement, Reference]:
     """The measurement and reference the env would give a prior controller now.
 
     ``env`` is a :class:`~constrained_envs.env.ConstrainedArmEnv` or any gym
-    wrapper of one. Reads ``env.unwrapped._measurement`` (the sensor reading
-    after the last physics step) and ``env.unwrapped.reference.at(_k)`` (the
-    reference at the current physics step ``_k``), exactly what the env's
+    wrapper of one. Reads ``env.unwrapped.measurement`` (the sensor reading
+    after the last physics step) and ``env.unwrapped.reference.at(physics_step)``
+    (the reference at the current physics step), exactly what the env's
     per-physics-step prior hook passes to ``Controller.torque``.
     """
     base = env.unwrapped
-    return base._measurement, base.reference.at(base._k)
+    return base.measurement, base.reference.at(base.physics_step)
 
 
 class ControllerPolicy:
@@ -91,7 +91,7 @@ class ControllerPolicy:
         ``limit · action`` gives back ``τ`` to round-off.
         """
         base = self.env.unwrapped
-        k = int(base._k)
+        k = base.physics_step
         if np.any(episode_start) or self._last_k is None or k == 0 or k < self._last_k:
             self.reset()
         measurement, reference = controller_inputs(self.env)

@@ -39,9 +39,10 @@ import math
 import numpy as np
 
 from baselines.base import THETA_HAT_KEYS, BaseController, register
-from baselines.classic import InitialTheta, gain_vector, initial_estimate, y_entries
+from baselines.common import InitialTheta, gain_vector, initial_estimate
 from constrained_envs.interfaces import ControllerContext, Measurement, Reference
 from constrained_envs.model.params import THETA_NAMES
+from constrained_envs.model.planar import regressor_entries, regressor_times, tool_kinematics
 from constrained_envs.schema import Bool, StrictModel, choice
 
 SPACES = ("joint", "cartesian")
@@ -105,50 +106,38 @@ class SlotineLi(BaseController):
         self._sig: tuple[float, ...] = ()
 
     def torque(self, measurement: Measurement, reference: Reference) -> np.ndarray:
-        q, dq = measurement.q, measurement.dq
-        q1, q2, dq1, dq2 = float(q[0]), float(q[1]), float(dq[0]), float(dq[1])
-        e1, e2 = q1 - float(reference.q[0]), q2 - float(reference.q[1])
-        de1, de2 = dq1 - float(reference.dq[0]), dq2 - float(reference.dq[1])
+        m, r = measurement, reference
+        q1, q2, dq1, dq2 = m.q1, m.q2, m.dq1, m.dq2
+        e1, e2 = q1 - r.q1, q2 - r.q2
+        de1, de2 = dq1 - r.dq1, dq2 - r.dq2
         lam1, lam2 = self._lam1, self._lam2
         c2, s2 = math.cos(q2), math.sin(q2)
-        c1, q12 = math.cos(q1), q1 + q2
-        c12 = math.cos(q12)
 
         if not self._cart:
             # seed 004 eq. (7): dq_r = dq_d − Λ Δq, ddq_r = ddq_d − Λ Δdq
-            vr1 = float(reference.dq[0]) - lam1 * e1
-            vr2 = float(reference.dq[1]) - lam2 * e2
-            ar1 = float(reference.ddq[0]) - lam1 * de1
-            ar2 = float(reference.ddq[1]) - lam2 * de2
+            vr1 = r.dq1 - lam1 * e1
+            vr2 = r.dq2 - lam2 * e2
+            ar1 = r.ddq1 - lam1 * de1
+            ar2 = r.ddq2 - lam2 * de2
             ep1, ep2 = e1, e2
             ex = ez = 0.0
         else:
-            # seed 004 §3: dq_r = J⁻¹(dx_d − Λ Δx), ddq_r = J⁻¹(ddx_d − Λ Δdx − dJ dq_r)
-            l1, l2 = self._l1, self._l2
-            s1, s12 = math.sin(q1), math.sin(q12)
-            j11, j12 = -l1 * s1 - l2 * s12, -l2 * s12
-            j21, j22 = l1 * c1 + l2 * c12, l2 * c12
-            det = l1 * l2 * s2  # det J_x
+            # seed 004 §3: dq_r = J⁻¹(dx_d − Λ Δx), ddq_r = J⁻¹(ddx_d − Λ Δdx − dJ dq_r), dJ along the measured dq
+            x, z, j11, j12, j21, j22, dj11, dj12, dj21, dj22 = tool_kinematics(self._l1, self._l2, q1, q2, dq1, dq2)
+            det = self._l1 * self._l2 * s2  # det J_x
             if abs(det) < 1e-9:
                 raise ValueError(
                     f"slotine_li (cartesian) at a kinematic singularity: q2 = {q2:.3g} rad"
                 )
-            x, dx = reference.x, reference.dx
-            ex = l1 * c1 + l2 * c12 - float(x[0])
-            ez = l1 * s1 + l2 * s12 - float(x[1])
-            dex = j11 * dq1 + j12 * dq2 - float(dx[0])
-            dez = j21 * dq1 + j22 * dq2 - float(dx[1])
-            w1 = float(dx[0]) - lam1 * ex
-            w2 = float(dx[1]) - lam2 * ez
+            ex, ez = x - r.x1, z - r.x2
+            dex = j11 * dq1 + j12 * dq2 - r.dx1
+            dez = j21 * dq1 + j22 * dq2 - r.dx2
+            w1 = r.dx1 - lam1 * ex
+            w2 = r.dx2 - lam2 * ez
             vr1 = (j22 * w1 - j12 * w2) / det
             vr2 = (j11 * w2 - j21 * w1) / det
-            w12 = dq1 + dq2  # dJ_x along the measured dq (kinematics.jacobian_dot)
-            dj11 = -l1 * c1 * dq1 - l2 * c12 * w12
-            dj12 = -l2 * c12 * w12
-            dj21 = -l1 * s1 * dq1 - l2 * s12 * w12
-            dj22 = -l2 * s12 * w12
-            b1 = float(reference.ddx[0]) - lam1 * dex - (dj11 * vr1 + dj12 * vr2)
-            b2 = float(reference.ddx[1]) - lam2 * dez - (dj21 * vr1 + dj22 * vr2)
+            b1 = r.ddx1 - lam1 * dex - (dj11 * vr1 + dj12 * vr2)
+            b2 = r.ddx2 - lam2 * dez - (dj21 * vr1 + dj22 * vr2)
             ar1 = (j22 * b1 - j12 * b2) / det
             ar2 = (j11 * b2 - j21 * b1) / det
             ep1 = (j22 * ex - j12 * ez) / det  # J⁻¹ Δx, used by K_P only
@@ -156,14 +145,14 @@ class SlotineLi(BaseController):
 
         sv1, sv2 = dq1 - vr1, dq2 - vr2  # s = dq − dq_r
         g = self._g
-        gc1, gc12 = g * c1, g * c12
-        a12, y13, y23 = y_entries(c2, s2, dq1, dq2, vr1, vr2, ar1, ar2)
+        gc1, gc12 = g * math.cos(q1), g * math.cos(q1 + q2)
+        y = regressor_entries(c2, s2, dq1, dq2, vr1, vr2, ar1, ar2)
+        a12, y13, y23 = y
         th = self._th
+        y1, y2 = regressor_times(y, gc1, gc12, vr1, vr2, ar1, th)
         # u = Y(q, dq, dq_r, ddq_r) θ̂ − K_D s   (seed 004 eq. (8))
-        u1 = (th[0] * ar1 + th[1] * a12 + th[2] * y13 + th[3] * gc1 + th[4] * gc12
-              + th[5] * vr1 - self._kd1 * sv1 - self._kp1 * ep1)
-        u2 = (th[1] * a12 + th[2] * y23 + th[4] * gc12 + th[6] * vr2
-              - self._kd2 * sv2 - self._kp2 * ep2)
+        u1 = y1 - self._kd1 * sv1 - self._kp1 * ep1
+        u2 = y2 - self._kd2 * sv2 - self._kp2 * ep2
 
         sa1, sa2 = sv1, sv2
         if self._robust:

@@ -30,9 +30,9 @@ from typing import ClassVar
 import numpy as np
 
 from baselines.base import BaseController, register
-from baselines.classic import gain, gain_vector
-from baselines.parra_vega_force import constraint_geometry
+from baselines.common import gain, gain_vector
 from constrained_envs.interfaces import ControllerContext, Measurement, Reference
+from constrained_envs.model.planar import constraint_geometry
 from constrained_envs.schema import StrictModel
 
 
@@ -71,7 +71,7 @@ class SuStepanenko(BaseController):
     force_sign: ClassVar[float] = 1.0
 
     def _reset(self, context: ControllerContext) -> None:
-        self._model = context.model
+        self._l1, self._l2 = float(context.model.l1), float(context.model.l2)
         self._surface = context.constraint
         self._i = context.constraint.independent_joint
         self._dt = float(context.dt)
@@ -80,25 +80,25 @@ class SuStepanenko(BaseController):
 
     def torque(self, measurement: Measurement, reference: Reference) -> np.ndarray:
         g = self.gains
-        i, lam_gain = self._i, g.Lambda
-        q, dq = measurement.q, measurement.dq
+        lam_gain = g.Lambda
+        m, r = measurement, reference
         # reduced-dynamics L = Q and J_φ (SPEC §2)
-        _, J1, J2, _, _, La, Lb, _, _ = constraint_geometry(
-            self._surface, self._model, float(q[0]), float(q[1]), float(dq[0]), float(dq[1])
-        )
+        _, J1, J2, _, _, La, Lb, _, _ = constraint_geometry(self._surface, self._l1, self._l2,
+                                                            m.q1, m.q2, m.dq1, m.dq2)
+        qi, dq_ind, qdi, dqdi, ddqdi = (m.q1, m.dq1, r.q1, r.dq1, r.ddq1) if self._i == 0 \
+            else (m.q2, m.dq2, r.q2, r.dq2, r.ddq2)
 
-        e = float(q[i]) - float(reference.q[i])  # eq. (15)
-        de = float(dq[i]) - float(reference.dq[i])
+        e = qi - qdi  # eq. (15)
+        de = dq_ind - dqdi
         s1 = de + lam_gain * e
-        v_r = float(reference.dq[i]) - lam_gain * e  # eq. (17)
-        a_r = float(reference.ddq[i]) - lam_gain * de
-        dq_ind = float(dq[i])
+        v_r = dqdi - lam_gain * e  # eq. (17)
+        a_r = ddqdi - lam_gain * de
 
         r1, r2, r3 = self._rho
         abs_s1, abs_ar, abs_v = abs(s1), abs(a_r), abs(dq_ind) * abs(v_r)
         robust = (r1 * abs_ar + r2 * abs_v + r3) / (abs_s1 + g.epsilon)  # eqs. (16), (29)
-        f_d = float(reference.f_d)
-        dlam = float(measurement.normal_force) - f_d
+        f_d = r.f_d
+        dlam = m.normal_force - f_d
         lam_c = f_d - g.K_lambda * dlam  # eq. (18)
         kd1, kd2 = g.K_d
         L1, L2 = La * s1, Lb * s1

@@ -1,4 +1,4 @@
-"""The environment's own constructor arguments: defaults, schema and the episode-length limit.
+"""The environment's own arguments: constructor defaults and schema, the episode-length limit, the action check.
 
 :class:`~constrained_envs.env.ConstrainedArmEnv` takes ``sim_hz``,
 ``control_hz``, ``prior``, ``residual_scale``, ``render_mode``,
@@ -12,9 +12,11 @@ row per physics step, so ``duration × sim_hz`` is capped at
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from typing import Any
 
+import numpy as np
 from pydantic import model_validator
 
 from constrained_envs.schema import Bool, StrictModel, choice, integer, real, validate
@@ -26,6 +28,17 @@ DEFAULT_RESIDUAL_SCALE = 0.2
 RENDER_MODES = ("rgb_array", "human")
 #: Longest episode in physics steps (an hour at 1 kHz; the trace grows to one row of ~100 bytes per step).
 MAX_PHYSICS_STEPS = 3_600_000
+
+
+class RenderModes(tuple):
+    """The render modes, whose membership test rejects a non-string: ``gym.make`` calls string
+    methods on a ``render_mode`` it does not find here, so a ``True`` or a list would otherwise
+    end in gymnasium's ``AttributeError`` instead of the env's ``ValueError`` naming the argument."""
+
+    def __contains__(self, mode: object) -> bool:
+        if mode is not None and not isinstance(mode, str):
+            raise ValueError(f"ConstrainedArmEnv.render_mode must be one of {list(self)} or None, got {mode!r}")
+        return tuple.__contains__(self, mode)
 
 
 class EnvOptions(StrictModel):
@@ -49,6 +62,30 @@ class EnvOptions(StrictModel):
 def check_options(**options: Any) -> EnvOptions:
     """The validated :class:`EnvOptions` (``ValueError`` naming ``ConstrainedArmEnv.<argument>``)."""
     return validate(EnvOptions, options, "ConstrainedArmEnv")
+
+
+def check_action(action: Any) -> tuple[float, float]:
+    """The action as two floats clipped to [-1, 1].
+
+    It must be two real numbers (a float or integer array or sequence of shape
+    (2,)): booleans, complex numbers, strings, ``None``, dicts and other objects,
+    another shape, NaN and ±inf raise ``ValueError`` naming the action.
+    """
+    if isinstance(action, (list, tuple)) and any(isinstance(v, (bool, np.bool_)) for v in action):
+        raise ValueError(f"action must be two real numbers, got booleans in {action!r}")
+    try:
+        a = np.asarray(action)
+    except ValueError as exc:  # ragged nesting
+        raise ValueError(f"action must be two real numbers of shape (2,), got {action!r}") from exc
+    if a.dtype.kind not in "iuf":
+        raise ValueError(f"action must be two real numbers (float or int), got {action!r} (dtype {a.dtype})")
+    if a.shape != (2,):
+        raise ValueError(f"action must have shape (2,), got shape {a.shape}: {action!r}")
+    a0, a1 = a.tolist()
+    a0, a1 = float(a0), float(a1)
+    if not (math.isfinite(a0) and math.isfinite(a1)):
+        raise ValueError(f"action must be finite, got {action!r}")
+    return min(max(a0, -1.0), 1.0), min(max(a1, -1.0), 1.0)
 
 
 def resolved_residual_scale(scale: float | None, has_prior: bool) -> float:
@@ -92,6 +129,7 @@ def check_env_kwargs(task: str, kwargs: Mapping[str, Any]) -> None:
     import inspect
 
     from constrained_envs import env as env_module
+    from constrained_envs.controllers import resolve_prior
     from constrained_envs.scenarios import load_scenarios
     from constrained_envs.tasks import make_task
 
@@ -102,12 +140,12 @@ def check_env_kwargs(task: str, kwargs: Mapping[str, Any]) -> None:
     spec = make_task(task, **{k: v for k, v in kwargs.items() if k not in ENV_ARGUMENTS})
     options = check_options(**{k: given[k] for k in ("sim_hz", "control_hz", "residual_scale", "render_mode",
                                                       "record_trace")})
-    prior = env_module._resolve_prior(given["prior"], spec.name)
+    prior = resolve_prior(given["prior"], spec.name)
     resolved_residual_scale(options.residual_scale, prior is not None)
     episode_steps(spec.config.duration, options.sim_hz, options.control_hz)
     load_scenarios(given["scenario"])
 
 
 __all__ = ["DEFAULT_CONTROL_HZ", "DEFAULT_RESIDUAL_SCALE", "DEFAULT_SIM_HZ", "ENV_ARGUMENTS", "MAX_PHYSICS_STEPS",
-           "RENDER_MODES", "EnvOptions", "check_env_kwargs", "check_options", "episode_steps",
-           "resolved_residual_scale"]
+           "RENDER_MODES", "EnvOptions", "RenderModes", "check_action", "check_env_kwargs", "check_options",
+           "episode_steps", "resolved_residual_scale"]

@@ -17,7 +17,8 @@ time in s.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Protocol, runtime_checkable
+from operator import attrgetter
+from typing import NamedTuple, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -25,41 +26,84 @@ from constrained_envs.model.constraints import Constraint
 from constrained_envs.model.params import ArmParams
 
 
-@dataclass(frozen=True, slots=True)
-class Measurement:
-    """Sensor readings at time ``t``.
+def _pair(first: str, second: str, doc: str) -> property:
+    """A read-only property giving two float fields as a new array (2,)."""
+    get = attrgetter(first, second)
+    return property(lambda self: np.array(get(self)), doc=doc)
 
-    ``force`` is the force (N, motion-plane frame) the environment exerts on
-    the tool, averaged over the last physics step as the force/torque sensor
-    reads it; ``normal_force`` is its component along the surface's inward
-    normal, ``f_n = −∇φ·force ≥ 0`` when pressing (0 with no surface).
+
+class Measurement(NamedTuple):
+    """Sensor readings at time ``t`` (s), as plain floats.
+
+    ``q1, q2`` (rad), ``dq1, dq2`` (rad/s); ``fx, fz`` the force (N,
+    motion-plane frame) the environment exerts on the tool, averaged over the
+    last physics step as the force/torque sensor reads it; ``normal_force``
+    its component along the surface's inward normal, ``f_n = −∇φ·force ≥ 0``
+    when pressing (0 with no surface). The fields are the first eight trace
+    columns (:data:`constrained_envs.trace.TRACE_COLUMNS`). ``q``, ``dq`` and
+    ``force`` give them as new arrays (2,); :meth:`from_arrays` builds one from
+    arrays.
     """
 
     t: float
-    q: np.ndarray
-    dq: np.ndarray
-    force: np.ndarray
+    q1: float
+    q2: float
+    dq1: float
+    dq2: float
+    fx: float
+    fz: float
     normal_force: float
 
+    @classmethod
+    def from_arrays(cls, t: float, q, dq, force, normal_force: float) -> Measurement:
+        """A measurement from ``q``, ``dq`` and ``force`` given as pairs (arrays or sequences)."""
+        return cls(float(t), float(q[0]), float(q[1]), float(dq[0]), float(dq[1]), float(force[0]),
+                   float(force[1]), float(normal_force))
 
-@dataclass(frozen=True, slots=True)
-class Reference:
-    """Desired motion and force at time ``t``.
+    q = _pair("q1", "q2", "Joint angles (rad), a new array (2,).")
+    dq = _pair("dq1", "dq2", "Joint velocities (rad/s), a new array (2,).")
+    force = _pair("fx", "fz", "Tool force (N), a new array (2,).")
 
-    Joint space ``q, dq, ddq`` (rad, rad/s, rad/s²); task space ``x, dx, ddx``
-    (tool centre, m, m/s, m/s²); desired normal force ``f_d`` (N) and its
-    integral from the episode start ``f_d_integral`` (N s).
+
+class Reference(NamedTuple):
+    """Desired motion and force at time ``t`` (s), as plain floats.
+
+    Joint space ``q, dq, ddq`` (rad, rad/s, rad/s²: fields ``q1, q2, dq1,
+    dq2, ddq1, ddq2``); task space ``x, dx, ddx`` of the tool centre (m, m/s,
+    m/s²: fields ``x1, x2, …``, the motion-plane x and z components); desired
+    normal force ``f_d`` (N) and its integral from the episode start
+    ``f_d_integral`` (N s). ``q``, ``dq``, ``ddq``, ``x``, ``dx`` and ``ddx``
+    give the pairs as new arrays (2,); :meth:`from_arrays` builds one from arrays.
     """
 
     t: float
-    q: np.ndarray
-    dq: np.ndarray
-    ddq: np.ndarray
-    x: np.ndarray
-    dx: np.ndarray
-    ddx: np.ndarray
+    q1: float
+    q2: float
+    dq1: float
+    dq2: float
+    ddq1: float
+    ddq2: float
+    x1: float
+    x2: float
+    dx1: float
+    dx2: float
+    ddx1: float
+    ddx2: float
     f_d: float
     f_d_integral: float
+
+    @classmethod
+    def from_arrays(cls, t: float, q, dq, ddq, x, dx, ddx, f_d: float, f_d_integral: float) -> Reference:
+        """A reference from the pairs ``q, dq, ddq, x, dx, ddx`` (arrays or sequences)."""
+        pairs = (q, dq, ddq, x, dx, ddx)
+        return cls(float(t), *(float(v[i]) for v in pairs for i in (0, 1)), float(f_d), float(f_d_integral))
+
+    q = _pair("q1", "q2", "Joint angles (rad), a new array (2,).")
+    dq = _pair("dq1", "dq2", "Joint velocities (rad/s), a new array (2,).")
+    ddq = _pair("ddq1", "ddq2", "Joint accelerations (rad/s²), a new array (2,).")
+    x = _pair("x1", "x2", "Tool-centre position (m), a new array (2,).")
+    dx = _pair("dx1", "dx2", "Tool-centre velocity (m/s), a new array (2,).")
+    ddx = _pair("ddx1", "ddx2", "Tool-centre acceleration (m/s²), a new array (2,).")
 
 
 @dataclass(frozen=True, slots=True)
@@ -93,9 +137,3 @@ class Controller(Protocol):
 
     def signals(self) -> dict[str, float]:
         """Internal signals of the last call for logging (sliding surfaces, estimates, ...)."""
-
-
-def measurement_from_row(row: tuple[float, ...]) -> Measurement:
-    """A :class:`Measurement` from the first eight trace columns."""
-    t, q1, q2, w1, w2, fx, fz, fn = row[:8]
-    return Measurement(t, np.array((q1, q2)), np.array((w1, w2)), np.array((fx, fz)), fn)

@@ -1,9 +1,10 @@
 """Per-episode metrics (SPEC §5), computed from a physics-rate trace.
 
 Both the PyBullet environment and the ideal-constraint simulation record one
-row per physics step (so maxima are taken at 1 kHz, not at the control rate)
-into a :class:`Trace`; :func:`episode_metrics` turns it into one flat dict of
-floats whose keys are :data:`METRIC_COLUMNS` (stable, documented names):
+row per physics step (so maxima are taken at 1 kHz, not at the control rate;
+:mod:`constrained_envs.trace`); :func:`episode_metrics` turns such a trace
+into one flat dict of floats whose keys are :data:`METRIC_COLUMNS` (stable,
+documented names):
 
 =========================  ===================================================
 column                     meaning (SI units: rad, m, N, N m, s)
@@ -40,8 +41,8 @@ from typing import Any
 
 import numpy as np
 
-from constrained_envs.model.kinematics import forward_kinematics_batch
-from constrained_envs.tasks.base import Task
+from constrained_envs.model.kinematics import tool_positions
+from constrained_envs.tasks.base import ReferenceTable, Task
 
 METRIC_COLUMNS = (
     "physics_steps", "sim_time",
@@ -59,77 +60,31 @@ _TASK_SURFACE = object()
 CONTACT_THRESHOLD = 1e-3
 
 
-#: Rows a :class:`Trace` starts with (65.5 s at 1 kHz, 6.3 MB); it doubles when full.
-TRACE_CHUNK_ROWS = 1 << 16
-
-
-class Trace:
-    """Physics-rate trace of one episode (row k = after physics step k).
-
-    Row 0 is the initial state. One float buffer with the columns of
-    :data:`TRACE_COLUMNS`: time (s), ``q`` (rad), ``dq`` (rad/s), the sensed
-    tool ``force`` (N, plane frame), the normal force ``f_n`` (N), the applied
-    (clipped) torque ``tau`` that led to the row (N m), ``saturated`` (1.0
-    when the command was clipped) and ``contact_f_n``, the summed
-    ``normalForce`` (N) of the simulation's tool-surface contact points.
-
-    ``capacity`` is the most rows an episode can hold; the buffer starts with
-    ``min(capacity, TRACE_CHUNK_ROWS)`` rows and doubles (up to ``capacity``)
-    when full, so memory follows the rows written, not the episode's length.
-    ``width`` (default ``len(TRACE_COLUMNS)``) serves other per-row records.
-    """
-
-    def __init__(self, capacity: int, width: int | None = None) -> None:
-        self.capacity = int(capacity)
-        width = len(TRACE_COLUMNS) if width is None else width
-        self.buffer = np.zeros((min(self.capacity, TRACE_CHUNK_ROWS), width))
-        self.length = 0
-
-    def append(self, row: tuple[float, ...]) -> None:
-        """Store one row given in the order of :data:`TRACE_COLUMNS` (or of ``width`` values)."""
-        try:
-            self.buffer[self.length] = row
-        except IndexError:
-            self._grow()
-            self.buffer[self.length] = row
-        self.length += 1
-
-    def _grow(self) -> None:
-        """Double the buffer (at most to ``capacity``); ``IndexError`` when it is full."""
-        n = len(self.buffer)
-        if n >= self.capacity:
-            raise IndexError(f"the trace is full ({self.capacity} rows)")
-        grown = np.empty((min(2 * n, self.capacity), self.buffer.shape[1]))
-        grown[:n] = self.buffer
-        self.buffer = grown
-
-    def rows(self, start: int, stop: int) -> dict[str, np.ndarray]:
-        """Rows ``start:stop`` as named views."""
-        b = self.buffer[start:stop]
-        return {"t": b[:, 0], "q": b[:, 1:3], "dq": b[:, 3:5], "force": b[:, 5:7], "f_n": b[:, 7],
-                "tau": b[:, 8:10], "saturated": b[:, 10] > 0.5, "contact_f_n": b[:, 11]}
-
-    def arrays(self) -> dict[str, np.ndarray]:
-        """The filled rows as a dict of arrays (views)."""
-        return self.rows(0, self.length)
-
-
-#: Column order of :class:`Trace` rows.
-TRACE_COLUMNS = ("t", "q1", "q2", "dq1", "dq2", "fx", "fz", "f_n", "tau1", "tau2", "saturated", "contact_f_n")
-
-
-def episode_metrics(task: Task, trace: dict[str, np.ndarray], surface: Any = _TASK_SURFACE) -> dict[str, float | None]:
-    """SPEC §5 metrics of one episode from a trace dict (keys as :meth:`Trace.arrays`;
-    ``contact_f_n`` may be absent for a simulation without contact solver, see
-    ``contact_collision_steps``).
+def episode_metrics(task: Task, trace: dict[str, np.ndarray], surface: Any = _TASK_SURFACE,
+                    reference: ReferenceTable | None = None) -> dict[str, float | None]:
+    """SPEC §5 metrics of one episode from a trace dict (keys as
+    :meth:`constrained_envs.trace.Trace.arrays`; ``contact_f_n`` may be absent for a
+    simulation without contact solver, see ``contact_collision_steps``).
 
     ``surface`` is the true physical surface for the clearance and collision
     columns (default ``task.surface``; a scenario's moved or tilted surface).
+    ``reference`` is the task's reference at the trace's times when the caller
+    holds it already (default: computed, ``task.reference_table(trace["t"])``).
     """
+    with np.errstate(over="ignore"):  # the overflow-safe forms below handle an overflow
+        out = _metrics(task, trace, surface, reference)
+    # Not-applicable values are None (an empty CSV cell, NaN in pandas), so that two equal
+    # episodes give equal dicts (NaN != NaN).
+    return {k: (None if v != v else v) for k, v in out.items()}
+
+
+def _metrics(task: Task, trace: dict[str, np.ndarray], surface: Any, reference: ReferenceTable | None
+             ) -> dict[str, float]:
+    """The metrics of :func:`episode_metrics` with NaN where not applicable."""
     t, q, f_n, tau = trace["t"], trace["q"], trace["f_n"], trace["tau"]
     n = len(t)
-    ref = task.reference_table(t)
-    x, _, _ = forward_kinematics_batch(task.arm, q, np.zeros_like(q), np.zeros_like(q))
+    ref = task.reference_table(t) if reference is None else reference
+    x = tool_positions(task.arm, q)
     joint_err = _row_norms(q - ref.q)
     task_err = _row_norms(x - ref.x)
     post = t >= task.config.transient_time
@@ -141,11 +96,11 @@ def episode_metrics(task: Task, trace: dict[str, np.ndarray], surface: Any = _TA
     if task.contact_desired:
         force_err = np.abs(f_n - ref.f_d)
         out.update(_error_stats("force_err", force_err, post))
-        out["out_of_contact_frac"] = float(np.mean(f_n <= CONTACT_THRESHOLD))
+        out["out_of_contact_frac"] = _mean(f_n <= CONTACT_THRESHOLD)
     else:
         out.update({k: nan for k in ("force_err_rms", "force_err_max", "force_err_rms_post",
                                      "force_err_max_post", "out_of_contact_frac")})
-    out["force_max"] = float(np.max(f_n)) if n else 0.0
+    out["force_max"] = _max(f_n) if n else 0.0
     constraint = task.controller_constraint
     if surface is _TASK_SURFACE:
         surface = task.surface
@@ -165,15 +120,13 @@ def episode_metrics(task: Task, trace: dict[str, np.ndarray], surface: Any = _TA
                     "first_collision_time": nan, "min_clearance": nan})
     if constraint is not None:
         phi = constraint.surface_values(x) + constraint.offset
-        out["constraint_violation_max"] = float(np.max(np.abs(phi)))
+        out["constraint_violation_max"] = _max(np.abs(phi))
     else:
         out["constraint_violation_max"] = nan
     out["torque_rms"] = _rms(_row_norms(tau[1:])) if n > 1 else 0.0
-    out["torque_saturation_frac"] = float(np.mean(trace["saturated"][1:])) if n > 1 else 0.0
+    out["torque_saturation_frac"] = _mean(trace["saturated"][1:]) if n > 1 else 0.0
     out["chattering"] = _rescaled(_mean_step_change, tau[1:]) if n > 2 else 0.0
-    # Not-applicable values are None (an empty CSV cell, NaN in pandas), so that two equal
-    # episodes give equal dicts (NaN != NaN).
-    return {k: (None if v != v else v) for k, v in out.items()}
+    return out
 
 
 def _error_stats(name: str, err: np.ndarray, post: np.ndarray) -> dict[str, float]:
@@ -183,20 +136,34 @@ def _error_stats(name: str, err: np.ndarray, post: np.ndarray) -> dict[str, floa
     nan = float("nan")
     return {
         f"{name}_rms": _rms(err),
-        f"{name}_max": float(np.max(err)),
+        f"{name}_max": _max(err),
         f"{name}_rms_post": _rms(tail) if len(tail) else nan,
-        f"{name}_max_post": float(np.max(tail)) if len(tail) else nan,
+        f"{name}_max_post": _max(tail) if len(tail) else nan,
     }
 
 
-# Overflow-safe forms (a blow-up or an absurd torque limit must not make a metric inf):
-# each is the plain numpy formula, bit for bit, unless that overflows on finite input.
+# The reductions as their ufuncs (``np.mean``, ``np.max`` and ``np.linalg.norm(axis=1)`` compute
+# exactly these, through several Python layers: an episode's metrics are ~50 of them).
+def _mean(x: np.ndarray) -> float:
+    """``np.mean(x)`` (float64 accumulation, booleans counted)."""
+    return float(np.add.reduce(x, axis=None, dtype=np.float64) / x.size)
+
+
+def _max(x: np.ndarray) -> float:
+    """``np.max(x)``."""
+    return float(np.maximum.reduce(x, axis=None))
+
+
+# Overflow-safe forms (a blow-up or an absurd torque limit must not make a metric inf): each
+# is the plain numpy formula, bit for bit, unless that overflows on finite input (the caller
+# ignores numpy's overflow warnings).
 def _row_norms(a: np.ndarray) -> np.ndarray:
-    """Euclidean norm of each row of ``a`` (N×2); ``np.hypot`` where the squares overflow."""
-    with np.errstate(over="ignore"):
-        out = np.linalg.norm(a, axis=1)
-    over = np.isinf(out) & np.all(np.isfinite(a), axis=1)
-    if over.any():
+    """Euclidean norm of each row of ``a`` (N×2), ``np.linalg.norm(a, axis=1)``; ``np.hypot``
+    where the squares overflow."""
+    out = np.sqrt(np.add.reduce(a * a, axis=1))
+    inf = np.isinf(out)
+    if inf.any():  # rare: only then look for finite rows whose squares overflowed
+        over = inf & np.all(np.isfinite(a), axis=1)
         out[over] = np.hypot(a[over, 0], a[over, 1])
     return out
 
@@ -204,19 +171,18 @@ def _row_norms(a: np.ndarray) -> np.ndarray:
 def _rescaled(f: Callable[[np.ndarray], float], x: np.ndarray) -> float:
     """``f(x)``, or ``m · f(x / m)`` (``m = max |x|``) when it overflows on finite ``x``;
     ``f`` is positively homogeneous of degree 1 (an RMS, a mean of norms)."""
-    with np.errstate(over="ignore"):
-        value = f(x)
+    value = f(x)
     if math.isinf(value) and np.all(np.isfinite(x)):
-        m = float(np.max(np.abs(x)))
+        m = _max(np.abs(x))
         value = m * f(x / m)
     return value
 
 
 def _rms(x: np.ndarray) -> float:
     """Root mean square of ``x`` (overflow-safe)."""
-    return _rescaled(lambda y: float(np.sqrt(np.mean(y**2))), x)
+    return _rescaled(lambda y: math.sqrt(_mean(y * y)), x)
 
 
 def _mean_step_change(tau: np.ndarray) -> float:
     """Mean ``|τ_k − τ_{k−1}|`` over consecutive rows of ``tau`` (N×2)."""
-    return float(np.mean(_row_norms(np.diff(tau, axis=0))))
+    return _mean(_row_norms(tau[1:] - tau[:-1]))

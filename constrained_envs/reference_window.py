@@ -26,7 +26,7 @@ class ReferenceWindow:
     """Rows ``0 … rows − 1`` of ``task``'s reference on the grid ``k · dt`` (s).
 
     :meth:`at` gives the :class:`~constrained_envs.interfaces.Reference` of a
-    row, :meth:`locate` the table holding it (for reading single fields).
+    row (the window is held packed, :meth:`ReferenceTable.packed`).
     A window that reaches an unreachable reference point raises the task's
     ``ValueError`` when it is first needed.
     """
@@ -44,22 +44,23 @@ class ReferenceWindow:
             raise IndexError(f"reference row {k} is outside 0 … {self.rows - 1}")
         start = k - k % self.window_rows
         stop = min(start + self.window_rows, self.rows)
-        self._table = self.task.checked_reference_table(np.arange(start, stop) * self.dt)
+        self._rows = self.task.checked_reference_table(np.arange(start, stop) * self.dt).packed()
         self._start, self._stop = start, stop
 
-    def locate(self, k: int) -> tuple[ReferenceTable, int]:
-        """``(table, i)``: row ``k`` is row ``i`` of ``table`` (read-only arrays)."""
-        if not self._start <= k < self._stop:
-            self._load(k)
-        return self._table, k - self._start
-
     def at(self, k: int) -> Reference:
-        """The :class:`Reference` at row ``k`` (time ``k · dt``)."""
+        """The :class:`Reference` at row ``k`` (time ``k · dt``), read from the packed window as plain floats."""
         if not self._start <= k < self._stop:
             self._load(k)
-        return self._table.at(k - self._start)
+        return Reference._make(self._rows[k - self._start].tolist())
+
+    def head(self, n: int) -> ReferenceTable | None:
+        """Rows ``0 … n − 1`` as a :class:`ReferenceTable` of views when the current window holds
+        them (every episode that fits one window), else ``None``."""
+        if self._start != 0 or n > self._stop:
+            return None
+        return ReferenceTable.from_packed(self._rows[:n])
 
     @property
     def nbytes(self) -> int:
-        """Bytes held by the current window's arrays."""
-        return sum(v.nbytes for v in vars(self._table).values())
+        """Bytes held by the current window."""
+        return self._rows.nbytes

@@ -67,7 +67,8 @@ COMMON = [
     Slot("contact.stiffness", "real", 3e4, 1e5, True, True),
     *_reals("reward.", {"position": (0.0, 2.0), "force": (0.0, 2.0), "effort": (0.0, 0.2),
                         "collision": (0.0, 2.0), "position_scale": (0.005, 0.05, True),
-                        "force_scale": (0.5, 5.0, True), "clip": (2.0, 20.0, True)}),
+                        "force_scale": (0.5, 5.0, True), "clip": (2.0, 20.0, True),
+                        "discount": (0.9, 0.999)}),
 ]
 SPECIFIC = {
     "WallPolish": [*_reals("", {"wall_x": (1.1, 1.3), "path_start_z": (-0.4, -0.2), "path_speed": (0.0, 0.3),

@@ -75,11 +75,11 @@ def test_residual_env_passes_gymnasium_and_sb3_checks(env_id):
     env.close()
 
 
-def test_make_env_time_limit_follows_duration():
+def test_make_env_leaves_the_episode_length_to_the_env():
     env = make_env("constrained_envs/FreeMotion-v0", duration=0.05)
-    assert env.spec.max_episode_steps == env.unwrapped.max_steps == 5
-    env = make_env("constrained_envs/FineMotion-v0", duration=3.0)  # longer than registered 2 s
-    assert env.spec.max_episode_steps == 300
+    assert env.spec.max_episode_steps is None and env.unwrapped.max_steps == 5
+    env = make_env("constrained_envs/FineMotion-v0", duration=3.0)  # longer than the default 2 s
+    assert env.spec.max_episode_steps is None and env.unwrapped.max_steps == 300
 
 
 # --- factory --------------------------------------------------------------------------------

@@ -24,14 +24,7 @@ import pytest
 from baselines.base import load_gains, make_controller
 from baselines.ideal_sim import DelayedForce, simulate_ideal
 from baselines.parra_vega_fine import ParraVegaFine
-from baselines.parra_vega_force import (
-    ParraVegaForce,
-    constraint_geometry,
-    pinv_T_floats,
-    regressor_entries,
-    regressor_T_times,
-    regressor_times,
-)
+from baselines.parra_vega_force import ParraVegaForce
 from baselines.su_stepanenko import SuStepanenko
 from constrained_envs.interfaces import ControllerContext, Measurement, Reference
 from constrained_envs.model import (
@@ -43,9 +36,6 @@ from constrained_envs.model import (
     jacobian,
     jacobian_dot,
     joint_reference,
-    pinv_T,
-    pinv_T_dot,
-    regressor,
     tool_position,
 )
 
@@ -75,7 +65,7 @@ def wall_setup(error: dict | None = ERR25):
     def ref(t: float) -> Reference:
         x, dx, ddx = np.array([1.2, -0.35 + 0.25 * t]), np.array([0.0, 0.25]), np.zeros(2)
         q, dq, ddq = joint_reference(arm, x, dx, ddx, elbow=1)
-        return Reference(t, q, dq, ddq, x, dx, ddx, 20.0 + 5.0 * math.sin(t),
+        return Reference.from_arrays(t, q, dq, ddq, x, dx, ddx, 20.0 + 5.0 * math.sin(t),
                          20.0 * t + 5.0 * (1.0 - math.cos(t)))
 
     q0 = inverse_kinematics(arm, np.array([1.2, -0.55]), elbow=1)
@@ -95,7 +85,7 @@ def circle_setup():
         ddq = np.array([amp * w * w * math.cos(w * t), 0.0])
         J = jacobian(arm, q)
         x = tool_position(arm, q)
-        return Reference(t, q, dq, ddq, x, J @ dq, J @ ddq + jacobian_dot(arm, q, dq) @ dq,
+        return Reference.from_arrays(t, q, dq, ddq, x, J @ dq, J @ ddq + jacobian_dot(arm, q, dq) @ dq,
                          f_d, f_d * t)
 
     return arm, circle, ctx, ref, np.array([-math.pi / 2, math.radians(80.0)]), np.zeros(2)
@@ -112,7 +102,7 @@ def fine_setup(error: dict | None = ERR10):
     def ref(t: float) -> Reference:
         x, dx, ddx = np.array([xw, FINE_Z0 + 0.16 * t]), np.array([0.0, 0.16]), np.zeros(2)
         q, dq, ddq = joint_reference(arm, x, dx, ddx, elbow=1)
-        return Reference(t, q, dq, ddq, x, dx, ddx, 0.0, 0.0)
+        return Reference.from_arrays(t, q, dq, ddq, x, dx, ddx, 0.0, 0.0)
 
     q0 = inverse_kinematics(arm, np.array([xw, FINE_Z0 - 0.1]), elbow=1)
     return arm, ctx, ref, q0, np.zeros(2)
@@ -167,47 +157,6 @@ def growth_deviation(tr: dict) -> np.ndarray:
 # ---------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize(
-    "surface",
-    [
-        PlaneConstraint(dependent_joint=1, offset=0.002, normal=(1.0, 0.0), distance=1.2),
-        PlaneConstraint(dependent_joint=0, offset=0.0, normal=(0.6, 0.8), distance=0.9),
-        CircleConstraint(dependent_joint=1, offset=0.0, radius=1.385),
-    ],
-)
-def test_fused_geometry_matches_constraint_methods(surface) -> None:
-    arm = ArmParams()
-    rng = np.random.default_rng(0)
-    for _ in range(20):
-        q = rng.uniform([-1.5, 0.3], [1.5, 2.5])
-        dq = rng.normal(size=2)
-        phi, J1, J2, dJ1, dJ2, Q1, Q2, dQ1, dQ2 = constraint_geometry(surface, arm, *q, *dq)
-        J, dJ = surface.J_phi(arm, q), surface.dJ_phi(arm, q, dq)
-        np.testing.assert_allclose(phi, surface.phi(arm, q), atol=1e-14)
-        np.testing.assert_allclose([J1, J2], J, atol=1e-13)
-        np.testing.assert_allclose([dJ1, dJ2], dJ, atol=1e-13)
-        np.testing.assert_allclose([Q1, Q2], surface.Q(arm, q)[:, 0], atol=1e-12)
-        np.testing.assert_allclose([dQ1, dQ2], surface.dQ(arm, q, dq)[:, 0], atol=1e-11)
-        Jp1, Jp2, dJp1, dJp2 = pinv_T_floats(J1, J2, dJ1, dJ2)
-        np.testing.assert_allclose([Jp1, Jp2], pinv_T(J), atol=1e-12)
-        np.testing.assert_allclose([dJp1, dJp2], pinv_T_dot(J, dJ), atol=1e-11)
-
-
-def test_float_regressor_helpers_match_model_regressor() -> None:
-    rng = np.random.default_rng(1)
-    for _ in range(20):
-        q, dq, v, a, w, th = (rng.normal(size=n) for n in (2, 2, 2, 2, 2, 7))
-        g = 9.81
-        Y = regressor(q, dq, v, a, g)
-        c2, s2 = math.cos(q[1]), math.sin(q[1])
-        gc1, gc12 = g * math.cos(q[0]), g * math.cos(q[0] + q[1])
-        y = regressor_entries(c2, s2, *dq, *v, *a)
-        np.testing.assert_allclose(regressor_times(y, gc1, gc12, *v, a[0], th), Y @ th,
-                                   atol=1e-12)
-        np.testing.assert_allclose(regressor_T_times(y, gc1, gc12, *v, a[0], *w), Y.T @ w,
-                                   atol=1e-12)
-
-
 # ---------------------------------------------------------------------------
 # ideal simulation: sign convention, drift, the delayed-force wrapper
 # ---------------------------------------------------------------------------
@@ -254,10 +203,10 @@ def test_delayed_force_wrapper_hands_over_the_previous_sample() -> None:
     wrapped = DelayedForce(Spy(arm, WALL, 20.0))
     wrapped.reset(ctx)
     for k, f in enumerate((1.0, 2.0, 3.0)):
-        wrapped.torque(Measurement(k * DT, q0, dq0, np.array([-f, 0.0]), f), ref(k * DT))
+        wrapped.torque(Measurement.from_arrays(k * DT, q0, dq0, np.array([-f, 0.0]), f), ref(k * DT))
     assert seen == [1.0, 1.0, 2.0]
     wrapped.reset(ctx)
-    wrapped.torque(Measurement(0.0, q0, dq0, np.array([-7.0, 0.0]), 7.0), ref(0.0))
+    wrapped.torque(Measurement.from_arrays(0.0, q0, dq0, np.array([-7.0, 0.0]), 7.0), ref(0.0))
     assert seen[-1] == 7.0
 
 
@@ -494,7 +443,7 @@ def test_reset_clears_every_integrator_and_estimate(index: int) -> None:
             t = k * DT
             q = q0 + 0.01 * rng.normal(size=2)
             f = 20.0 + rng.normal()
-            out.append(ctrl.torque(Measurement(t, q, rng.normal(size=2) * 0.1,
+            out.append(ctrl.torque(Measurement.from_arrays(t, q, rng.normal(size=2) * 0.1,
                                                np.array([-f, 0.0]), f), ref(t)))
         return np.array(out)
 

@@ -123,7 +123,7 @@ def reference(model: ArmParams, traj: JointTraj, t: float) -> Reference:
     """Joint reference with its task-space image x = p(q_d), dx = J dq_d, ddx = J ddq_d + dJ dq_d."""
     q, dq, ddq = (np.array(v) for v in traj(t))
     J = jacobian(model, q)
-    return Reference(
+    return Reference.from_arrays(
         t=t, q=q, dq=dq, ddq=ddq, x=tool_position(model, q), dx=J @ dq,
         ddx=J @ ddq + jacobian_dot(model, q, dq) @ dq, f_d=0.0, f_d_integral=0.0,
     )
@@ -159,7 +159,7 @@ def simulate(
     for k in range(n):
         t = k * DT
         ref = reference(model, traj, t)
-        meas = Measurement(t=t, q=np.array(x[:2]), dq=np.array(x[2:]), force=zero2,
+        meas = Measurement.from_arrays(t=t, q=np.array(x[:2]), dq=np.array(x[2:]), force=zero2,
                            normal_force=0.0)
         u = ctrl.torque(meas, ref)
         ts[k], qs[k], dqs[k], us[k] = t, x[:2], x[2:], u
@@ -197,7 +197,7 @@ ERR25 = dict(m1=0.25, m2=-0.25, I1=0.25, I2=-0.25, b1=0.25, b2=-0.25)
 # --- building blocks --------------------------------------------------------------
 def test_float_helpers_match_model() -> None:
     """The plain-float plant and regressor equal the model's rk4_step and regressor()."""
-    from baselines.classic import y_theta
+    from constrained_envs.model.planar import regressor_entries, regressor_times
 
     rng = np.random.default_rng(0)
     step = make_plant(FREE_ARM)
@@ -208,8 +208,8 @@ def test_float_helpers_match_model() -> None:
         q1, dq1 = rk4_step(FREE_ARM, q, dq, u, DT)
         assert np.allclose(x, [*q1, *dq1], rtol=0, atol=1e-13)
         g = FREE_ARM.g
-        ours = y_theta(th, g * math.cos(q[0]), g * math.cos(q[0] + q[1]), math.cos(q[1]),
-                       math.sin(q[1]), dq[0], dq[1], v[0], v[1], a[0], a[1])
+        y = regressor_entries(math.cos(q[1]), math.sin(q[1]), dq[0], dq[1], v[0], v[1], a[0], a[1])
+        ours = regressor_times(y, g * math.cos(q[0]), g * math.cos(q[0] + q[1]), v[0], v[1], a[0], th)
         assert np.allclose(ours, regressor(q, dq, v, a, g) @ th, rtol=1e-14, atol=1e-12)
 
 

@@ -50,12 +50,36 @@ def test_same_seed_rollouts_are_identical(env_id):
         np.testing.assert_array_equal(x, y)
 
 
-def test_registered_time_limit_matches_duration():
+def test_the_env_alone_owns_the_episode_length():
+    """No registered TimeLimit: gym.make adds none, and a longer duration is not cut short."""
     for env_id in IDS:
-        spec = gym.spec(env_id)
+        assert gym.spec(env_id).max_episode_steps is None
         env = gym.make(env_id)
-        assert spec.max_episode_steps == env.unwrapped.max_steps
+        wrapper = env
+        while wrapper is not env.unwrapped:
+            assert not isinstance(wrapper, gym.wrappers.TimeLimit)
+            wrapper = wrapper.env
         env.close()
+    env = gym.make(IDS[3], duration=0.2, control_hz=200, prior="pd", residual_scale=0.0)
+    assert env.unwrapped.max_steps == 40
+    env.reset(seed=0)
+    steps, trunc = 0, False
+    while not trunc:
+        *_, term, trunc, info = env.step(np.zeros(2))
+        steps += 1
+        assert not term
+    assert steps == 40 and info["episode_metrics"]["termination"] == "time_limit"
+    env.close()
+
+
+def test_registration_builds_no_task():
+    import subprocess
+    import sys
+
+    code = ("import constrained_envs, gymnasium as gym; from constrained_envs.tasks import config; "
+            "assert config._packaged_values.cache_info().currsize == 0, 'a task was built at import'; "
+            "assert all(i in gym.registry for i in constrained_envs.ENV_IDS)")
+    subprocess.run([sys.executable, "-c", code], check=True)
 
 
 def test_env_truncates_itself_at_a_shorter_duration():
@@ -182,16 +206,20 @@ def test_fine_motion_collision_terminates_or_counts():
 
 
 def test_fine_motion_clearance_on_hand_placed_states():
-    env = ConstrainedArmEnv("FineMotion")
-    env.reset(seed=0)
-    task = env.task
     from constrained_envs.model import inverse_kinematics
+    from constrained_envs.observation import kinematics, step_info
+    from constrained_envs.tasks import make_task
 
+    task = make_task("FineMotion")
+    ref = task.reference(0.0)
     for gap in (0.002, 0.0005, -0.0005):
         q = inverse_kinematics(task.arm, np.array([task.config.mirror_x - gap, 0.0]))
-        env.sim.reset(q, np.zeros(2))
-        env._measurement = env._measure(0.0)
-        assert env._info(env._kinematics(), {})["clearance"] == pytest.approx(gap, abs=1e-12)
+        m = Measurement.from_arrays(0.0, q, np.zeros(2), np.zeros(2), 0.0)
+        kin = kinematics(task.arm.l1, task.arm.l2, m, ref, task.controller_constraint)
+        info = step_info(m, kin, ref, task.surface, np.zeros(2), None, None)
+        assert info["clearance"] == pytest.approx(gap, abs=1e-12)
+    env = ConstrainedArmEnv("FineMotion", growth_offset=0.0005)  # the env reports the same at its start
+    assert env.reset(seed=0)[1]["clearance"] == pytest.approx(0.0005, abs=1e-12)
     env.close()
 
 
@@ -202,8 +230,8 @@ def test_nan_action_and_bad_arguments():
         env.step(np.array([np.nan, 0.0]))
     with pytest.raises(ValueError, match="shape"):
         env.step(np.zeros(3))
-    env.step(np.array([5.0, -5.0]))  # finite out-of-range: clipped
-    np.testing.assert_allclose(np.abs(env._trace.arrays()["tau"][-1]), env.task.torque_limit)
+    info = env.step(np.array([5.0, -5.0]))[4]  # finite out-of-range: clipped
+    np.testing.assert_allclose(np.abs(info["torque"]), env.task.torque_limit)
     env.close()
     env.close()  # twice is safe
     bad = [

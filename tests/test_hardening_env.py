@@ -132,14 +132,14 @@ def test_a_non_finite_physics_state_is_not_recorded(scenario):
     # trace, the last observation, the reward and the metrics hold finite values only.
     env = ConstrainedArmEnv("FreeMotion", prior="parra_vega_free", record_trace=True, scenario=scenario)
     env.reset(seed=0)
-    readings, calls = env.sim.readings, []
+    advance, calls = env.sim.advance, []
 
-    def diverging():
+    def diverging(tau1, tau2):
         calls.append(1)
-        r = readings()
+        r = advance(tau1, tau2)
         return (math.nan, *r[1:]) if len(calls) == 25 else r
 
-    env.sim.readings = diverging
+    env.sim.advance = diverging
     steps = 0
     while True:
         obs, r, term, trunc, info = env.step(np.zeros(2))
@@ -251,7 +251,7 @@ def test_long_episode_does_not_preallocate_its_trace_or_reference():
 
 
 def test_trace_grows_past_its_first_chunk_and_keeps_every_row(monkeypatch):
-    import constrained_envs.metrics as metrics
+    import constrained_envs.trace as metrics
     import constrained_envs.reference_window as window
 
     def episode(env):
@@ -276,7 +276,7 @@ def test_trace_grows_past_its_first_chunk_and_keeps_every_row(monkeypatch):
 
 
 def test_trace_capacity_is_the_episode_length(monkeypatch):
-    import constrained_envs.metrics as metrics
+    import constrained_envs.trace as metrics
 
     monkeypatch.setattr(metrics, "TRACE_CHUNK_ROWS", 2)
     trace = metrics.Trace(5)
@@ -324,7 +324,6 @@ def test_bad_action_types_are_a_value_error_naming_the_action(action):
 def test_real_actions_of_shape_2_are_accepted(action):
     env = ConstrainedArmEnv("FreeMotion")
     env.reset(seed=0)
-    env.step(action)
-    np.testing.assert_allclose(env._trace.arrays()["tau"][-1],
-                               np.asarray(action, dtype=float) * env.task.torque_limit)
+    info = env.step(action)[4]
+    np.testing.assert_allclose(info["torque"], np.asarray(action, dtype=float) * env.task.torque_limit)
     env.close()

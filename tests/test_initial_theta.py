@@ -19,12 +19,12 @@ def test_initial_theta_replaces_the_model_estimate(name, task_name):
     from constrained_envs.interfaces import Measurement
 
     q0, dq0 = task.initial_state()
-    ctrl.torque(Measurement(0.0, q0, dq0, np.zeros(2), 0.0), task.reference(0.0))
+    ctrl.torque(Measurement.from_arrays(0.0, q0, dq0, np.zeros(2), 0.0), task.reference(0.0))
     sig = ctrl.signals()
     np.testing.assert_allclose([sig[n] for n in THETA_HAT_KEYS], theta0, rtol=1e-12)
     default = make_controller(name, task=task_name, Gamma=0.0)
     default.reset(task.context(1e-3))
-    default.torque(Measurement(0.0, q0, dq0, np.zeros(2), 0.0), task.reference(0.0))
+    default.torque(Measurement.from_arrays(0.0, q0, dq0, np.zeros(2), 0.0), task.reference(0.0))
     np.testing.assert_allclose([default.signals()[n] for n in THETA_HAT_KEYS], task.estimated_arm.theta(), rtol=1e-12)
 
 

@@ -9,7 +9,7 @@ import numpy as np
 import pybullet
 import pytest
 
-from constrained_envs.env import FORCE_SCALE, OBS_SLICES, ConstrainedArmEnv
+from constrained_envs.env import ConstrainedArmEnv
 from constrained_envs.interfaces import ControllerContext, Measurement, Reference
 from constrained_envs.model import (
     PlaneConstraint,
@@ -21,6 +21,7 @@ from constrained_envs.model import (
     tool_velocity,
 )
 from constrained_envs.model.params import ArmParams
+from constrained_envs.observation import FORCE_SCALE, OBS_SLICES
 from constrained_envs.scenarios import load_scenario, scenario_names, suite_members, suite_names
 from constrained_envs.sim import ArmSimulation
 
@@ -333,7 +334,7 @@ def test_surface_offset_and_tilt_are_real_but_not_told():
     # tilt: the physical box turns about the point nearest the start
     env = ConstrainedArmEnv("WallPolish", scenario={"surface": {"tilt": 0.1}})
     env.reset(seed=0)
-    true = env._surface
+    true = env.sim.surface  # the simulation holds the true (tilted) surface
     assert true.normal == pytest.approx((math.cos(0.1), math.sin(0.1)))
     _, orn = pybullet.getBasePositionAndOrientation(env.sim.surface_id, physicsClientId=env.sim.client_id)
     assert orn == pytest.approx((0.0, -math.sin(0.05), 0.0, math.cos(0.05)))
@@ -453,8 +454,8 @@ def test_no_true_value_reaches_the_controller_or_the_observation():
         "task", "model", "constraint", "dt", "torque_limit", "t0"}
     np.testing.assert_array_equal(ctx.torque_limit, env.task.torque_limit)
     # the env's own measurement (used by baseline policies) is the sensed one too
-    assert env._measurement.t == tr["t"][-1]
-    np.testing.assert_array_equal(env._measurement.force, tr["sensed_force"][-1])
+    assert env.measurement.t == tr["t"][-1] and env.physics_step == len(tr["t"]) - 1
+    np.testing.assert_array_equal(env.measurement.force, tr["sensed_force"][-1])
     # the observation is built from the sensed readings
     q = tr["sensed_q"][10]
     np.testing.assert_allclose(obs[1, OBS_SLICES["cos_sin_q"]],

@@ -117,7 +117,7 @@ def test_residual_ppo_run_with_vecnormalize_and_eval_env(tmp_path):
     # the step-0 evaluation is the prior's return (residual starts at the prior)
     assert results[0][0] == pytest.approx(_prior_return(loaded), abs=1e-6)  # Monitor rounds to 6 decimals
     longer = make_eval_env(loaded, duration=0.5)
-    assert longer.spec.max_episode_steps == 50
+    assert longer.unwrapped.max_steps == 50 and longer.spec.max_episode_steps is None
 
 
 class _Crash(BaseCallback):

@@ -15,5 +15,7 @@ transient_time: 2.0
 max_joint_velocity: 30.0  # rad/s: faster ends the episode ("unstable")
 tool_radius: 0.01        # m, the tool sphere
 contact: {friction: 0.0, stiffness: null, damping: null, effective_mass: null}  # no surface: unused
-reward:  # per-step cost (env docstring): 1 cm of position error = 2 N of force error, clipped at 10 units
-  {position: 1.0, force: 1.0, effort: 0.05, collision: 1.0, position_scale: 0.01, force_scale: 2.0, clip: 10.0}
+reward:  # per-step cost (env docstring): 1 cm of position error = 2 N of force error, clipped at 10 units;
+  # a termination costs the worst per-step cost over the horizon of discount γ (SPEC §7)
+  {position: 1.0, force: 1.0, effort: 0.05, collision: 1.0, position_scale: 0.01, force_scale: 2.0, clip: 10.0,
+   discount: 0.99}

@@ -73,7 +73,7 @@ effort; ``info["trace"]["tau_disturbance"]`` with ``record_trace``)
     points between them are checked) or at the reset that draws it.
 
 What controllers and policies see: the :class:`~constrained_envs.interfaces.Measurement`
-passed to a prior (and ``env._measurement``) and the observation are built from
+passed to a prior (and ``env.measurement``) and the observation are built from
 the *sensed* q, dq and force; ``ControllerContext`` holds the estimated model and
 the nominal constraint. The trace, ``episode_metrics``, the reward, the
 terminations and ``info`` (``q``, ``force``, ``normal_force``, ``clearance``…)

@@ -15,8 +15,6 @@ own joint damping stays 0). Frames: see :mod:`constrained_envs.sim.urdf`.
 from __future__ import annotations
 
 import math
-import os
-import tempfile
 import weakref
 
 import numpy as np
@@ -27,7 +25,15 @@ from constrained_envs.model.dynamics import mass_matrix
 from constrained_envs.model.params import ArmParams
 from constrained_envs.sim.contact import ContactModel
 from constrained_envs.sim.render import PlaneCamera
-from constrained_envs.sim.scene import create_surface, plane_pose
+from constrained_envs.sim.scene import (
+    ALL_JOINTS,
+    ARM_JOINTS,
+    PAYLOAD_LINK,
+    TOOL_JOINT,
+    create_surface,
+    load_arm,
+    plane_pose,
+)
 from constrained_envs.sim.urdf import arm_urdf
 
 # Hot-path functions bound once (attribute look-ups on the module cost ~50 ns each).
@@ -40,15 +46,17 @@ _TORQUE_CONTROL = pybullet.TORQUE_CONTROL
 #: Hard frictionless contact (the default of :class:`ArmSimulation`).
 DEFAULT_CONTACT = ContactModel()
 
-_ARM_JOINTS = (0, 1)
-_ALL_JOINTS = (0, 1, 2)
-TOOL_JOINT = 2
-#: Link index of the optional payload (``payload_position`` given).
-PAYLOAD_LINK = 3
 #: Index of ``normalForce`` in a ``getContactPoints`` entry.
 _NORMAL_FORCE = 9
-#: PyBullet's joint-speed cap (rad/s): none (its default, 100 rad/s, hides blow-ups).
-MAX_JOINT_VELOCITY = math.inf
+
+
+_cos, _sin = math.cos, math.sin
+
+
+def _read_only(values: tuple[float, ...]) -> np.ndarray:
+    a = np.array(values)
+    a.flags.writeable = False
+    return a
 
 
 def _disconnect(cid: int) -> None:
@@ -110,47 +118,20 @@ class ArmSimulation:
             raise
         self._kw = {"physicsClientId": self._cid}
         self._b = (params.b1, params.b2)
+        self._tool_weight = self.tool_mass * params.g
         self._camera = PlaneCamera(self._cid, params.l1 + params.l2)
         self._applied_damping: float | None = None
         self.reset(np.zeros(2), np.zeros(2))
 
     # ------------------------------------------------------------------ setup
     def _build(self, urdf: str) -> None:
-        cid = self._cid
-        kw = {"physicsClientId": cid}
-        # The URDF file is only needed while loading: write it into a private
-        # temporary directory and delete it right away.
-        with tempfile.TemporaryDirectory(prefix="constrained_arm_") as tmp:
-            path = os.path.join(tmp, "arm.urdf")
-            with open(path, "w", encoding="utf-8") as fh:
-                fh.write(urdf)
-            self._body = pybullet.loadURDF(
-                path, useFixedBase=True, flags=pybullet.URDF_USE_INERTIA_FROM_FILE, **kw
-            )
-        pybullet.setGravity(0.0, 0.0, -self.params.g, **kw)
-        pybullet.setTimeStep(self.dt, **kw)
-        if pybullet.getConnectionInfo(**kw)["connectionMethod"] == pybullet.GUI:
-            pybullet.configureDebugVisualizer(pybullet.COV_ENABLE_GUI, 0, **kw)
-            reach = self.params.l1 + self.params.l2
-            pybullet.resetDebugVisualizerCamera(2.2 * reach, 0.0, 0.0, (0.0, 0.0, 0.0), **kw)
-        links = (-1, *_ALL_JOINTS) if self.payload_position is None else (-1, *_ALL_JOINTS, PAYLOAD_LINK)
-        for link in links:
-            pybullet.changeDynamics(
-                self._body, link, linearDamping=0.0, angularDamping=0.0, jointDamping=0.0, **kw
-            )
-        # The cap is one value for the whole multibody (btMultiBody::setMaxCoordinateVelocity).
-        pybullet.changeDynamics(self._body, -1, maxJointVelocity=MAX_JOINT_VELOCITY, **kw)
-        pybullet.setJointMotorControlArray(
-            self._body, _ARM_JOINTS, pybullet.VELOCITY_CONTROL, forces=(0.0, 0.0), **kw
-        )
-        pybullet.enableJointForceTorqueSensor(self._body, TOOL_JOINT, True, **kw)
-
+        self._body = load_arm(self._cid, urdf, self.params, self.dt, self.payload_position is not None)
         self._surface_id = -1
         if self.surface is not None:
             self._create_surface_body()
         pybullet.changeDynamics(
             self._body, TOOL_JOINT, lateralFriction=self.contact.friction, rollingFriction=0.0,
-            spinningFriction=0.0, restitution=0.0, **kw,
+            spinningFriction=0.0, restitution=0.0, physicsClientId=self._cid,
         )
 
     def _create_surface_body(self) -> None:
@@ -260,55 +241,60 @@ class ArmSimulation:
         self._set_contact_damping(np.array((q1, q2)))
         # Contacts are empty until the next step otherwise (SPEC §6).
         pybullet.performCollisionDetection(**kw)
-        self._dq1, self._dq2 = dq1, dq2
-        self._state = ((q1, dq1), (q2, dq2))
-        self._q = self._dq = None
-        self._reaction = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-        self._fn = 0.0
+        self._readings = (q1, q2, dq1, dq2, *self._tool_force(q1 + q2, 0.0, 0.0), 0.0)
+
+    def _tool_force(self, q12: float, rx: float, rz: float) -> tuple[float, float]:
+        """Force (N, plane ``(x, z)``) on the tool from the sensor's reaction ``(rx, rz)`` (tool frame)
+        at link 2's angle ``q12`` (rad): rotated to the plane (tool frame → world: x_t = (c, 0, s),
+        z_t = (−s, 0, c), a rotation about −y), negated and corrected by the tool weight."""
+        c, s = _cos(q12), _sin(q12)
+        return -(c * rx - s * rz), -(s * rx + c * rz) + self._tool_weight
 
     def step(self, tau) -> None:
-        """Advance one physics step of ``dt`` under the joint torques ``tau`` (N m).
+        """Advance one physics step of ``dt`` under the joint torques ``tau`` (N m): :meth:`advance`.
+
+        Afterwards the joint state, the force/torque sensor and the contact points of
+        this step are what :attr:`q`, :attr:`dq`, :meth:`readings`, :meth:`tool_force`
+        and :meth:`contact_normal_force` return.
+        """
+        self.advance(float(tau[0]), float(tau[1]))
+
+    def advance(self, tau1: float, tau2: float) -> tuple[float, float, float, float, float, float, float]:
+        """One physics step under the joint torques ``tau1, tau2`` (N m, plain floats): the hot path.
 
         The applied torque is ``tau - B0 dq`` with ``dq`` read at the start of the
-        step (the model's viscous friction). Afterwards the joint state, the
-        force/torque sensor and the contact points of this step are what
-        :attr:`q`, :attr:`dq`, :meth:`tool_force` and :meth:`contact_normal_force`
-        return (arrays and the contact sum are built on first access: nothing in
-        between changes the physics state).
+        step (the model's viscous friction). Returns the readings after the step,
+        ``(q1, q2, dq1, dq2, fx, fz, contact_f_n)`` as plain floats: :meth:`readings`
+        and :meth:`contact_normal_force` without building arrays.
         """
         cid = self._cid
         body = self._body
         b1, b2 = self._b
-        _set_motors(
-            body, _ARM_JOINTS, _TORQUE_CONTROL,
-            forces=(float(tau[0]) - b1 * self._dq1, float(tau[1]) - b2 * self._dq2),
-            physicsClientId=cid,
-        )
+        r = self._readings
+        _set_motors(body, ARM_JOINTS, _TORQUE_CONTROL, forces=(tau1 - b1 * r[2], tau2 - b2 * r[3]), physicsClientId=cid)
         _step_simulation(cid)
-        s1, s2, st = _get_joint_states(body, _ALL_JOINTS, cid)
-        self._dq1 = s1[1]
-        self._dq2 = s2[1]
-        self._state = (s1, s2)
-        self._q = self._dq = None
-        self._reaction = st[2]
-        self._fn = None
+        s1, s2, tool = _get_joint_states(body, ALL_JOINTS, cid)
+        q1, w1, q2, w2 = s1[0], s1[1], s2[0], s2[1]
+        reaction = tool[2]
+        fn = 0.0
+        if self._surface_id >= 0:
+            for c in _get_contact_points(body, self._surface_id, physicsClientId=cid):
+                fn += c[_NORMAL_FORCE]
+        rx, rz = reaction[0], reaction[2]
+        c, s = _cos(q1 + q2), _sin(q1 + q2)
+        # _tool_force, inlined (the hot path)
+        r = self._readings = (q1, q2, w1, w2, -(c * rx - s * rz), -(s * rx + c * rz) + self._tool_weight, fn)
+        return r
 
     @property
     def q(self) -> np.ndarray:
-        """Joint positions (rad, read-only array) after the last :meth:`reset` / :meth:`step`."""
-        if self._q is None:
-            s1, s2 = self._state
-            self._q = q = np.array((s1[0], s2[0]))
-            q.flags.writeable = False
-        return self._q
+        """Joint positions (rad, a new read-only array) after the last :meth:`reset` / :meth:`step`."""
+        return _read_only(self._readings[0:2])
 
     @property
     def dq(self) -> np.ndarray:
-        """Joint velocities (rad/s, read-only array) after the last :meth:`reset` / :meth:`step`."""
-        if self._dq is None:
-            self._dq = dq = np.array((self._dq1, self._dq2))
-            dq.flags.writeable = False
-        return self._dq
+        """Joint velocities (rad/s, a new read-only array) after the last :meth:`reset` / :meth:`step`."""
+        return _read_only(self._readings[2:4])
 
     def tool_force(self) -> np.ndarray:
         """Force (N, motion-plane ``(x, z)``) the environment exerts on the tool.
@@ -319,39 +305,18 @@ class ArmSimulation:
         (exactly minus the contact force for the default massless tool). 0 after
         :meth:`reset` until the first :meth:`step`.
         """
-        fx, _, fz = self._reaction[:3]
-        s1, s2 = self._state
-        a = s1[0] + s2[0]
-        c, s = math.cos(a), math.sin(a)
-        # Tool frame -> world: x_t = (c, 0, s), z_t = (-s, 0, c) (rotation about -y).
-        return np.array(
-            (-(c * fx - s * fz), -(s * fx + c * fz) + self.tool_mass * self.params.g)
-        )
+        return np.array(self._readings[4:6])
 
     def readings(self) -> tuple[float, float, float, float, float, float]:
-        """``(q1, q2, dq1, dq2, fx, fz)`` as plain floats: the state of :attr:`q`, :attr:`dq`
-        and :meth:`tool_force` without building arrays (the env's physics-step hot path)."""
-        s1, s2 = self._state
-        fx, _, fz = self._reaction[:3]
-        a = s1[0] + s2[0]
-        c, s = math.cos(a), math.sin(a)
-        return (s1[0], s2[0], self._dq1, self._dq2,
-                -(c * fx - s * fz), -(s * fx + c * fz) + self.tool_mass * self.params.g)
+        """``(q1, q2, dq1, dq2, fx, fz)`` as plain floats: :attr:`q`, :attr:`dq` and :meth:`tool_force`."""
+        return self._readings[:6]
 
     def contact_normal_force(self) -> float:
         """Sum of ``normalForce`` (N) over the tool-surface contact points of the last step.
 
         0 without a surface, and after :meth:`reset` until the first :meth:`step`.
         """
-        if self._fn is None:
-            fn = 0.0
-            if self._surface_id >= 0:
-                for c in _get_contact_points(
-                    self._body, self._surface_id, physicsClientId=self._cid
-                ):
-                    fn += c[_NORMAL_FORCE]
-            self._fn = fn
-        return self._fn
+        return self._readings[6]
 
     # ------------------------------------------------------------ model checks
     def mass_matrix(self, q) -> np.ndarray:

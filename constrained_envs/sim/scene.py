@@ -1,4 +1,4 @@
-"""Static bodies of the scene: the physical surface and the visual-only markers.
+"""Bodies of the scene: the arm as loaded (SPEC §6), the physical surface and the visual-only markers.
 
 A :class:`~constrained_envs.model.constraints.Constraint`'s ``φ`` is written for
 the *tool centre*, so the physical surface lies ``tool_radius`` beyond the
@@ -13,10 +13,21 @@ the links that pass through its interior in 3-D.
 from __future__ import annotations
 
 import math
+import os
+import tempfile
 
 import pybullet
 
 from constrained_envs.model.constraints import CircleConstraint, Constraint, PlaneConstraint
+from constrained_envs.model.params import ArmParams
+
+ARM_JOINTS = (0, 1)
+ALL_JOINTS = (0, 1, 2)
+TOOL_JOINT = 2
+#: Link index of the optional payload.
+PAYLOAD_LINK = 3
+#: PyBullet's joint-speed cap (rad/s): none (its default, 100 rad/s, hides blow-ups).
+MAX_JOINT_VELOCITY = math.inf
 
 #: Thickness (m) of the wall box behind its face.
 WALL_THICKNESS = 0.1
@@ -38,6 +49,35 @@ def _about_minus_y(angle: float) -> tuple[float, float, float, float]:
     It maps the x-axis onto (cos a, 0, sin a): the motion-plane direction of angle a.
     """
     return (0.0, -math.sin(angle / 2), 0.0, math.cos(angle / 2))
+
+
+def load_arm(cid: int, urdf: str, params: ArmParams, dt: float, payload_link: bool) -> int:
+    """Load the arm's ``urdf`` into client ``cid`` with every setting of SPEC §6; its body id.
+
+    Gravity ``params.g`` along −z, time step ``dt`` (s), a fixed base, inertia
+    from the file, zero link and joint damping, PyBullet's joint-speed cap
+    lifted, the default velocity motors disabled and the force/torque sensor
+    of the tool joint enabled; ``payload_link`` when the URDF has one.
+    """
+    kw = {"physicsClientId": cid}
+    # The URDF file is only needed while loading: write it into a private temporary directory.
+    with tempfile.TemporaryDirectory(prefix="constrained_arm_") as tmp:
+        path = os.path.join(tmp, "arm.urdf")
+        with open(path, "w", encoding="utf-8") as fh:
+            fh.write(urdf)
+        body = pybullet.loadURDF(path, useFixedBase=True, flags=pybullet.URDF_USE_INERTIA_FROM_FILE, **kw)
+    pybullet.setGravity(0.0, 0.0, -params.g, **kw)
+    pybullet.setTimeStep(dt, **kw)
+    if pybullet.getConnectionInfo(**kw)["connectionMethod"] == pybullet.GUI:
+        pybullet.configureDebugVisualizer(pybullet.COV_ENABLE_GUI, 0, **kw)
+        pybullet.resetDebugVisualizerCamera(2.2 * (params.l1 + params.l2), 0.0, 0.0, (0.0, 0.0, 0.0), **kw)
+    for link in (-1, *ALL_JOINTS, *((PAYLOAD_LINK,) if payload_link else ())):
+        pybullet.changeDynamics(body, link, linearDamping=0.0, angularDamping=0.0, jointDamping=0.0, **kw)
+    # The cap is one value for the whole multibody (btMultiBody::setMaxCoordinateVelocity).
+    pybullet.changeDynamics(body, -1, maxJointVelocity=MAX_JOINT_VELOCITY, **kw)
+    pybullet.setJointMotorControlArray(body, ARM_JOINTS, pybullet.VELOCITY_CONTROL, forces=(0.0, 0.0), **kw)
+    pybullet.enableJointForceTorqueSensor(body, TOOL_JOINT, True, **kw)
+    return body
 
 
 def plane_pose(surface: PlaneConstraint, tool_radius: float) -> tuple[tuple, tuple]:

@@ -13,7 +13,7 @@ Frames and units as in :mod:`constrained_envs.interfaces`.
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import Any, ClassVar
 
 import numpy as np
@@ -49,10 +49,20 @@ class ReferenceTable:
 
     def at(self, k: int) -> Reference:
         """The :class:`Reference` at row ``k``."""
-        return Reference(
-            float(self.t[k]), self.q[k], self.dq[k], self.ddq[k], self.x[k], self.dx[k],
-            self.ddx[k], float(self.f_d[k]), float(self.f_d_integral[k]),
-        )
+        return Reference(float(self.t[k]), *self.q[k].tolist(), *self.dq[k].tolist(), *self.ddq[k].tolist(),
+                         *self.x[k].tolist(), *self.dx[k].tolist(), *self.ddx[k].tolist(), float(self.f_d[k]),
+                         float(self.f_d_integral[k]))
+
+    def packed(self) -> np.ndarray:
+        """The table as one array whose row ``k`` holds the fields of :class:`Reference` in order
+        (``Reference._make(packed[k].tolist())`` equals :meth:`at`); :meth:`from_packed` inverts it."""
+        columns = [getattr(self, f.name) for f in fields(self)]
+        return np.column_stack([c if c.ndim == 2 else c[:, None] for c in columns])
+
+    @classmethod
+    def from_packed(cls, rows: np.ndarray) -> ReferenceTable:
+        """The table of :meth:`packed` rows (its fields are views of ``rows``)."""
+        return cls(rows[:, 0], *(rows[:, i:i + 2] for i in range(1, 13, 2)), rows[:, 13], rows[:, 14])
 
 
 class Task(ABC):
@@ -97,6 +107,49 @@ class Task(ABC):
     @abstractmethod
     def initial_state(self) -> tuple[np.ndarray, np.ndarray]:
         """Start joint angles (rad) and velocities (rad/s)."""
+
+    @property
+    def terminates_on_collision(self) -> bool:
+        """True when touching a surface the tool must not touch ends the episode."""
+        return True
+
+    # --- reward and termination (the env docstring's "Rewards" and "Episode End") ----
+    def termination(self, max_joint_speed: float, collision_steps: int, normal_force: float,
+                    tracking_error: float) -> str | None:
+        """Reason to end the episode after an env step, or ``None``: ``"unstable"`` above
+        ``max_joint_velocity`` (rad/s), ``"collision"`` after a collision step (when
+        :attr:`terminates_on_collision`), ``"force_limit"`` when the step-mean normal
+        force (N) exceeds ``force_limit``, ``"workspace"`` when the tool is farther than
+        ``max_tracking_error`` (m) from the reference."""
+        cfg = self.config
+        if max_joint_speed > cfg.max_joint_velocity:
+            return "unstable"
+        if collision_steps and self.terminates_on_collision:
+            return "collision"
+        if normal_force > cfg.force_limit:
+            return "force_limit"
+        if tracking_error > cfg.max_tracking_error:
+            return "workspace"
+        return None
+
+    def reward_terms(self, tracking_error: float, normal_force: float, f_d: float, effort: float,
+                     collision_steps: int, substeps: int, terminated: bool) -> dict[str, float]:
+        """The reward terms (they sum to the reward) of an env step of ``substeps`` physics steps.
+
+        ``tracking_error`` |x − x_d| (m), ``normal_force`` its step mean and ``f_d``
+        the desired force (N), ``effort`` the mean ``Σ(τ/limit)²``, ``collision_steps``
+        of the step; a termination costs the worst per-step cost over the horizon
+        of the reward's ``discount`` γ, ``−(w_p + w_f + w_u + w_c) / (1 − γ)``.
+        """
+        w = self.config.reward
+        pos = min(tracking_error / w.position_scale, w.clip) / w.clip
+        terms = {"position": -w.position * pos, "effort": -w.effort * effort}
+        if self.contact_desired:
+            terms["force"] = -w.force * min(abs(normal_force - f_d) / w.force_scale, w.clip) / w.clip
+        terms["collision"] = -w.collision * collision_steps / substeps
+        worst = w.position + w.force + w.effort + w.collision
+        terms["termination"] = -worst / (1.0 - w.discount) if terminated else 0.0
+        return terms
 
     # --- shared -----------------------------------------------------------------------
     def reference(self, t: float) -> Reference:

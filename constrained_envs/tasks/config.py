@@ -89,6 +89,8 @@ class RewardWeights(StrictModel):
 
     ``position_scale`` (m) and ``force_scale`` (N) are the errors that cost
     one unit before the weight; each normalised error is clipped at ``clip``.
+    ``discount`` γ ∈ [0, 1) sets the termination penalty: the worst per-step
+    cost summed over the horizon ``1 / (1 − γ)`` (SPEC §7).
     """
 
     position: real(0.0, 1000.0)
@@ -98,6 +100,7 @@ class RewardWeights(StrictModel):
     position_scale: real(0.0, 10.0, low_open=True, unit="m")
     force_scale: real(0.0, 1e4, low_open=True, unit="N")
     clip: real(0.0, 1000.0, low_open=True)
+    discount: real(0.0, 1.0, high_open=True)
 
 
 def _plain(value: Any) -> Any:

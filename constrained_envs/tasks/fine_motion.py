@@ -56,6 +56,10 @@ class FineMotionTask(Task):
         return PlaneConstraint(dependent_joint=c.dependent_joint, offset=c.growth_offset,
                                normal=(1.0, 0.0), distance=c.mirror_x)
 
+    @property
+    def terminates_on_collision(self) -> bool:
+        return self.config.terminate_on_collision
+
     def reference_table(self, t: np.ndarray) -> ReferenceTable:
         c = self.config
         x = np.stack([np.full_like(t, c.mirror_x - c.growth_offset),
