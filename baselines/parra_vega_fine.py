@@ -146,7 +146,7 @@ class ParraVegaFine(ConstrainedAdaptiveController):
         # gradient estimator, seed 000 eq. (19), explicit Euler
         grad = regressor_transpose_times(yr, gc1, gc12, vr1, vr2, ar1, S1, S2)
         dt, Gam = self._dt, g.Gamma
-        self._th = [th[k] - dt * Gam[k] * grad[k] for k in range(7)]
+        self._th = [a - dt * G * y for a, G, y in zip(th, Gam, grad)]
         self._last = (e, S1, S2, phi, dphi, Scs, ucs, lam_c, *th)
         return np.array((u1, u2))
 

@@ -231,7 +231,7 @@ class ParraVegaForce(ConstrainedAdaptiveController):
         SvF = SqF + g.gamma2 * self._int_sat_F
         if g.estimator == "gradient":
             E1 = E2 = math.nan
-            dth = [-Gam[k] * grad[k] for k in range(7)]
+            dth = [-G * y for G, y in zip(Gam, grad)]
         else:
             # dS on the ideal sliding mode (our reading of eq. 34)
             as1 = dQ1 * Svp + g.gamma1 * Q1 * sat_p + b * (dJp1 * SvF + g.gamma2 * Jp1 * sat_F)
@@ -247,11 +247,11 @@ class ParraVegaForce(ConstrainedAdaptiveController):
                 w1, w2 = self._gw[0] * E1, self._gw[1] * E2
             yw = (yr[0] + yc[0], yr[1] + yc[1], yr[2] + yc[2])  # Y_w = Y_r + Y_c
             rob = regressor_transpose_times(yw, gc1, gc12, vr1 + S1, vr2 + S2, ar1 + as1, w1, w2)
-            dth = [Gam[k] * (rob[k] - grad[k]) for k in range(7)]
+            dth = [G * (x - y) for G, x, y in zip(Gam, rob, grad)]
 
         # advance the integrators by one physics step (explicit Euler)
         dt = self._dt
-        self._th = [th[k] + dt * dth[k] for k in range(7)]
+        self._th = [a + dt * d for a, d in zip(th, dth)]
         self._int_sat_p += dt * sat_p
         self._int_sat_F += dt * sat_F
         if not g.integrate_force_first:

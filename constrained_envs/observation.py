@@ -63,7 +63,7 @@ class Kinematics(NamedTuple):
 def kinematics(l1: float, l2: float, m: Measurement, ref: Reference, constraint: Constraint | None) -> Kinematics:
     """:class:`Kinematics` of measurement ``m`` against reference ``ref`` (links ``l1, l2`` in m)."""
     x, z, dx, dz = tool_motion(l1, l2, m.q1, m.q2, m.dq1, m.dq2)
-    phi = constraint.surface_value((x, z)) + constraint.offset if constraint is not None else None
+    phi = constraint.value_at(x, z) + constraint.offset if constraint is not None else None
     return Kinematics(x, z, dx, dz, x - ref.x1, z - ref.x2, dx - ref.dx1, dz - ref.dx2, phi)
 
 
@@ -112,7 +112,7 @@ def step_info(true: Measurement, kin: Kinematics, ref: Reference, surface: Const
         "q_d": q_d, "dq_d": dq_d, "ddq_d": ddq_d, "x_d": x_d, "dx_d": dx_d, "ddx_d": ddx_d,
         "f_d": r.f_d, "f_d_integral": r.f_d_integral,
         "phi": kin.phi,
-        "clearance": -surface.surface_value((kin.x, kin.z)) if surface is not None else None,
+        "clearance": -surface.value_at(kin.x, kin.z) if surface is not None else None,
         "torque": torque,
         "termination": None,
     }

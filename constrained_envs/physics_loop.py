@@ -99,8 +99,8 @@ class PhysicsLoop:
         self.episode = episode
         surface = episode.surface
         self._normal_force = normal_force_of(surface, self.l1, self.l2)
-        self._plane = (*surface.normal, surface.distance) \
-            if self._collision_surface and isinstance(surface, PlaneConstraint) else None
+        # φ(x, z) of a surface the tool must not touch (the task checks it is a plane), else None
+        self._avoid = surface.value_at if self._collision_surface and isinstance(surface, PlaneConstraint) else None
         plan = episode.plan
         self._disturbance = plan.disturbance if episode.in_loop else None
         self._jump = (plan.jump_step, plan.jump_mass) if episode.in_loop else (-1, 0.0)
@@ -143,7 +143,7 @@ class PhysicsLoop:
         t0, t1 = min(max(u0, -L0), L0), min(max(u1, -L1), L1)
         saturated = float(t0 != u0 or t1 != u1)
         effort_step = (t0 / lim0) ** 2 + (t1 / lim1) ** 2  # Σ (τ/limit)², recomputed when a prior acts
-        plane, l1, l2, normal_force, sensor = self._plane, self.l1, self.l2, self._normal_force, self.sensor
+        avoid, l1, l2, normal_force, sensor = self._avoid, self.l1, self.l2, self._normal_force, self.sensor
         k = k0 = self.k
         n = self.substeps
         dist = self._disturbance[k0:k0 + n].tolist() if self._disturbance is not None else None
@@ -192,10 +192,8 @@ class PhysicsLoop:
                 w_hi = w2
             elif w2 < w_lo:
                 w_lo = w2
-            if plane is not None:  # a touch (PyBullet contact, or clearance ≤ 0) of a surface not to touch
-                n0, n1, c = plane
-                x, z = tool_point(l1, l2, q1, q2)
-                collisions += cf > 0.0 or n0 * x + n1 * z - c >= 0.0
+            if avoid is not None:  # a touch (PyBullet contact, or clearance −φ ≤ 0) of a surface not to touch
+                collisions += cf > 0.0 or avoid(*tool_point(l1, l2, q1, q2)) >= 0.0
             if sensor is not None:
                 s = sensor.read(k, q1, q2, w1, w2, fx, fz)
                 sx_sum += s.fx

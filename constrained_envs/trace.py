@@ -14,6 +14,8 @@ sensor model also records the sensed readings, columns :data:`SENSED_COLUMNS`
 
 from __future__ import annotations
 
+from functools import cache
+
 import numpy as np
 
 #: Columns of a trace row: time (s), ``q`` (rad), ``dq`` (rad/s), the sensed tool force (N, plane
@@ -32,6 +34,7 @@ SENSED_VIEWS = {f"sensed_{name}": TRACE_VIEWS[name] for name in ("q", "dq", "for
 TRACE_CHUNK_ROWS = 1 << 16
 
 
+@cache
 def column_slice(columns: tuple[str, ...], view: tuple[str, ...]) -> int | slice:
     """Index (one column) or slice (consecutive columns) of ``view`` in a row of ``columns``."""
     first = columns.index(view[0])

@@ -23,7 +23,7 @@ from constrained_envs.model import (
     regressor,
     tool_position,
 )
-from constrained_envs.model.kinematics import forward_kinematics_batch
+from constrained_envs.model.kinematics import forward_kinematics_batch, tool_positions
 from constrained_envs.model.planar import (
     constraint_geometry,
     constraint_pinv,
@@ -57,6 +57,7 @@ def test_numpy_kinematics_is_the_plain_float_one_bit_for_bit():
         assert tuple(jacobian_dot(ARM, q, dq).ravel()) == tool_kinematics(ARM.l1, ARM.l2, *q, *dq)[6:]
         p, dp, _ = forward_kinematics_batch(ARM, q[None], dq[None], np.zeros((1, 2)))
         assert tool_motion(ARM.l1, ARM.l2, *q, *dq) == (*p[0], *dp[0])  # the env's tool velocity
+        assert tuple(tool_positions(ARM, q[None])[0]) == (x, z)  # the metrics' batch form
         np.testing.assert_allclose(dp[0], jacobian(ARM, q) @ dq, rtol=0, atol=1e-14)
 
 

@@ -42,8 +42,12 @@ class Constraint(ABC):
             raise ValueError(f"offset (growth distance δ) must be finite and >= 0, got {self.offset}")
 
     @abstractmethod
+    def value_at(self, x: float, z: float) -> float:
+        """φ of the real surface (m) at the point ``(x, z)`` (m), negative on the robot's side."""
+
     def surface_value(self, p: np.ndarray) -> float:
-        """φ(p) of the real surface (m), negative on the robot's side."""
+        """φ(p) of the real surface (m), :meth:`value_at` of a point given as a pair."""
+        return self.value_at(float(p[0]), float(p[1]))
 
     def surface_values(self, points: np.ndarray) -> np.ndarray:
         """φ of the real surface at each row of ``points`` (N×2), vectorised."""
@@ -151,15 +155,17 @@ class PlaneConstraint(Constraint):
         norm = math.hypot(*self.normal)
         if not math.isfinite(norm) or abs(norm - 1.0) > 1e-9:
             raise ValueError(f"PlaneConstraint.normal must be a unit vector, got {self.normal}")
+        object.__setattr__(self, "_n", (float(self.normal[0]), float(self.normal[1])))  # the hot path's floats
 
-    def surface_value(self, p: np.ndarray) -> float:
-        return self.normal[0] * float(p[0]) + self.normal[1] * float(p[1]) - self.distance
+    def value_at(self, x: float, z: float) -> float:
+        n0, n1 = self._n
+        return n0 * x + n1 * z - self.distance
 
     def surface_values(self, points: np.ndarray) -> np.ndarray:
         return points @ np.asarray(self.normal, dtype=float) - self.distance
 
     def normal_at(self, x: float, z: float) -> tuple[float, float]:
-        return float(self.normal[0]), float(self.normal[1])
+        return self._n
 
     def hessian_at(self, x: float, z: float) -> tuple[float, float, float, float]:
         return 0.0, 0.0, 0.0, 0.0
@@ -179,8 +185,8 @@ class CircleConstraint(Constraint):
         if not math.isfinite(self.radius) or self.radius <= 0:
             raise ValueError(f"CircleConstraint.radius must be > 0, got {self.radius}")
 
-    def surface_value(self, p: np.ndarray) -> float:
-        return self.radius - math.hypot(float(p[0]), float(p[1]))
+    def value_at(self, x: float, z: float) -> float:
+        return self.radius - math.hypot(x, z)
 
     def surface_values(self, points: np.ndarray) -> np.ndarray:
         return self.radius - np.hypot(points[:, 0], points[:, 1])

@@ -102,7 +102,7 @@ def constraint_geometry(
     J1, J2 = n1 * j11 + n2 * j21, n1 * j12 + n2 * j22
     dJ1 = h1 * j11 + h2 * j21 + n1 * d11 + n2 * d21
     dJ2 = h1 * j12 + h2 * j22 + n1 * d12 + n2 * d22
-    phi = surface.surface_value((x, z)) + surface.offset
+    phi = surface.value_at(x, z) + surface.offset
     if surface.dependent_joint == 1:
         Jd, Ji, dJd, dJi = J2, J1, dJ2, dJ1
     else:
