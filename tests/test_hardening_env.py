@@ -251,8 +251,8 @@ def test_long_episode_does_not_preallocate_its_trace_or_reference():
 
 
 def test_trace_grows_past_its_first_chunk_and_keeps_every_row(monkeypatch):
-    import constrained_envs.trace as metrics
     import constrained_envs.reference_window as window
+    import constrained_envs.trace as trace_module
 
     def episode(env):
         env.reset(seed=0)
@@ -261,7 +261,7 @@ def test_trace_grows_past_its_first_chunk_and_keeps_every_row(monkeypatch):
     env = ConstrainedArmEnv("FreeMotion", record_trace=True, prior="parra_vega_free", duration=0.3)
     expected = episode(env)
     env.close()
-    monkeypatch.setattr(metrics, "TRACE_CHUNK_ROWS", 7)
+    monkeypatch.setattr(trace_module, "TRACE_CHUNK_ROWS", 7)
     monkeypatch.setattr(window, "REFERENCE_WINDOW_ROWS", 13)
     env = ConstrainedArmEnv("FreeMotion", record_trace=True, prior="parra_vega_free", duration=0.3)
     assert env._trace.buffer.shape[0] == 7 and env.reference.window_rows == 13
@@ -276,15 +276,15 @@ def test_trace_grows_past_its_first_chunk_and_keeps_every_row(monkeypatch):
 
 
 def test_trace_capacity_is_the_episode_length(monkeypatch):
-    import constrained_envs.trace as metrics
+    import constrained_envs.trace as trace_module
 
-    monkeypatch.setattr(metrics, "TRACE_CHUNK_ROWS", 2)
-    trace = metrics.Trace(5)
+    monkeypatch.setattr(trace_module, "TRACE_CHUNK_ROWS", 2)
+    trace = trace_module.Trace(5)
     for i in range(5):
-        trace.append((float(i),) * len(metrics.TRACE_COLUMNS))
+        trace.append((float(i),) * len(trace_module.TRACE_COLUMNS))
     assert len(trace.buffer) == 5 and list(trace.arrays()["t"]) == [0.0, 1.0, 2.0, 3.0, 4.0]
     with pytest.raises(IndexError, match="full"):
-        trace.append((5.0,) * len(metrics.TRACE_COLUMNS))
+        trace.append((5.0,) * len(trace_module.TRACE_COLUMNS))
 
 
 @pytest.mark.parametrize("task", ["WallPolish", "CircleConstraint", "FineMotion", "FreeMotion", "PayloadTracking"])
