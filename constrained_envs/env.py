@@ -250,7 +250,7 @@ class ConstrainedArmEnv(gym.Env):
                                  torque_limit=self.task.torque_limit, l1=self.task.arm.l1, l2=self.task.arm.l2,
                                  prior=self.prior, action_scale=self.residual_scale if self.prior else 1.0,
                                  collision_surface=surface is not None and not self.task.contact_desired,
-                                 sensed=sensed)
+                                 nominal_surface=surface, sensed=sensed)
         self._closed = False
         self._steps, self._return, self._force_error_integral = 0, 0.0, 0.0
         self._done = True  # until reset()

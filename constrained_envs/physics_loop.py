@@ -24,7 +24,7 @@ from typing import NamedTuple
 import numpy as np
 
 from constrained_envs.interfaces import Controller, Measurement
-from constrained_envs.model.constraints import PlaneConstraint
+from constrained_envs.model.constraints import Constraint, PlaneConstraint
 from constrained_envs.model.planar import tool_point
 from constrained_envs.reference_window import ReferenceWindow
 from constrained_envs.scenarios.session import EpisodeScenario
@@ -71,19 +71,25 @@ class PhysicsLoop:
     (m), ``prior`` a controller called at every physics step (or ``None``),
     ``action_scale`` the action's share of the limit (the residual scale with a
     prior, else 1), ``collision_surface`` True when the task's surface must
-    not be touched (each such step is counted), ``sensed`` a trace for the
-    sensed readings (or ``None``).
+    not be touched (each such step is counted), ``nominal_surface`` the
+    controllers' surface (a sensor model reads the normal force with it),
+    ``sensed`` a trace for the sensed readings (or ``None``). A prior's
+    torque must be two numbers (``ValueError`` otherwise).
     """
 
     def __init__(self, sim: ArmSimulation, trace: Trace, reference: ReferenceWindow, *, dt: float, substeps: int,
                  torque_limit: np.ndarray, l1: float, l2: float, prior: Controller | None, action_scale: float,
-                 collision_surface: bool, sensed: Trace | None) -> None:
+                 collision_surface: bool, nominal_surface: Constraint | None, sensed: Trace | None) -> None:
         self.sim, self.trace, self.reference, self.prior = sim, trace, reference, prior
         self.dt, self.substeps, self.scale = dt, substeps, action_scale
         self.limit = (float(torque_limit[0]), float(torque_limit[1]))
         self.l1, self.l2 = l1, l2
         self._collision_surface = collision_surface
+        self._nominal_normal_force = normal_force_of(nominal_surface, l1, l2)
         self._sensed = sensed
+        #: The episode's scenario and sensor model (``None``: the identity), set by :meth:`start`.
+        self.episode: EpisodeScenario | None = None
+        self.sensor: Sensor | None = None
         #: Physics steps since reset: the trace row of :attr:`true_measurement`.
         self.k = 0
         #: What the sensors read after the last physics step (what the prior and the observation see).
@@ -104,8 +110,7 @@ class PhysicsLoop:
         plan = episode.plan
         self._disturbance = plan.disturbance if episode.in_loop else None
         self._jump = (plan.jump_step, plan.jump_mass) if episode.in_loop else (-1, 0.0)
-        nominal = normal_force_of(self.reference.task.surface, self.l1, self.l2)
-        self.sensor = Sensor(plan, nominal, self.dt, self._sensed) if episode.in_loop else None
+        self.sensor = Sensor(plan, self._nominal_normal_force, self.dt, self._sensed) if episode.in_loop else None
         q1, q2, w1, w2, fx, fz = self.sim.readings()
         m = self.true_measurement = Measurement(0.0, q1, q2, w1, w2, fx, fz, self._normal_force(q1, q2, fx, fz))
         self.trace.length = 0

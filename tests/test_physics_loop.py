@@ -136,3 +136,18 @@ def test_advance_returns_what_the_simulation_reads_afterwards():
     np.testing.assert_array_equal(env.sim.q, r[:2])
     np.testing.assert_array_equal(env.sim.tool_force(), r[4:6])
     env.close()
+
+
+def test_a_prior_torque_of_another_shape_is_a_value_error():
+    class Three:
+        def reset(self, context):
+            pass
+
+        def torque(self, measurement, reference):
+            return np.zeros(3)
+
+        def signals(self):
+            return {}
+
+    with pytest.raises(ValueError, match=r"the prior's torque must have shape \(2,\), got shape \(3,\)"):
+        ConstrainedArmEnv("FreeMotion", prior=Three()).reset(seed=0)
