@@ -132,14 +132,14 @@ def test_a_non_finite_physics_state_is_not_recorded(scenario):
     # trace, the last observation, the reward and the metrics hold finite values only.
     env = ConstrainedArmEnv("FreeMotion", prior="parra_vega_free", record_trace=True, scenario=scenario)
     env.reset(seed=0)
-    readings, calls = env.sim.readings, []
+    advance, calls = env.sim.advance, []
 
-    def diverging():
+    def diverging(tau1, tau2):
         calls.append(1)
-        r = readings()
+        r = advance(tau1, tau2)
         return (math.nan, *r[1:]) if len(calls) == 25 else r
 
-    env.sim.readings = diverging
+    env.sim.advance = diverging
     steps = 0
     while True:
         obs, r, term, trunc, info = env.step(np.zeros(2))
@@ -251,8 +251,8 @@ def test_long_episode_does_not_preallocate_its_trace_or_reference():
 
 
 def test_trace_grows_past_its_first_chunk_and_keeps_every_row(monkeypatch):
-    import constrained_envs.metrics as metrics
     import constrained_envs.reference_window as window
+    import constrained_envs.trace as trace_module
 
     def episode(env):
         env.reset(seed=0)
@@ -261,7 +261,7 @@ def test_trace_grows_past_its_first_chunk_and_keeps_every_row(monkeypatch):
     env = ConstrainedArmEnv("FreeMotion", record_trace=True, prior="parra_vega_free", duration=0.3)
     expected = episode(env)
     env.close()
-    monkeypatch.setattr(metrics, "TRACE_CHUNK_ROWS", 7)
+    monkeypatch.setattr(trace_module, "TRACE_CHUNK_ROWS", 7)
     monkeypatch.setattr(window, "REFERENCE_WINDOW_ROWS", 13)
     env = ConstrainedArmEnv("FreeMotion", record_trace=True, prior="parra_vega_free", duration=0.3)
     assert env._trace.buffer.shape[0] == 7 and env.reference.window_rows == 13
@@ -276,15 +276,15 @@ def test_trace_grows_past_its_first_chunk_and_keeps_every_row(monkeypatch):
 
 
 def test_trace_capacity_is_the_episode_length(monkeypatch):
-    import constrained_envs.metrics as metrics
+    import constrained_envs.trace as trace_module
 
-    monkeypatch.setattr(metrics, "TRACE_CHUNK_ROWS", 2)
-    trace = metrics.Trace(5)
+    monkeypatch.setattr(trace_module, "TRACE_CHUNK_ROWS", 2)
+    trace = trace_module.Trace(5)
     for i in range(5):
-        trace.append((float(i),) * len(metrics.TRACE_COLUMNS))
+        trace.append((float(i),) * len(trace_module.TRACE_COLUMNS))
     assert len(trace.buffer) == 5 and list(trace.arrays()["t"]) == [0.0, 1.0, 2.0, 3.0, 4.0]
     with pytest.raises(IndexError, match="full"):
-        trace.append((5.0,) * len(metrics.TRACE_COLUMNS))
+        trace.append((5.0,) * len(trace_module.TRACE_COLUMNS))
 
 
 @pytest.mark.parametrize("task", ["WallPolish", "CircleConstraint", "FineMotion", "FreeMotion", "PayloadTracking"])
@@ -324,7 +324,6 @@ def test_bad_action_types_are_a_value_error_naming_the_action(action):
 def test_real_actions_of_shape_2_are_accepted(action):
     env = ConstrainedArmEnv("FreeMotion")
     env.reset(seed=0)
-    env.step(action)
-    np.testing.assert_allclose(env._trace.arrays()["tau"][-1],
-                               np.asarray(action, dtype=float) * env.task.torque_limit)
+    info = env.step(action)[4]
+    np.testing.assert_allclose(info["torque"], np.asarray(action, dtype=float) * env.task.torque_limit)
     env.close()

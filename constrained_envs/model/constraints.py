@@ -42,20 +42,33 @@ class Constraint(ABC):
             raise ValueError(f"offset (growth distance δ) must be finite and >= 0, got {self.offset}")
 
     @abstractmethod
+    def value_at(self, x: float, z: float) -> float:
+        """φ of the real surface (m) at the point ``(x, z)`` (m), negative on the robot's side."""
+
     def surface_value(self, p: np.ndarray) -> float:
-        """φ(p) of the real surface (m), negative on the robot's side."""
+        """φ(p) of the real surface (m), :meth:`value_at` of a point given as a pair."""
+        return self.value_at(float(p[0]), float(p[1]))
 
     def surface_values(self, points: np.ndarray) -> np.ndarray:
         """φ of the real surface at each row of ``points`` (N×2), vectorised."""
         return np.array([self.surface_value(p) for p in points])
 
     @abstractmethod
-    def gradient(self, p: np.ndarray) -> np.ndarray:
-        """Unit gradient ∇φ(p) (2,): the outward normal pointing from the robot into the surface."""
+    def normal_at(self, x: float, z: float) -> tuple[float, float]:
+        """Unit gradient ∇φ at the point ``(x, z)`` (m) as two floats: the outward normal
+        pointing from the robot into the surface (the hot-path form of :meth:`gradient`)."""
 
     @abstractmethod
+    def hessian_at(self, x: float, z: float) -> tuple[float, float, float, float]:
+        """Second derivative ∇²φ at ``(x, z)`` (1/m) as four floats, row-major."""
+
+    def gradient(self, p: np.ndarray) -> np.ndarray:
+        """Unit gradient ∇φ(p) (2,), :meth:`normal_at` as an array."""
+        return np.array(self.normal_at(float(p[0]), float(p[1])))
+
     def hessian(self, p: np.ndarray) -> np.ndarray:
-        """Second derivative ∇²φ(p) (2×2, 1/m)."""
+        """Second derivative ∇²φ(p) (2×2, 1/m), :meth:`hessian_at` as an array."""
+        return np.array(self.hessian_at(float(p[0]), float(p[1]))).reshape(2, 2)
 
     # --- joint-space quantities -------------------------------------------------
     def phi(self, params: ArmParams, q: np.ndarray) -> float:
@@ -142,18 +155,20 @@ class PlaneConstraint(Constraint):
         norm = math.hypot(*self.normal)
         if not math.isfinite(norm) or abs(norm - 1.0) > 1e-9:
             raise ValueError(f"PlaneConstraint.normal must be a unit vector, got {self.normal}")
+        object.__setattr__(self, "_n", (float(self.normal[0]), float(self.normal[1])))  # the hot path's floats
 
-    def surface_value(self, p: np.ndarray) -> float:
-        return self.normal[0] * float(p[0]) + self.normal[1] * float(p[1]) - self.distance
+    def value_at(self, x: float, z: float) -> float:
+        n0, n1 = self._n
+        return n0 * x + n1 * z - self.distance
 
     def surface_values(self, points: np.ndarray) -> np.ndarray:
         return points @ np.asarray(self.normal, dtype=float) - self.distance
 
-    def gradient(self, p: np.ndarray) -> np.ndarray:
-        return np.array(self.normal, dtype=float)
+    def normal_at(self, x: float, z: float) -> tuple[float, float]:
+        return self._n
 
-    def hessian(self, p: np.ndarray) -> np.ndarray:
-        return np.zeros((2, 2))
+    def hessian_at(self, x: float, z: float) -> tuple[float, float, float, float]:
+        return 0.0, 0.0, 0.0, 0.0
 
 
 @dataclass(frozen=True)
@@ -170,17 +185,19 @@ class CircleConstraint(Constraint):
         if not math.isfinite(self.radius) or self.radius <= 0:
             raise ValueError(f"CircleConstraint.radius must be > 0, got {self.radius}")
 
-    def surface_value(self, p: np.ndarray) -> float:
-        return self.radius - math.hypot(float(p[0]), float(p[1]))
+    def value_at(self, x: float, z: float) -> float:
+        return self.radius - math.hypot(x, z)
 
     def surface_values(self, points: np.ndarray) -> np.ndarray:
         return self.radius - np.hypot(points[:, 0], points[:, 1])
 
-    def gradient(self, p: np.ndarray) -> np.ndarray:
-        rho = math.hypot(float(p[0]), float(p[1]))
-        return -np.asarray(p, dtype=float) / rho
+    def normal_at(self, x: float, z: float) -> tuple[float, float]:
+        rho = math.hypot(x, z)
+        return -x / rho, -z / rho
 
-    def hessian(self, p: np.ndarray) -> np.ndarray:
-        p = np.asarray(p, dtype=float)
-        rho = math.hypot(p[0], p[1])
-        return -(np.eye(2) / rho - np.outer(p, p) / rho**3)
+    def hessian_at(self, x: float, z: float) -> tuple[float, float, float, float]:
+        # −(I/ρ − p pᵀ/ρ³), entry by entry
+        rho = math.hypot(x, z)
+        r3 = rho**3
+        off = -(0.0 / rho - x * z / r3)
+        return -(1.0 / rho - x * x / r3), off, off, -(1.0 / rho - z * z / r3)
