@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from stable_baselines3.common.callbacks import BaseCallback
+from crash_callback import Crash
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 from agents.callbacks import list_checkpoints
@@ -35,18 +35,9 @@ SAC_FAST = ["learning_starts=50", "batch_size=32"]
 PPO_FAST = ["n_steps=100", "batch_size=50", "n_epochs=2"]
 
 
-class _Crash(BaseCallback):
-    def __init__(self, at: int) -> None:
-        super().__init__()
-        self.at = at
-
-    def _on_step(self) -> bool:
-        if self.model.num_timesteps >= self.at:
-            raise RuntimeError("simulated crash")
-        return True
 
 
-class _Stop(_Crash):
+class _Stop(Crash):
     def _on_step(self) -> bool:
         return self.model.num_timesteps < self.at
 
@@ -61,7 +52,7 @@ def _crashed(tmp_path, algo, *extra, crash_at=250, name="run"):
     """A run killed at ``crash_at`` env steps (checkpoints at 100 and 200)."""
     run_dir = tmp_path / name
     with pytest.raises(TrainingFailed):
-        train(_config(algo, *extra), run_dir, extra_callbacks=[_Crash(crash_at)])
+        train(_config(algo, *extra), run_dir, extra_callbacks=[Crash(crash_at)])
     return run_dir
 
 

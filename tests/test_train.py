@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from stable_baselines3.common.callbacks import BaseCallback
+from crash_callback import Crash
 
 from agents.callbacks import list_checkpoints
 from agents.config_resolution import RunOptions, resolve_config
@@ -121,17 +121,6 @@ def test_residual_ppo_run_with_vecnormalize_and_eval_env(tmp_path):
     assert longer.unwrapped.max_steps == 50 and longer.spec.max_episode_steps is None
 
 
-class _Crash(BaseCallback):
-    """Raise inside learn once the model has ``at`` env steps (a crash between checkpoints)."""
-
-    def __init__(self, at: int) -> None:
-        super().__init__()
-        self.at = at
-
-    def _on_step(self) -> bool:
-        if self.model.num_timesteps >= self.at:
-            raise RuntimeError("simulated crash")
-        return True
 
 
 def crash_run(tmp_path, algo, *extra, timesteps=300, crash_at=150, name="run"):
@@ -142,7 +131,7 @@ def crash_run(tmp_path, algo, *extra, timesteps=300, crash_at=150, name="run"):
                                                    checkpoint_freq=100))
     run_dir = tmp_path / name
     with pytest.raises(TrainingFailed, match="simulated crash"):
-        train_run(config, run_dir, extra_callbacks=[_Crash(crash_at)], command=["test"])
+        train_run(config, run_dir, extra_callbacks=[Crash(crash_at)], command=["test"])
     return run_dir
 
 
