@@ -1,4 +1,4 @@
-"""Throughput benchmarks: raw physics limit, env.step, controllers, construction, training.
+"""Throughput benchmarks: raw physics limit, env.step, controllers, construction, training, the study on Ray.
 
     constrained-bench [--quick] [--tasks T ...] [--controllers C ...] [--no-training] [--out DIR]
 
@@ -383,7 +383,9 @@ def main(argv: list[str] | None = None) -> int:
             raise ValueError(f"{path} is a directory, expected a file path")
     rows = bench_core(args.quick, tuple(args.tasks), tuple(args.controllers) if args.controllers else None)
     if not args.no_training:
-        rows += bench_training(args.quick) + bench_evaluation(args.quick)
+        from agents.experiments.study.benchmark import study_rows  # Ray: only with the study extra
+
+        rows += bench_training(args.quick) + bench_evaluation(args.quick) + [Row(**r) for r in study_rows(args.quick)]
     for r in rows:
         print(f"{r.group:12s} {r.name:22s} {r.task:17s} {r.metric:26s} {r.value:12.4g} {r.unit}")
     complete = is_complete(args)

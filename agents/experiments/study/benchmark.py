@@ -48,4 +48,21 @@ def evaluation_throughput(workers: int, episodes_per_batch: int = 4) -> dict[str
     return {"ray_start_s": start, "episodes": float(n), "seconds": seconds, "episodes_per_s": n / seconds}
 
 
-__all__ = ["BENCH_POLICIES", "BENCH_SCENARIO", "BENCH_TASK", "evaluation_throughput"]
+
+
+
+def study_rows(quick: bool) -> list[dict[str, object]]:
+    """Rows of ``constrained-bench`` (its ``COLUMNS``): Ray start, study evaluation episodes/s with 1 and 2
+    Ray workers (the median of the repeats) and the scaling ratio."""
+    import statistics
+
+    reps, per_batch = (1, 2) if quick else (3, 6)
+    runs = {w: [evaluation_throughput(w, per_batch) for _ in range(reps)] for w in (1, 2)}
+    rate = {w: statistics.median(r["episodes_per_s"] for r in rs) for w, rs in runs.items()}
+    start = statistics.median(r["ray_start_s"] for rs in runs.values() for r in rs)
+    row = {"group": "study", "name": "ray_evaluation", "task": BENCH_TASK, "repeats": reps}
+    return [{**row, "metric": "ray_start_s", "value": start, "unit": "s"},
+            {**row, "metric": "episodes_per_s_1worker", "value": rate[1], "unit": "1/s"},
+            {**row, "metric": "episodes_per_s_2workers", "value": rate[2], "unit": "1/s"},
+            {**row, "metric": "scaling_2_over_1", "value": rate[2] / rate[1], "unit": "x"}]
+__all__ = ["BENCH_POLICIES", "BENCH_SCENARIO", "BENCH_TASK", "evaluation_throughput", "study_rows"]
