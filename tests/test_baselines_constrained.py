@@ -2,7 +2,7 @@
 
 Setups are hard-coded here (SPEC §4.1–§4.3):
 
-* WallPolish: true arm ``ArmParams()``, controller's arm +25 % masses and
+* WallPolish: true arm ``SPEC_ARM`` (tests/spec_arm.py), controller's arm +25 % masses and
   inertias, wall x = 1.2 (q2 dependent), ``x_d = (1.2, −0.35 + 0.25 t)``,
   elbow q2 > 0, ``f_d = 20 + 5 sin t``, start on the wall at z = −0.55, dq = 0.
 * CircleConstraint: point masses 0.5 kg at the link ends, circle of radius
@@ -20,6 +20,7 @@ from functools import cache
 
 import numpy as np
 import pytest
+from spec_arm import SPEC_ARM, spec_arm
 
 from baselines.base import load_gains, make_controller
 from baselines.ideal_sim import DelayedForce, simulate_ideal
@@ -58,7 +59,7 @@ THETA_KEYS = ("theta1_hat", "theta2_hat", "theta3_hat", "theta4_hat", "theta5_ha
 
 
 def wall_setup(error: dict | None = ERR25):
-    arm = ArmParams()
+    arm = SPEC_ARM
     est = arm.with_error(error) if error else arm
     ctx = ControllerContext("WallPolish", est, WALL, DT, LIMITS)
 
@@ -73,7 +74,7 @@ def wall_setup(error: dict | None = ERR25):
 
 
 def circle_setup():
-    arm = ArmParams(l1=1.0, l2=0.8, lc1=1.0, lc2=0.8, m1=0.5, m2=0.5, I1=0.0, I2=0.0, g=9.81)
+    arm = spec_arm(l1=1.0, l2=0.8, lc1=1.0, lc2=0.8, m1=0.5, m2=0.5, I1=0.0, I2=0.0, g=9.81)
     r = math.sqrt(1.0 + 0.64 + 1.6 * math.cos(math.radians(80.0)))
     circle = CircleConstraint(dependent_joint=1, offset=0.0, radius=r)
     ctx = ControllerContext("CircleConstraint", arm, circle, DT, LIMITS)
@@ -92,7 +93,7 @@ def circle_setup():
 
 
 def fine_setup(error: dict | None = ERR10):
-    arm = ArmParams()
+    arm = SPEC_ARM
     est = arm.with_error(error) if error else arm
     growth = PlaneConstraint(dependent_joint=1, offset=FINE_DELTA, normal=(1.0, 0.0),
                              distance=1.2)
@@ -257,7 +258,7 @@ def test_parra_vega_force_exact_model_tracks_designed_error_dynamics() -> None:
     # up to the O(α dt) error of Euler at 1 ms (7e-4 |Δq1(0)| measured)
     assert np.max(np.abs(e - predicted)) < 1.5e-3 * abs(e[0])
     th = theta_hat(tr)
-    np.testing.assert_allclose(th[-1], ArmParams().theta(), atol=2e-3)
+    np.testing.assert_allclose(th[-1], SPEC_ARM.theta(), atol=2e-3)
 
 
 def test_parra_vega_force_paper_beta_diverges_with_one_step_old_force() -> None:
@@ -294,7 +295,7 @@ def test_parra_vega_force_robust_and_vss_estimators(estimator: str) -> None:
     assert np.max(np.abs(force_error(tr)[late])) < 1e-3
     assert np.max(np.abs(tr["signals"]["S_qp"])) <= 1.7e-3
     # the Y_w Δθ injection (eqs. 37, 43) pulls θ̂ toward θ: smaller final parameter error
-    true = ArmParams().theta()
+    true = SPEC_ARM.theta()
     err_grad = np.linalg.norm(theta_hat(grad)[-1] - true)
     err = np.linalg.norm(theta_hat(tr)[-1] - true)
     assert err < err_grad
@@ -318,7 +319,7 @@ def test_parra_vega_force_orthogonal_decomposition_along_a_run() -> None:
     tr = wall_run("paper")
     s = tr["signals"]
     S = np.stack([s["S1"], s["S2"]], axis=1)[::50]
-    J = np.array([WALL.J_phi(ArmParams(), q) for q in tr["q"][::50]])
+    J = np.array([WALL.J_phi(SPEC_ARM, q) for q in tr["q"][::50]])
     J_dq = np.sum(J * tr["dq"][::50], axis=1)
     np.testing.assert_allclose(np.sum(S * J, axis=1), J_dq + 5.0 * s["S_vF"][::50], atol=1e-12)
     assert np.max(np.abs(J_dq)) < 1e-4  # the bilateral constraint holds at velocity level
@@ -363,7 +364,7 @@ def test_parra_vega_fine_exact_model_stays_on_growth_surface(stabilizer: str) ->
 def test_parra_vega_fine_estimates_bounded() -> None:
     tr = fine_run()
     th = theta_hat(tr)
-    true = ArmParams().theta()
+    true = SPEC_ARM.theta()
     assert np.all(np.isfinite(th))
     # transient excursion in the first 0.3 s (θ̂5: 3.59 → 7.0 → 5.4, true 3.99), then settling
     assert np.max(np.abs(th - true)) < 4.0
@@ -460,7 +461,7 @@ def test_reset_clears_every_integrator_and_estimate(index: int) -> None:
 @pytest.mark.parametrize("name", ["parra_vega_force", "parra_vega_fine", "su_stepanenko"])
 def test_needs_constraint(name: str) -> None:
     ctrl = make_controller(name)
-    ctx = ControllerContext("FreeMotion", ArmParams(), None, DT, LIMITS)
+    ctx = ControllerContext("FreeMotion", SPEC_ARM, None, DT, LIMITS)
     with pytest.raises(ValueError, match="constraint"):
         ctrl.reset(ctx)
 

@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from pydantic import ValidationError
+from spec_arm import SPEC_ARM, spec_arm
 
 # Importing these modules registers their controllers (the package __init__ also
 # imports the constrained-motion controllers written in parallel).
@@ -40,13 +41,13 @@ DEG = 180.0 / math.pi
 
 # --- arms -------------------------------------------------------------------
 #: FreeMotion arm (SPEC §4.4, seed 002): lengths of §4.1, uniform links, b = (2, 2), vertical plane.
-FREE_ARM = ArmParams(
+FREE_ARM = spec_arm(
     l1=1.0, l2=0.8, lc1=0.5, lc2=0.4, m1=4.0, m2=2.0,
     I1=4.0 * 1.0**2 / 12.0, I2=2.0 * 0.8**2 / 12.0, b1=2.0, b2=2.0, g=9.81,
 )
 #: PayloadTracking arm (SPEC §4.4, seed 004): true and estimated, horizontal plane.
-PAYLOAD_TRUE = ArmParams(l1=1.0, l2=1.0, lc1=0.5, lc2=1.0, m1=0.9, m2=3.0, I1=0.075, I2=0.4, g=0.0)
-PAYLOAD_EST = ArmParams(l1=1.0, l2=1.0, lc1=0.5, lc2=0.895, m1=0.9, m2=1.9, I1=0.075, I2=0.378,
+PAYLOAD_TRUE = spec_arm(l1=1.0, l2=1.0, lc1=0.5, lc2=1.0, m1=0.9, m2=3.0, I1=0.075, I2=0.4, g=0.0)
+PAYLOAD_EST = spec_arm(l1=1.0, l2=1.0, lc1=0.5, lc2=0.895, m1=0.9, m2=1.9, I1=0.075, I2=0.378,
                         g=0.0)
 
 
@@ -215,7 +216,7 @@ def test_float_helpers_match_model() -> None:
 
 def test_physical_map_reproduces_theta() -> None:
     """θ = D (m1, m2, b1, b2) for the model's lengths and inertia-per-mass ratios."""
-    for arm in (FREE_ARM, PAYLOAD_TRUE, ArmParams(), FREE_ARM.with_error(ERR25)):
+    for arm in (FREE_ARM, PAYLOAD_TRUE, SPEC_ARM, FREE_ARM.with_error(ERR25)):
         D = physical_map(arm)
         assert D.shape == (7, 4)
         assert np.allclose(D @ [arm.m1, arm.m2, arm.b1, arm.b2], arm.theta(), rtol=1e-14)
@@ -473,10 +474,10 @@ def test_reset_clears_state(name: str, gains: dict) -> None:
 # --- configs and default gains on every task arm ----------------------------------------
 TASK_ARMS = {
     # SPEC §4.1 / §4.3 arm (vertical), WallPolish 25 % and FineMotion −10 % model error
-    "WallPolish": (ArmParams(), dict(m1=0.25, m2=0.25, I1=0.25, I2=0.25)),
-    "FineMotion": (ArmParams(), dict(m1=-0.1, m2=-0.1, I1=-0.1, I2=-0.1)),
+    "WallPolish": (SPEC_ARM, dict(m1=0.25, m2=0.25, I1=0.25, I2=0.25)),
+    "FineMotion": (SPEC_ARM, dict(m1=-0.1, m2=-0.1, I1=-0.1, I2=-0.1)),
     # SPEC §4.2: point masses at the link ends, J = 0
-    "CircleConstraint": (ArmParams(l1=1.0, l2=0.8, lc1=1.0, lc2=0.8, m1=0.5, m2=0.5, I1=0.0,
+    "CircleConstraint": (spec_arm(l1=1.0, l2=0.8, lc1=1.0, lc2=0.8, m1=0.5, m2=0.5, I1=0.0,
                                    I2=0.0), {}),
     "FreeMotion": (FREE_ARM, ERR25),
     "PayloadTracking": (PAYLOAD_TRUE, None),

@@ -2,9 +2,9 @@
 
 import numpy as np
 import pytest
+from spec_arm import SPEC_ARM, spec_arm
 
 from constrained_envs.model import (
-    ArmParams,
     CircleConstraint,
     PlaneConstraint,
     coriolis_matrix,
@@ -23,9 +23,9 @@ from constrained_envs.model import (
 from constrained_envs.tasks import TASK_NAMES, make_task
 
 ARMS = {
-    "wall": ArmParams(b1=0.7, b2=0.3),
-    "point_mass": ArmParams(l1=1, l2=0.8, lc1=1, lc2=0.8, m1=0.5, m2=0.5, I1=0, I2=0),
-    "payload": ArmParams(l1=1, l2=1, lc1=0.5, lc2=1.0, m1=0.9, m2=3.0, I1=0.075, I2=0.4, g=0.0),
+    "wall": spec_arm(b1=0.7, b2=0.3),
+    "point_mass": spec_arm(l1=1, l2=0.8, lc1=1, lc2=0.8, m1=0.5, m2=0.5, I1=0, I2=0),
+    "payload": spec_arm(l1=1, l2=1, lc1=0.5, lc2=1.0, m1=0.9, m2=3.0, I1=0.075, I2=0.4, g=0.0),
 }
 
 
@@ -122,11 +122,11 @@ def test_phi_sign_and_unit_gradient():
 
 def test_bad_parameters_name_the_field():
     with pytest.raises(ValueError, match="m2"):
-        ArmParams(m2=-1.0)
+        spec_arm(m2=-1.0)
     with pytest.raises(ValueError, match="l1"):
-        ArmParams(l1=0.0)
+        spec_arm(l1=0.0)
     with pytest.raises(ValueError, match="unknown parameter-error"):
-        ArmParams().with_error({"mass": 0.1})
+        SPEC_ARM.with_error({"mass": 0.1})
     with pytest.raises(ValueError, match="dependent_joint"):
         PlaneConstraint(dependent_joint=2, offset=0.0)
     with pytest.raises(ValueError, match="unit vector"):
@@ -134,7 +134,7 @@ def test_bad_parameters_name_the_field():
 
 
 def test_with_error_scales_only_named_fields():
-    arm = ArmParams()
+    arm = SPEC_ARM
     est = arm.with_error({"m1": 0.25, "I2": -0.1})
     assert est.m1 == pytest.approx(12.5) and est.I2 == pytest.approx(0.09)
     assert (est.m2, est.l1, est.lc2) == (arm.m2, arm.l1, arm.lc2)

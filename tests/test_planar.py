@@ -11,9 +11,9 @@ import math
 
 import numpy as np
 import pytest
+from spec_arm import SPEC_ARM
 
 from constrained_envs.model import (
-    ArmParams,
     CircleConstraint,
     PlaneConstraint,
     jacobian,
@@ -35,7 +35,7 @@ from constrained_envs.model.planar import (
     tool_point,
 )
 
-ARM = ArmParams()
+ARM = SPEC_ARM
 SURFACES = [
     PlaneConstraint(dependent_joint=1, offset=0.002, normal=(1.0, 0.0), distance=1.2),
     PlaneConstraint(dependent_joint=0, offset=0.0, normal=(0.6, 0.8), distance=0.9),

@@ -8,6 +8,7 @@ import re
 import numpy as np
 import pybullet
 import pytest
+from spec_arm import SPEC_ARM
 
 from constrained_envs.env import ConstrainedArmEnv
 from constrained_envs.interfaces import ControllerContext, Measurement, Reference
@@ -293,7 +294,7 @@ def test_friction_gives_mu_times_normal_force_while_sliding():
     env.close()
     _, _, infos = run("WallPolish", "friction_0.3", prior=slide, start_offset_z=0.0, duration=0.8)
     tr = infos[-1]["trace"]
-    dx = np.array([tool_velocity(ArmParams(), q, w) for q, w in zip(tr["q"], tr["dq"])])
+    dx = np.array([tool_velocity(SPEC_ARM, q, w) for q, w in zip(tr["q"], tr["dq"])])
     sliding = slice(100, None)
     assert np.all(dx[sliding, 1] > 0.2)  # it really slides up
     f_n, f_t = tr["f_n"][sliding], -tr["force"][sliding, 1]  # friction opposes the motion (down)
@@ -311,7 +312,7 @@ def test_compliant_contact_deflects_by_force_over_stiffness():
     _, _, infos = run("WallPolish", "stiffness_3e4", prior=press, path_speed=0.0, start_offset_z=0.0,
                       duration=0.5)
     tr = infos[-1]["trace"]
-    x = tool_position(ArmParams(), tr["q"][-1])[0]
+    x = tool_position(SPEC_ARM, tr["q"][-1])[0]
     assert tr["f_n"][-100:].mean() == pytest.approx(20.0, rel=0.01)
     assert x - 1.2 == pytest.approx(20.0 / 3e4, rel=0.05)  # penetration = f / k
     values = infos[0]["scenario"]["values"]
@@ -355,7 +356,7 @@ def _probe_mass_matrix(sim: ArmSimulation, q) -> np.ndarray:
 
 
 def test_payload_adds_exactly_a_point_mass():
-    arm, d, q = ArmParams(), 0.8, np.array([0.3, 1.1])
+    arm, d, q = SPEC_ARM, 0.8, np.array([0.3, 1.1])
     with ArmSimulation(arm, None) as plain, ArmSimulation(arm, None, payload_position=d) as sim:
         H0 = _probe_mass_matrix(plain, q)
         np.testing.assert_allclose(H0, mass_matrix(arm, q), atol=1e-9)

@@ -9,9 +9,9 @@ import math
 import numpy as np
 import pybullet
 import pytest
+from spec_arm import SPEC_ARM, spec_arm
 
 from constrained_envs.model import (
-    ArmParams,
     CircleConstraint,
     PlaneConstraint,
     coriolis_matrix,
@@ -28,10 +28,10 @@ from constrained_envs.model import (
 )
 from constrained_envs.sim import ArmSimulation, ContactModel, arm_urdf, split_link2
 
-WALL_POLISH = ArmParams()
-POINT_MASS = ArmParams(l1=1, l2=0.8, lc1=1, lc2=0.8, m1=0.5, m2=0.5, I1=0, I2=0)
-PAYLOAD = ArmParams(l1=1, l2=1, lc1=0.5, lc2=1.0, m1=0.9, m2=3.0, I1=0.075, I2=0.4, g=0)
-FREE_MOTION = ArmParams(
+WALL_POLISH = SPEC_ARM
+POINT_MASS = spec_arm(l1=1, l2=0.8, lc1=1, lc2=0.8, m1=0.5, m2=0.5, I1=0, I2=0)
+PAYLOAD = spec_arm(l1=1, l2=1, lc1=0.5, lc2=1.0, m1=0.9, m2=3.0, I1=0.075, I2=0.4, g=0)
+FREE_MOTION = spec_arm(
     l1=1, l2=0.8, lc1=0.5, lc2=0.4, m1=4, m2=2, I1=4 / 12, I2=2 * 0.64 / 12, b1=2, b2=2
 )
 ARMS = {"wall_polish": WALL_POLISH, "point_mass": POINT_MASS, "payload": PAYLOAD,

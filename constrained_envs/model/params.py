@@ -29,20 +29,21 @@ class ArmParams:
     """Planar 2-link arm, SI units (see module docstring).
 
     ``lc1``/``lc2`` are centre-of-mass distances from joints 1 and 2 along
-    each link.
+    each link. Every field is required: a task's arm comes from its YAML file
+    (``configs/tasks/<task>.yaml``), the one place its values live.
     """
 
-    l1: float = 1.0
-    l2: float = 0.8
-    lc1: float = 0.42
-    lc2: float = 0.57
-    m1: float = 10.0
-    m2: float = 7.0
-    I1: float = 0.2
-    I2: float = 0.1
-    b1: float = 0.0
-    b2: float = 0.0
-    g: float = 9.81
+    l1: float
+    l2: float
+    lc1: float
+    lc2: float
+    m1: float
+    m2: float
+    I1: float
+    I2: float
+    b1: float
+    b2: float
+    g: float
 
     def __post_init__(self) -> None:
         for f in fields(self):
