@@ -105,6 +105,24 @@ def verdicts(a: TaskAnalysis) -> list[str]:
     return out
 
 
+def headline(a: TaskAnalysis) -> str:
+    """One sentence for the task: per scenario group, the row with the lowest IQM and whether any agent
+    improves on its prior with confidence (a ratio CI below 1)."""
+    u, scale = unit(a.headline)
+    parts = []
+    for g in GROUPS:
+        rows = [r for r in a.rows if g in r.cells]
+        if not rows:
+            continue
+        best = min(rows, key=lambda r: r.cells[g].iqm.value)
+        better = [r for r in rows if r.kind == "agent" and (c := r.cells[g]).ratio is not None and c.ratio.high < 1]
+        gain = ("; agents that cut their prior's error: " + ", ".join(
+            f"`{r.family}` {1 / r.cells[g].ratio.value:.2g}×" for r in better)) if better \
+            else "; no agent cuts its prior's error with confidence"
+        parts.append(f"{GROUP_TITLES[g]}: lowest `{best.family}` ({best.cells[g].iqm.value * scale:.3g} {u})" + gain)
+    return f"**{a.task}** — " + "; ".join(parts) + "."
+
+
 def sample_cost_table(analyses: list[TaskAnalysis]) -> list[str]:
     lines = ["| task | family | budget [env steps] | steps to the reference prior's level | "
              "steps to the best baseline's level |", "|---|---|---|---|---|"]
@@ -124,7 +142,7 @@ def write_summary(out: str | Path, analyses: list[TaskAnalysis], *, title: str, 
     timing is in ``cost.md``); returns its path."""
     lines = [f"# {title}", ""] + header + [""]
     for a in analyses:
-        lines += [f"## {a.task}", ""] + task_table(a) + [""] + [f"- {v}" for v in verdicts(a)] + [""]
+        lines += [f"## {a.task}", "", headline(a), ""] + task_table(a) + [""] + [f"- {v}" for v in verdicts(a)] + [""]
     lines += ["## Setup", ""] + setup + [""]
     lines += ["## Sample cost (learning curves on the training distribution)", ""] + sample_cost_table(analyses)
     lines += ["", "## Per scenario (IQM over runs of the episode mean; display units as above)", ""]
@@ -137,4 +155,4 @@ def write_summary(out: str | Path, analyses: list[TaskAnalysis], *, title: str, 
     return path
 
 
-__all__ = ["GROUP_TITLES", "sample_cost_table", "task_table", "unit", "verdicts", "write_summary"]
+__all__ = ["GROUP_TITLES", "headline", "sample_cost_table", "task_table", "unit", "verdicts", "write_summary"]
