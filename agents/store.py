@@ -123,6 +123,7 @@ class ResultStore:
         cols = ", ".join(map(_quoted, self.columns))
         self._insert_sql = (f"INSERT OR IGNORE INTO {_quoted(self.table)} ({cols}) "
                             f"VALUES ({', '.join('?' * len(self.columns))})")
+        self._replace_sql = self._insert_sql.replace("INSERT OR IGNORE", "INSERT OR REPLACE", 1)
         self._select_sql = f"SELECT {cols} FROM {_quoted(self.table)} ORDER BY {', '.join(map(_quoted, self.key))}"
 
     def _values(self, row: Mapping[str, Any]) -> tuple[Any, ...]:
@@ -142,6 +143,11 @@ class ResultStore:
         True if inserted, False if a row with that key was already there.
         """
         return self._con.execute(self._insert_sql, self._values(row)).rowcount == 1
+
+    def replace(self, row: Mapping[str, Any]) -> None:
+        """Insert ``row``, replacing the stored row with its key if there is one (still one row per key);
+        committed when it returns. For a row that records progress, such as a session's running totals."""
+        self._con.execute(self._replace_sql, self._values(row))
 
     def insert_many(self, rows: Iterable[Mapping[str, Any]]) -> int:
         """Insert ``rows`` in one transaction (keys already stored, or given twice, are skipped); returns

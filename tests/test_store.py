@@ -35,6 +35,17 @@ def test_insert_refuses_a_key_twice_and_keeps_values_exact(tmp_path):
         assert len(again) == 3
 
 
+def test_replace_keeps_one_row_per_key_with_the_newest_values(tmp_path):
+    with _store(tmp_path / "s.sqlite") as s:
+        s.replace({"trial": "a", "step": 1, "value": 1.0, "note": "first"})
+        s.replace({"trial": "a", "step": 1, "value": 2.0, "note": None})
+        s.replace({"trial": "a", "step": 2, "value": 3.0, "note": "x"})
+        assert s.rows() == [("a", 1, 2.0, None), ("a", 2, 3.0, "x")]
+        with pytest.raises(ValueError, match="missing columns"):
+            s.replace({"trial": "a", "step": 1})
+        assert len(s) == 2
+
+
 def test_export_csv_is_sorted_and_reads_back_exactly(tmp_path):
     rng = np.random.default_rng(0)
     values = list(rng.standard_normal(200) * 10.0 ** rng.integers(-300, 300, 200)) + [np.inf, 1e-5, 2.0]

@@ -237,3 +237,27 @@ def test_an_interrupted_study_resumes_without_training_twice_or_losing_rows(tmp_
     assert "resumed" in {status for _, status in statuses}
     rows = _rows(out / "results.sqlite")
     assert len(rows) == len(set(rows)) == 1 * 2 * 2 * (2 + 2)  # 1 seed x 2 episodes x 2 scenarios x 4 policies
+    with sqlite3.connect(out / "study.sqlite") as db:  # the killed session saved its totals as it went
+        sessions = db.execute("SELECT wall_s, num_cpus FROM sessions ORDER BY started_at").fetchall()
+    assert len(sessions) == 2 and all(wall > 0 and cpus == 2 for wall, cpus in sessions)
+
+
+def test_cost_counts_only_recorded_sessions_in_overhead_and_rate():
+    """Trials per hour and overhead come from the sessions' own totals; trials of unrecorded sessions are named."""
+    import pandas as pd
+
+    from agents.experiments.study.build import _cost
+    from agents.experiments.study.tables import StudyResults
+
+    trials = pd.DataFrame({"status": ["trained", "trained", "resumed"], "cpu_s": [600.0, 600.0, 300.0],
+                           "curve_s": [60.0, 60.0, 30.0]})
+    sessions = pd.DataFrame({"wall_s": [1800.0], "num_cpus": [2.0], "curve_s": [90.0], "train_cpu_s": [900.0],
+                             "eval_cpu_s": [81.0], "ray_start_s": [4.0], "trials_run": [2]})
+    results = StudyResults(study=None, episodes=pd.DataFrame(), curves=pd.DataFrame(),
+                           baseline_curves=pd.DataFrame(), trials=trials)
+    text = "\n".join(_cost(results, sessions))
+    assert "training 22.5 core-min" in text  # all trials: (1500 - 150) s
+    assert "2 trials trained in them, 4.0 trials per hour" in text  # 2 trials / 0.5 h
+    assert "final evaluation 10.0%" in text  # 81 / (900 - 90)
+    assert "1 trial(s) were trained in sessions that left no record" in text
+    assert "no session recorded" in "\n".join(_cost(results, sessions.iloc[:0]))

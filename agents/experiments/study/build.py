@@ -58,28 +58,39 @@ def _per_scenario(results: StudyResults, analyses) -> list[str]:
 
 
 def _cost(results: StudyResults, sessions: pd.DataFrame) -> list[str]:
-    """Core-minutes of training, learning curves and evaluation; wall time; overhead; trials per hour."""
+    """Core-minutes of training, learning curves and evaluation; wall time; overhead; trials per hour.
+
+    Overhead and trials per hour come from the recorded sessions' own totals (a trial trained in a session
+    that left no record, e.g. one killed before sessions were saved while running, is counted apart)."""
     t = results.trials
     done = t[t["status"].isin(["trained", "resumed"])] if len(t) else t
-    curve = float(done["curve_s"].sum()) if len(done) else 0.0
-    train = (float(done["cpu_s"].sum()) if len(done) else 0.0) - curve  # the learning curves run inside
-    lines = [f"- trials trained: {len(done)}; training {train / 60:.1f} core-min (CPU time, learning curves "
-             f"excluded); learning-curve evaluations {curve / 60:.1f} min"]
-    if len(sessions):
-        wall = float(sessions["wall_s"].sum())
-        eval_cpu = float(sessions["eval_cpu_s"].sum())
-        ray = float(sessions["ray_start_s"].sum())
-        cpus = float(sessions["num_cpus"].max())
-        idle = wall * cpus - train - curve - eval_cpu
-        lines += [f"- {len(sessions)} session(s): wall {wall / 60:.1f} min on {cpus:g} CPUs "
-                  f"({wall * cpus / 60:.1f} core-min available); {len(done) / (wall / 3600):.1f} trials per hour",
-                  f"- final evaluation {eval_cpu / 60:.1f} core-min; Ray start {ray:.1f} s",
-                  f"- overhead as a fraction of training: learning curves {curve / max(train, 1e-9):.1%}, "
-                  f"final evaluation {eval_cpu / max(train, 1e-9):.1%}, Ray start, scheduling and idle or "
-                  f"busy-elsewhere cores {idle / max(train, 1e-9):.1%}; total "
-                  f"{(wall * cpus - train) / max(train, 1e-9):.1%}",
-                  "- the idle share includes the tail of the run (fewer trials left than CPUs) and CPU taken "
-                  "by other processes on the machine during the run"]
+    all_curve = float(done["curve_s"].sum()) if len(done) else 0.0
+    all_train = (float(done["cpu_s"].sum()) if len(done) else 0.0) - all_curve  # curves run inside
+    lines = [f"- trials trained: {len(done)}; training {all_train / 60:.1f} core-min (CPU time, learning "
+             f"curves excluded); learning-curve evaluations {all_curve / 60:.1f} min"]
+    if not len(sessions):
+        return lines + ["- no session recorded: no wall time, overhead or trials per hour"]
+    wall = float(sessions["wall_s"].sum())
+    cpus = float(sessions["num_cpus"].max())
+    curve = float(sessions["curve_s"].sum())
+    train = float(sessions["train_cpu_s"].sum()) - curve
+    eval_cpu = float(sessions["eval_cpu_s"].sum())
+    ray = float(sessions["ray_start_s"].sum())
+    n = int(sessions["trials_run"].sum())
+    idle = wall * cpus - train - curve - eval_cpu
+    lines += [f"- {len(sessions)} recorded session(s): wall {wall / 60:.1f} min on {cpus:g} CPUs "
+              f"({wall * cpus / 60:.1f} core-min available); {n} trials trained in them, "
+              f"{n / (wall / 3600):.1f} trials per hour",
+              f"- final evaluation {eval_cpu / 60:.1f} core-min; Ray start {ray:.1f} s",
+              f"- overhead as a fraction of training in those sessions: learning curves "
+              f"{curve / max(train, 1e-9):.1%}, final evaluation {eval_cpu / max(train, 1e-9):.1%}, Ray start, "
+              f"scheduling and idle or busy-elsewhere cores {idle / max(train, 1e-9):.1%}; total "
+              f"{(wall * cpus - train) / max(train, 1e-9):.1%}",
+              "- the idle share includes the tail of the run (fewer trials left than CPUs) and CPU taken "
+              "by other processes on the machine during the run"]
+    if len(done) > n:
+        lines.append(f"- {len(done) - n} trial(s) were trained in sessions that left no record (killed before "
+                     "the runner saved sessions as it went); their CPU time is in the first line only")
     return lines
 
 

@@ -59,7 +59,8 @@ SESSION_COLUMNS = ("started_at", "wall_s", "ray_start_s", "num_cpus", "trials_ru
 
 
 def session_store(out: str | Path) -> ResultStore:
-    """One row per invocation of :func:`run_study` (its timing, for the cost of the run)."""
+    """One row per invocation of :func:`run_study` (its timing, for the cost of the run), rewritten with
+    the running totals as the session goes, so a session killed without a shutdown still counts."""
     return ResultStore(Path(out) / STUDY_DB, "sessions", SESSION_COLUMNS, ("started_at",))
 
 
@@ -149,9 +150,12 @@ def run_study(study: StudyConfig, out: str | Path, *, address: str | None = None
                         pending[curve_remote.remote(controller, task, study)] = ("curve", (controller, task))
             display.eval_total(sum(1 for kind, _ in pending.values() if kind == "eval"))
             skipped: list[dict[str, str]] = []
+            saved = _save_session(out, started, t0, run)
             while pending:
                 ready, _ = ray.wait(list(pending), num_returns=1, timeout=1.0)
                 display.refresh()
+                if time.perf_counter() - saved >= SESSION_SAVE_INTERVAL_S:
+                    saved = _save_session(out, started, t0, run)
                 for ref in ready:
                     kind, what = pending.pop(ref)
                     try:
@@ -180,13 +184,24 @@ def run_study(study: StudyConfig, out: str | Path, *, address: str | None = None
     finally:
         display.close()
         ray.shutdown()
-    run.wall_s = time.perf_counter() - t0
-    with session_store(out) as store:
-        store.insert({"started_at": started, "wall_s": run.wall_s, "ray_start_s": run.ray_start_s,
-                      "num_cpus": run.num_cpus, "trials_run": len(run.trials), "trials_failed": len(run.failed),
-                      "train_cpu_s": run.train_cpu_s, "curve_s": run.curve_s, "eval_cpu_s": run.eval_cpu_s,
-                      "rows_written": run.rows_written})
+    _save_session(out, started, t0, run)
     return run
+
+
+#: Seconds between two saves of a running session's totals.
+SESSION_SAVE_INTERVAL_S = 30.0
+
+
+def _save_session(out: Path, started: float, t0: float, run: StudyRun) -> float:
+    """Write the session's totals so far (wall time up to now); returns the time of the save."""
+    now = time.perf_counter()
+    run.wall_s = now - t0
+    with session_store(out) as store:
+        store.replace({"started_at": started, "wall_s": run.wall_s, "ray_start_s": run.ray_start_s,
+                       "num_cpus": run.num_cpus, "trials_run": len(run.trials), "trials_failed": len(run.failed),
+                       "train_cpu_s": run.train_cpu_s, "curve_s": run.curve_s, "eval_cpu_s": run.eval_cpu_s,
+                       "rows_written": run.rows_written})
+    return now
 
 
 def _baselines(study: StudyConfig) -> list[str]:
