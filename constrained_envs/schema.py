@@ -71,18 +71,30 @@ def _is_number(value: Any) -> bool:
     return isinstance(value, _NUMBER_TYPES) and not isinstance(value, (bool, np.bool_))
 
 
+def _bounded_number(value: Any, allowed: str, low: float | None, high: float | None, low_open: bool,
+                    high_open: bool, *, integral: bool) -> float | int:
+    """``value`` as an int (``integral``: an integer, not a bool or float) or a finite float within the
+    bounds; else the field error saying ``allowed``."""
+    if integral:
+        if not isinstance(value, (int, np.integer)) or isinstance(value, (bool, np.bool_)):
+            raise _fail(allowed, value)
+        v: float | int = int(value)
+    else:
+        if not _is_number(value) or not math.isfinite(value):
+            raise _fail(allowed, value)
+        v = float(value)
+    if not _in_bounds(v, low, high, low_open, high_open):
+        raise _fail(allowed, value)
+    return v
+
+
 def real_check(low: float | None = None, high: float | None = None, *, low_open: bool = False,
                high_open: bool = False, unit: str = "") -> tuple[Callable[[Any], float], str]:
     """The check of :func:`real` as a plain function (``value -> float``) and its description."""
     allowed = _describe("a finite number", _bounds(low, high, low_open, high_open), unit)
 
     def check(value: Any) -> float:
-        if not _is_number(value) or not math.isfinite(value):
-            raise _fail(allowed, value)
-        v = float(value)
-        if not _in_bounds(v, low, high, low_open, high_open):
-            raise _fail(allowed, value)
-        return v
+        return _bounded_number(value, allowed, low, high, low_open, high_open, integral=False)
 
     return check, allowed
 
@@ -203,17 +215,7 @@ def ranged(low: float | None = None, high: float | None = None, *, low_open: boo
     allowed = one + (" or a [low, high] range of them" if allow_range else " (a fixed value, no range)")
 
     def item(value: Any) -> float | int:
-        if integral:
-            if not isinstance(value, (int, np.integer)) or isinstance(value, (bool, np.bool_)):
-                raise _fail(allowed, value)
-            v: float | int = int(value)
-        else:
-            if not _is_number(value) or not math.isfinite(value):
-                raise _fail(allowed, value)
-            v = float(value)
-        if not _in_bounds(v, low, high, low_open, high_open):
-            raise _fail(allowed, value)
-        return v
+        return _bounded_number(value, allowed, low, high, low_open, high_open, integral=integral)
 
     def check(value: Any) -> float | int | tuple:
         if allow_range and isinstance(value, _SEQUENCE_TYPES):
