@@ -261,3 +261,19 @@ def test_cost_counts_only_recorded_sessions_in_overhead_and_rate():
     assert "final evaluation 10.0%" in text  # 81 / (900 - 90)
     assert "1 trial(s) were trained in sessions that left no record" in text
     assert "no session recorded" in "\n".join(_cost(results, sessions.iloc[:0]))
+
+
+@pytest.mark.parametrize("medians, expected", [
+    ([1.0, 0.8, 0.7], 2000),        # starts at the level (a residual agent): below from the next point on
+    ([0.9, 0.8, 0.7], 0),           # below throughout
+    ([1.0, 0.8, 1.1, 0.9], 6000),   # dipped, rose again: counts from the last run below
+    ([1.0, 0.8, 1.2], None),        # ends above the level: not within the budget
+])
+def test_steps_to_reach_is_where_the_curve_stays_below_the_level(medians, expected):
+    import pandas as pd
+
+    from agents.experiments.study.analysis import steps_to_reach
+
+    table = pd.DataFrame({"step": [2000 * i for i in range(len(medians))][::-1], "median": medians[::-1]})
+    assert steps_to_reach(table, 1.0) == expected
+    assert steps_to_reach(table, None) is None

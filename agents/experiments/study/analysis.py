@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import numpy as np
 import pandas as pd
 
 from agents.experiments.study.config import RESIDUAL
@@ -115,11 +116,17 @@ def curve_level(results: StudyResults, baseline: str, task: str) -> float | None
 
 
 def steps_to_reach(table: pd.DataFrame, level: float | None) -> int | None:
-    """The first env step at which the median curve is at or below ``level`` (None if never)."""
+    """The first curve step from which the median curve stays strictly below ``level`` to the end of the
+    budget (None if it does not end below it). Strict, because a residual agent starts exactly at its
+    prior's level; "stays", because a curve that dips below once and rises again has not matched it."""
     if level is None or table.empty:
         return None
-    hit = table[table["median"] <= level]
-    return int(hit["step"].iloc[0]) if len(hit) else None
+    table = table.sort_values("step")
+    below = (table["median"] < level).to_numpy()
+    if not below[-1]:
+        return None
+    first = 0 if below.all() else len(below) - int(np.argmin(below[::-1]))  # start of the last run below
+    return int(table["step"].iloc[first])
 
 
 def analyse_task(results: StudyResults, task: str, seed: int = 0) -> TaskAnalysis:

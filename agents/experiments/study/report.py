@@ -98,9 +98,9 @@ def verdicts(a: TaskAnalysis) -> list[str]:
                 elif c.iqm.low > b.iqm.high:
                     parts.append(f"it stays above the best baseline `{best.family}` {GROUP_TITLES[g]} "
                                  f"({c.iqm.value * scale:.3g} vs {b.iqm.value * scale:.3g} {u})")
-        cost = ("reaches its reference's curve level after "
-                f"{row.steps_to_prior} env steps" if row.steps_to_prior is not None
-                else f"does not reach its reference's curve level within {row.budget} env steps")
+        cost = (f"its learning curve stays below its reference's level from {row.steps_to_prior} env steps on"
+                if row.steps_to_prior is not None
+                else f"its learning curve does not end below its reference's level within {row.budget} env steps")
         out.append(f"`{row.family}` ({row.runs} seeds): " + "; ".join(parts + [cost]) + ".")
     return out
 
@@ -124,8 +124,8 @@ def headline(a: TaskAnalysis) -> str:
 
 
 def sample_cost_table(analyses: list[TaskAnalysis]) -> list[str]:
-    lines = ["| task | family | budget [env steps] | steps to the reference prior's level | "
-             "steps to the best baseline's level |", "|---|---|---|---|---|"]
+    lines = ["| task | family | budget [env steps] | below the reference prior's level from [env steps] | "
+             "below the best baseline's level from [env steps] |", "|---|---|---|---|---|"]
     for a in analyses:
         for r in a.rows:
             if r.kind != "agent":
