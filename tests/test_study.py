@@ -120,7 +120,8 @@ def test_iqm_is_rliables_interquartile_mean_with_a_ci_around_it():
     rng = np.random.default_rng(1)
     cube = rng.random((8, 2, 5))
     est = iqm(cube, reps=500, seed=3)
-    assert est.value == pytest.approx(scipy.stats.trim_mean(cube.mean(axis=2), 0.25, axis=None))
+    per_scenario = [scipy.stats.trim_mean(cube.mean(axis=2)[:, j], 0.25) for j in range(2)]
+    assert est.value == pytest.approx(np.mean(per_scenario))  # every scenario weighs the same
     assert est.low <= est.value <= est.high
     assert iqm(cube, reps=500, seed=3) == est  # seeded: reproducible
     assert "training seeds" in est.basis
@@ -144,6 +145,20 @@ def test_ratio_and_probability_of_improvement():
     assert r.high < 1 and r.value == pytest.approx(0.5, abs=0.02)
     assert improvement_probability(better, prior, reps=200, seed=0).value == 1.0
     assert improvement_probability(2 * better + 1, prior, reps=200, seed=0).value == 0.0
+
+
+def test_scenarios_of_different_scale_weigh_the_same_in_iqm_and_ratio():
+    """Held-out groups mix scenarios whose errors differ by orders of magnitude: an agent 2x better on the
+    large-error scenario and 2x worse on two small ones is not 'better' because trimming dropped a scenario."""
+    rng = np.random.default_rng(5)
+    scale = np.array([5.0, 0.05, 0.0005])
+    prior = scale[None, :, None] * (1.0 + 0.01 * rng.random((1, 3, 6)))
+    agent = (scale * np.array([0.5, 2.0, 2.0]))[None, :, None] * (1.0 + 0.01 * rng.random((5, 3, 6)))
+    r = ratio(agent, prior, reps=500, seed=0)
+    expected = scipy.stats.trim_mean(np.repeat([[0.5, 2.0, 2.0]], 5, axis=0), 0.25, axis=None)  # 1.67
+    assert r.value == pytest.approx(expected, rel=0.03) and r.low > 1  # worse, not 3x better as pooled
+    est = iqm(agent, reps=200, seed=0)
+    assert est.value == pytest.approx(np.mean(scale * [0.5, 2.0, 2.0]), rel=0.02)
 
 
 def test_early_terminations_score_the_failure_value():

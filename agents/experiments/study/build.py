@@ -27,14 +27,17 @@ METHOD = [
     "the scenario's values are drawn from that seed, so episodes differ and comparisons are paired.",
     "- An episode's score is its headline error, or the task's `failure_value` if it ended early (collision, force "
     "limit, unstable, workspace). A run score is the mean over the episodes of one scenario.",
-    "- IQM = interquartile mean of the run scores over runs × scenarios (`rliable.metrics.aggregate_iqm`). 95 % CIs: "
+    "- IQM = for each scenario the interquartile mean of the run scores over runs (`rliable.metrics.aggregate_iqm`), "
+    "then the mean over the group's scenarios, so each scenario weighs the same whatever its scale. 95 % CIs: "
     "rliable's stratified bootstrap (percentile), over training seeds for agents and over evaluation episodes for "
-    "baselines (one run each). Ratios: IQM(row) / IQM(reference prior), independent bootstrap of both.",
+    "baselines (one run each). Ratios: each run score divided by the reference prior's mean on the same scenario, "
+    "then the IQM over runs × scenarios (a prior-normalised score; IQM(row) / mean(prior) for one scenario); "
+    "independent bootstrap of both.",
     "- P(better than ref.): `rliable.metrics.probability_of_improvement` on negated run scores: the probability that "
     "a training seed has a lower error than the reference prior, averaged over scenarios; CI over training seeds.",
     "- Learning curves: deterministic evaluations of each trial on fixed curve episodes of its training distribution; "
-    "median and interquartile range over seeds. Steps to a level: the first evaluation step whose median is at or "
-    "below it.",
+    "median and interquartile range over seeds. Steps to a level: the first evaluation step from which the median stays "
+    "strictly below it to the end of the budget.",
 ]
 
 

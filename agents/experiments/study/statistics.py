@@ -7,17 +7,22 @@ exist for it. Every policy is evaluated on the same episodes, so a policy's
 results form a cube ``[run, scenario, episode]``: agents have one run per
 training seed, a baseline (no training) has one run.
 
-* **IQM** of a policy over a scenario group: the interquartile mean
-  (``rliable.metrics.aggregate_iqm``) of its run scores, a run score being the
-  mean over the evaluation episodes of one scenario. 95 % CI by rliable's
-  stratified bootstrap (``get_interval_estimates``, percentile method): over
-  training seeds (stratified by scenario) for agents; for a baseline, which has
-  one run, over its evaluation episodes (stratified by scenario; the statistic
-  is then the IQM of the per-scenario episode means). Never over copies of one
-  episode: a group whose episodes are all identical gets a zero-width CI only
-  if they really are identical.
-* **Ratio** agent / prior of the IQMs, CI by rliable's independent stratified
-  bootstrap of both (agent over seeds, prior over episodes).
+* **IQM** of a policy over a scenario group: for each scenario the
+  interquartile mean (``rliable.metrics.aggregate_iqm``) of its run scores (a
+  run score: the mean over that scenario's evaluation episodes), then the mean
+  over the group's scenarios, so every scenario weighs the same whatever its
+  scale (pooling runs of scenarios whose errors differ by 10^4 would let the
+  trimming pick scenarios instead of runs). 95 % CI by rliable's stratified
+  bootstrap (``get_interval_estimates``, percentile method): over training
+  seeds (stratified by scenario) for agents; for a baseline, which has one
+  run, over its evaluation episodes (stratified by scenario). Never over
+  copies of one episode: a group whose episodes are all identical gets a
+  zero-width CI only if they really are identical.
+* **Ratio** to the prior: each run score divided by the prior's mean on the
+  same scenario (a prior-normalised score, as rliable normalises per task),
+  then the IQM over runs × scenarios; for one scenario this is IQM(agent) /
+  mean(prior). CI by rliable's independent stratified bootstrap of both
+  (agent over seeds, prior over episodes).
 * **P(improvement)**: ``rliable.metrics.probability_of_improvement`` of the
   agent over its prior on negated errors: the probability that a training seed
   of the agent has a lower run score than the prior (Mann-Whitney), averaged
@@ -89,29 +94,34 @@ def _check(cube: np.ndarray) -> np.ndarray:
     return cube
 
 
-def iqm(cube: np.ndarray, reps: int, seed: int) -> Estimate:
-    """IQM of the run scores with its stratified-bootstrap 95 % CI (see the module docstring)."""
-    from rliable import library as rly
+def _mean_of_scenario_iqms(m: np.ndarray) -> np.ndarray:
+    """Mean over the columns (scenarios) of each column's IQM over its rows (runs)."""
     from rliable import metrics
+
+    return np.array([np.mean([metrics.aggregate_iqm(m[:, j]) for j in range(m.shape[1])])])
+
+
+def iqm(cube: np.ndarray, reps: int, seed: int) -> Estimate:
+    """Mean over scenarios of the IQM of the run scores, with its stratified-bootstrap 95 % CI (see the
+    module docstring)."""
+    from rliable import library as rly
 
     cube = _check(cube)
     if cube.shape[0] > 1:
-        matrix, basis = cube.mean(axis=2), f"{cube.shape[0]} training seeds"
-
-        def func(m: np.ndarray) -> np.ndarray:
-            return np.array([metrics.aggregate_iqm(m)])
+        matrix, basis, func = cube.mean(axis=2), f"{cube.shape[0]} training seeds", _mean_of_scenario_iqms
     else:
         matrix, basis = cube[0].T, f"{cube.shape[2]} episodes x {cube.shape[1]} scenario(s)"
 
         def func(m: np.ndarray) -> np.ndarray:
-            return np.array([metrics.aggregate_iqm(m.mean(axis=0, keepdims=True))])
+            return _mean_of_scenario_iqms(m.mean(axis=0, keepdims=True))
     with _seeded(seed):
         point, interval = rly.get_interval_estimates({"x": matrix}, func, reps=reps)
     return Estimate(float(point["x"][0]), float(interval["x"][0, 0]), float(interval["x"][1, 0]), basis)
 
 
 def ratio(cube: np.ndarray, prior: np.ndarray, reps: int, seed: int) -> Estimate:
-    """IQM(cube) / IQM(prior) with an independent stratified-bootstrap 95 % CI."""
+    """IQM of the prior-normalised run scores (see the module docstring) with an independent
+    stratified-bootstrap 95 % CI."""
     from rliable import library as rly
     from rliable import metrics
 
@@ -121,7 +131,7 @@ def ratio(cube: np.ndarray, prior: np.ndarray, reps: int, seed: int) -> Estimate
     x, y = cube.mean(axis=2), prior[0].T
 
     def func(mx: np.ndarray, my: np.ndarray) -> np.ndarray:
-        return np.array([metrics.aggregate_iqm(mx) / metrics.aggregate_iqm(my.mean(axis=0, keepdims=True))])
+        return np.array([metrics.aggregate_iqm(mx / my.mean(axis=0, keepdims=True))])
     with _seeded(seed):
         point, interval = rly.get_interval_estimates({"r": [x, y]}, func, reps=reps)
     return Estimate(float(point["r"][0]), float(interval["r"][0, 0]), float(interval["r"][1, 0]),
