@@ -36,8 +36,8 @@ METHOD = [
     "- P(better than ref.): `rliable.metrics.probability_of_improvement` on negated run scores: the probability that "
     "a training seed has a lower error than the reference prior, averaged over scenarios; CI over training seeds.",
     "- Learning curves: deterministic evaluations of each trial on fixed curve episodes of its training distribution; "
-    "median and interquartile range over seeds. Steps to a level: the first evaluation step from which the median stays "
-    "strictly below it to the end of the budget.",
+    "median and interquartile range over seeds. Steps to a level: the first evaluation step from which the median "
+    "stays strictly below it to the end of the budget.",
 ]
 
 
