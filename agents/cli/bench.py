@@ -32,6 +32,7 @@ from __future__ import annotations
 import argparse
 import csv
 import gc
+import io
 import os
 import platform
 import statistics
@@ -44,6 +45,7 @@ from pathlib import Path
 import numpy as np
 import pybullet
 
+from agents.atomic import atomic_write_text
 from agents.cli.errors import exits_on_bad_input
 from baselines import controller_names, make_controller
 from constrained_envs.env import ConstrainedArmEnv
@@ -325,17 +327,14 @@ def output_paths(args: argparse.Namespace) -> tuple[Path, Path]:
 
 
 def write_outputs(rows: list[Row], csv_path: Path, doc: Path, command: str, complete: bool) -> None:
-    """Write the CSV (atomically: temporary name, then rename) and the Markdown page."""
-    csv_path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = csv_path.with_name(csv_path.name + ".tmp")
-    with tmp.open("w", newline="") as f:
-        writer = csv.writer(f)
-        writer.writerow(COLUMNS)
-        for r in rows:
-            writer.writerow([r.group, r.name, r.task, r.metric, f"{r.value:.6g}", r.unit, r.repeats])
-    os.replace(tmp, csv_path)
-    doc.parent.mkdir(parents=True, exist_ok=True)
-    doc.write_text(render_markdown(rows, command, complete))
+    """Write the CSV and the Markdown page, each atomically (:mod:`agents.atomic`)."""
+    buffer = io.StringIO(newline="")
+    writer = csv.writer(buffer)
+    writer.writerow(COLUMNS)
+    for r in rows:
+        writer.writerow([r.group, r.name, r.task, r.metric, f"{r.value:.6g}", r.unit, r.repeats])
+    atomic_write_text(csv_path, buffer.getvalue())
+    atomic_write_text(doc, render_markdown(rows, command, complete))
 
 
 def render_markdown(rows: list[Row], command: str, complete: bool) -> str:

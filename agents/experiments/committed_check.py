@@ -29,6 +29,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from agents.atomic import atomic_write_bytes
+
 
 @dataclass
 class FileCheck:
@@ -167,11 +169,9 @@ def report_reproduction(fresh: str | Path, committed: str | Path, patterns: Sequ
 
 
 def update_committed(fresh: str | Path, committed: str | Path, patterns: Sequence[str]) -> list[Path]:
-    """Copy the files of ``fresh`` matching ``patterns`` over ``committed`` (each file atomically: temp +
-    ``os.replace``); committed files that the fresh run no longer makes are removed. Returns the copies."""
-    import os
-    import shutil
-
+    """Copy the files of ``fresh`` matching ``patterns`` over ``committed`` (each file atomically,
+    :func:`agents.atomic.atomic_write_bytes`); committed files that the fresh run no longer makes are
+    removed. Returns the copies."""
     fresh, committed = Path(fresh), Path(committed)
     wanted = sorted({p for pat in patterns for p in fresh.glob(pat) if p.is_file()})
     keep = {p.relative_to(fresh) for p in wanted}
@@ -181,12 +181,7 @@ def update_committed(fresh: str | Path, committed: str | Path, patterns: Sequenc
                 old.unlink()
     out = []
     for src in wanted:
-        dst = committed / src.relative_to(fresh)
-        dst.parent.mkdir(parents=True, exist_ok=True)
-        tmp = dst.with_name(f".{dst.name}.tmp")
-        shutil.copyfile(src, tmp)
-        os.replace(tmp, dst)
-        out.append(dst)
+        out.append(atomic_write_bytes(committed / src.relative_to(fresh), src.read_bytes()))
     return out
 
 __all__ = ["FileCheck", "FolderCheck", "compare_csv", "compare_file", "compare_folders", "report_reproduction",

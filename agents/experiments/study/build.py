@@ -9,11 +9,11 @@ episode of the trials and the baselines' curve episodes), ``trials.csv``,
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import pandas as pd
 
+from agents.atomic import atomic_write_text
 from agents.experiments.study.analysis import analyse_task
 from agents.experiments.study.config import StudyConfig
 from agents.experiments.study.evaluation import evaluation_scenarios
@@ -114,7 +114,7 @@ def make_report(study: StudyConfig, out: str | Path, *, title: str | None = None
     with session_store(out) as store:
         sessions = store.frame()
     _export(results, sessions, out)
-    _atomic_write_text(out / "cost.md", "\n".join([f"# Cost of study `{study.name}`", ""]
+    atomic_write_text(out / "cost.md", "\n".join([f"# Cost of study `{study.name}`", ""]
                                                    + _cost(results, sessions)) + "\n")
     header = [study.description.strip(), "",
               f"{len(results.episodes)} evaluation episodes ({len(study.evaluation.seeds)} seeds × "
@@ -141,17 +141,11 @@ def make_report(study: StudyConfig, out: str | Path, *, title: str | None = None
                          failures=failures, method=METHOD)
 
 
-def _atomic_write_text(path: Path, text: str) -> None:
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
-
-
 def _export(results: StudyResults, sessions: pd.DataFrame, out: Path) -> None:
     curves = pd.concat([f for f in (results.curves, results.baseline_curves) if len(f)], ignore_index=True) \
         if len(results.curves) or len(results.baseline_curves) else pd.DataFrame()
     for name, df in (("curves.csv", curves), ("trials.csv", results.trials), ("sessions.csv", sessions)):
-        _atomic_write_text(out / name, df.to_csv(index=False, float_format="%.17g") if len(df) else "")
+        atomic_write_text(out / name, df.to_csv(index=False, float_format="%.17g") if len(df) else "")
 
 
 __all__ = ["make_report"]
