@@ -33,6 +33,7 @@ from pathlib import Path
 
 import yaml
 
+from agents.atomic import atomic_write_text
 from agents.factory import algo_class
 from agents.run_config import RunConfig, env_name
 from agents.zoo_config import read_yaml_file
@@ -58,9 +59,8 @@ def config_yaml(config: RunConfig) -> str:
 
 
 def write_config(run_dir: str | Path, config: RunConfig) -> Path:
-    path = Path(run_dir) / CONFIG_FILE
-    path.write_text(config_yaml(config))
-    return path
+    """Write ``run_dir``'s ``config.yaml`` atomically; returns its path."""
+    return atomic_write_text(Path(run_dir) / CONFIG_FILE, config_yaml(config))
 
 
 def load_config(run_dir: str | Path) -> RunConfig:

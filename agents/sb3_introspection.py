@@ -29,7 +29,12 @@ def rollout_size(cls: type[BaseAlgorithm], hyper: Mapping[str, Any], n_envs: int
     if issubclass(cls, OnPolicyAlgorithm):
         return int(hyper.get("n_steps", defaults["n_steps"])) * n_envs
     freq = hyper.get("train_freq", defaults.get("train_freq", 1))
-    return int(freq) * n_envs if isinstance(freq, int) else n_envs
+    if isinstance(freq, (list, tuple)) and len(freq) == 2 and freq[1] == "step":
+        freq = freq[0]
+    if not isinstance(freq, int) or isinstance(freq, bool):
+        raise ValueError(f"train_freq must be an integer number of steps or [n, \"step\"] (an exact resume "
+                         f"needs a fixed rollout), got {freq!r}")
+    return int(freq) * n_envs
 
 
 def round_up(n: int, chunk: int) -> int:

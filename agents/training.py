@@ -55,6 +55,7 @@ from agents.run_dir import (
     append_command,
     config_yaml,
     load_config,
+    write_config,
 )
 
 EVAL_SEED_OFFSET = 10_000  # the eval env's seed: seed + offset (the envs are deterministic today)
@@ -153,7 +154,7 @@ def _train_new(config: RunConfig, run_dir: Path, *, overwrite: bool, extra_callb
         except (TypeError, ValueError, AssertionError) as exc:  # SB3's own checks of the values
             raise ValueError(f"cannot build {config.algo} from hyperparameters {config.hyperparameters}: "
                              f"{exc}") from exc
-        config_text = config_yaml(config)
+        config_yaml(config)  # not plain YAML: an error before the run directory exists
     except BaseException:
         env.close()
         eval_env.close()
@@ -161,7 +162,7 @@ def _train_new(config: RunConfig, run_dir: Path, *, overwrite: bool, extra_callb
     if run_dir.exists() and overwrite:
         shutil.rmtree(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
-    atomic_write_text(run_dir / CONFIG_FILE, config_text)
+    write_config(run_dir, config)
     if command is not None:
         append_command(run_dir, command)
     scenario = config.env_kwargs.get("scenario")

@@ -18,13 +18,14 @@ from typing import Any
 
 import yaml
 
+from agents.run_config import HarnessKeys
 from constrained_envs.config_files import packaged_dir, read_yaml
 
 #: The packaged ``configs/agents/`` folder (rl-baselines3-zoo hyperparameter files).
 CONFIG_DIR = packaged_dir("agents")
-#: Keys of a zoo entry the harness uses itself (popped before the constructor; schema
-#: :class:`agents.run_config.HarnessKeys`).
-HARNESS_KEYS = ("n_timesteps", "n_envs", "env_kwargs", "normalize", "eval_scenario")
+#: Keys of a zoo entry the harness uses itself (popped before the constructor): the fields of
+#: :class:`agents.run_config.HarnessKeys`.
+HARNESS_KEYS = tuple(HarnessKeys.model_fields)
 #: Zoo keys this harness does not implement (an error, never silently ignored).
 UNSUPPORTED_ZOO_KEYS = ("frame_stack", "env_wrapper", "vec_env_wrapper", "callback", "monitor_kwargs",
                         "noise_type", "noise_std")

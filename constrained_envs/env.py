@@ -248,7 +248,7 @@ class ConstrainedArmEnv(gym.Env):
             raise ValueError("collision checking supports plane surfaces only")
         self._loop = PhysicsLoop(self.sim, self._trace, self.reference, dt=self.dt, substeps=self.substeps,
                                  torque_limit=self.task.torque_limit, l1=self.task.arm.l1, l2=self.task.arm.l2,
-                                 prior=self.prior, action_scale=self.residual_scale if self.prior else 1.0,
+                                 prior=self.prior, action_scale=self.residual_scale,
                                  collision_surface=surface is not None and not self.task.contact_desired,
                                  nominal_surface=surface, sensed=sensed)
         self._closed = False
@@ -389,7 +389,7 @@ class ConstrainedArmEnv(gym.Env):
         info["episode_metrics"] = metrics
         info["scenario"] = episode.info()
         if self.record_trace:
-            trace = info["trace"] = {k: v.copy() for k, v in self._trace.arrays().items()}
+            trace = info["trace"] = {k: v.copy() for k, v in arrays.items()}
             trace.update(self._loop.scenario_trace())
         self._done = True
 

@@ -105,8 +105,10 @@ class PhysicsLoop:
         self.episode = episode
         surface = episode.surface
         self._normal_force = normal_force_of(surface, self.l1, self.l2)
-        # φ(x, z) of a surface the tool must not touch (the task checks it is a plane), else None
-        self._avoid = surface.value_at if self._collision_surface and isinstance(surface, PlaneConstraint) else None
+        # φ(x, z) of a surface the tool must not touch (a plane: the env checks it), else None
+        if self._collision_surface and not isinstance(surface, PlaneConstraint):
+            raise ValueError(f"a surface the tool must not touch must be a plane, got {type(surface).__name__}")
+        self._avoid = surface.value_at if self._collision_surface else None
         plan = episode.plan
         self._disturbance = plan.disturbance if episode.in_loop else None
         self._jump = (plan.jump_step, plan.jump_mass) if episode.in_loop else (-1, 0.0)

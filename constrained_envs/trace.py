@@ -18,7 +18,7 @@ from functools import cache
 
 import numpy as np
 
-#: Columns of a trace row: time (s), ``q`` (rad), ``dq`` (rad/s), the sensed tool force (N, plane
+#: Columns of a trace row: time (s), ``q`` (rad), ``dq`` (rad/s), the true tool force (N, plane
 #: frame), the normal force ``f_n`` (N), the applied (clipped) torque that led to the row (N m),
 #: ``saturated`` (1.0 when the command was clipped) and ``contact_f_n``, the summed ``normalForce``
 #: (N) of the simulation's tool-surface contact points.

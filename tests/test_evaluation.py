@@ -322,6 +322,15 @@ def test_compare_plans_every_baseline_and_resumes_training(tmp_path):
     assert compare.train_command(algo, task, seed, run_dir, 100) is None
 
 
+def _write_run_config(run_dir: Path, algo: str, task: str) -> None:
+    """The ``config.yaml`` that ``constrained-train`` would write for ``algo`` on ``task`` (defaults)."""
+    from agents.config_resolution import RunOptions, resolve_config
+    from agents.run_dir import write_config
+    from agents.specs import env_id_of
+
+    write_config(run_dir, resolve_config(algo, env_id_of(task), RunOptions()))
+
+
 def test_compare_agent_verdicts_against_prior_and_best_baseline(tmp_path):
     import pandas as pd
 
@@ -329,7 +338,8 @@ def test_compare_agent_verdicts_against_prior_and_best_baseline(tmp_path):
     runs = [r for r in compare.training_runs(budget, tmp_path) if r[0] == "residual_sac" and r[1] == "WallPolish"]
     algo, task, _, run_dir = runs[0]
     run_dir.mkdir(parents=True)
-    (run_dir / "config.yaml").write_text("env_kwargs: {prior: parra_vega_force, residual_scale: 0.2}\n")
+    _write_run_config(run_dir, algo, task)
+    assert "parra_vega_force" in (run_dir / "config.yaml").read_text()  # the zoo entry's prior
     label = f"{algo}/{run_dir.name}"
     rows = [  # policy, kind, task err post (m), force err, force err post (N)
         ("parra_vega_force", "baseline", 0.001, 1.0, 0.002),
@@ -360,7 +370,7 @@ def test_compare_agent_without_the_primary_error_fails_without_crashing(tmp_path
     for task, force in (("WallPolish", 1.0), ("FineMotion", nan)):
         algo, _, _, run_dir = next(r for r in compare.training_runs(budget, tmp_path) if r[:2] == ("sac", task))
         run_dir.mkdir(parents=True)
-        (run_dir / "config.yaml").write_text("env_kwargs: {}\n")
+        _write_run_config(run_dir, algo, task)
         rows += [("pd", "baseline", task, 0.001, force, force, "time_limit"),
                  (f"{algo}/{run_dir.name}", "agent", task, nan, 20 * force, nan, "collision")]
     pd.DataFrame([{"policy": p, "policy_kind": k, "task": t, "scenario": "nominal", "seed": 0, "episode": 0,

@@ -237,9 +237,9 @@ def agent_verdicts(out: Path, budget: Budget, scenario: str = SCENARIO) -> list[
     within the budget". A residual agent's change against its prior is given in percent.
     """
     import pandas as pd
-    import yaml
 
     from agents.results import read_episodes
+    from agents.run_dir import load_config
 
     df = read_episodes(out / EPISODES_CSV)
     df = df[df["scenario"] == scenario]
@@ -250,7 +250,7 @@ def agent_verdicts(out: Path, budget: Budget, scenario: str = SCENARIO) -> list[
         if rows.empty:
             continue
         base = df[(df["policy_kind"] == "baseline") & (df["task"] == task)]
-        prior = (yaml.safe_load((run_dir / "config.yaml").read_text()).get("env_kwargs") or {}).get("prior")
+        prior = load_config(run_dir).env_kwargs.get("prior")
         primary = "force_err_rms_post" if base["force_err_rms_post"].notna().any() else "task_err_rms_post"
         parts = []
         verdict = (f"fails within the budget (no {primary}: every episode ended before the post-transient "

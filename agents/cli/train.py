@@ -33,6 +33,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from agents.cli.errors import EXIT_BAD_INPUT, exits_on_bad_input, one_line
 from agents.config_resolution import CHECKPOINT_FREQ_CAP, EVAL_FREQ_CAP, RunOptions, resolve_config
 from agents.factory import ALGOS, algo_class
 from agents.run_dir import MODEL_FILE, default_run_dir, load_config
@@ -81,14 +82,15 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     return p.parse_args(argv)
 
 
+@exits_on_bad_input
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
     command = [sys.executable, *sys.argv] if argv is None else ["scripts/train.py", *argv]
     try:
         result = _resume(args, command) if args.resume else _train_new(args, command)
-    except (ValueError, FileExistsError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+    except FileExistsError as exc:
+        print(f"error: {one_line(str(exc))}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     except TrainingFailed as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1

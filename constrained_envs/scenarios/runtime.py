@@ -228,6 +228,6 @@ def plan_episode(scenario: Scenario, values: dict[str, Any], *, task: Any, dt: f
 
 def needs_loop(scenario: Scenario) -> bool:
     """True when the scenario acts inside the physics-step loop (sensors, disturbances,
-    actuator limits, a payload change, a tilted surface): the env then runs its scenario loop."""
+    actuator limits, a payload change, a tilted surface): it then acts inside ``PhysicsLoop``."""
     return any(scenario.has(s) for s in ("sensor", "disturbance", "actuator", "surface")) \
         or "payload.jump_mass" in scenario.params

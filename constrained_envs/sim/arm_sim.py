@@ -302,8 +302,8 @@ class ArmSimulation:
         From the force/torque sensor of the fixed tool joint: PyBullet reports the
         force of link 2 on the tool in the tool frame (x along link 2, z in the
         plane); rotated to the plane, negated, and corrected by the tool weight
-        (exactly minus the contact force for the default massless tool). 0 after
-        :meth:`reset` until the first :meth:`step`.
+        (exactly minus the contact force for the default massless tool). After
+        :meth:`reset`, until the first :meth:`step`: no contact, so only the tool's weight (0 when massless).
         """
         return np.array(self._readings[4:6])
 

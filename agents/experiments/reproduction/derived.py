@@ -29,8 +29,6 @@ SQ_AFTER = 0.25
 FIT_WINDOW = (1.0, 5.0)
 #: Time (s) at which FreeMotion's joint error is shown beside its convergence rate.
 FREE_ERROR_AT = 2.0
-#: Physics steps within which a run that ends counts as having reached its duration (WallPolish).
-_END_STEPS = 2
 
 #: How the estimates are read (REPORT.md, "Documented choices").
 DERIVED_CHOICES = (
@@ -95,27 +93,23 @@ def _free_motion(t: np.ndarray, jerr: np.ndarray, signals: dict[str, np.ndarray]
     if "S_q1" in signals:
         late = t > SQ_AFTER
         d["max_abs_Sq_after"] = max(_absmax(signals["S_q1"][late]), _absmax(signals["S_q2"][late]))
-        d["max_abs_Sq_all"] = max(_absmax(signals["S_q1"]), _absmax(signals["S_q2"]))
     return d
 
 
-def _wall_polish(task: Task, t: np.ndarray, dz: np.ndarray, df: np.ndarray, signals: dict[str, np.ndarray],
-                 dt: float) -> dict[str, Any]:
+def _wall_polish(t: np.ndarray, dz: np.ndarray, df: np.ndarray, signals: dict[str, np.ndarray]) -> dict[str, Any]:
     d: dict[str, Any] = {"dz0": float(dz[0])}
     for w in WALL_TIMES:
         d[f"dz_{w:g}s"] = _at(t, dz, w)
         d[f"df_{w:g}s"] = _at(t, df, w)
     d["dz_final"], d["df_final"] = float(dz[-1]), float(df[-1])
-    d["completed"] = bool(abs(t[-1] - task.config.duration) < _END_STEPS * dt + 1e-9)
     for key in ("S_qp", "S_qF"):
         if key in signals:
             d[f"max_abs_{key}"] = _absmax(signals[key])
     return d
 
 
-def derive(run: Run, task: Task, trace: dict[str, np.ndarray], signals: dict[str, np.ndarray],
-           dt: float) -> dict[str, Any]:
-    """Numbers the claims need, computed from the full-rate trace (physics step ``dt`` s)."""
+def derive(run: Run, task: Task, trace: dict[str, np.ndarray], signals: dict[str, np.ndarray]) -> dict[str, Any]:
+    """Numbers the claims need, computed from the full-rate trace (every physics step)."""
     t, q = trace["t"], trace["q"]
     ref = task.reference_table(t)
     x = tool_positions(task, q)
@@ -123,7 +117,6 @@ def derive(run: Run, task: Task, trace: dict[str, np.ndarray], signals: dict[str
     jerr = np.linalg.norm(dq_err, axis=1)
     d: dict[str, Any] = {
         "t_end": float(t[-1]),
-        "joint_err_max_deg": float(np.degrees(np.max(jerr))),
         "joint_err_componentwise_max_deg": float(np.degrees(np.max(np.abs(dq_err)))),
         "joint_err_final_rad": float(jerr[-1]),
         "task_err_componentwise_max": float(np.max(np.abs(x - ref.x))),
@@ -134,7 +127,7 @@ def derive(run: Run, task: Task, trace: dict[str, np.ndarray], signals: dict[str
     if run.experiment == "FreeMotion":
         d.update(_free_motion(t, jerr, signals))
     if run.experiment == "WallPolish":
-        d.update(_wall_polish(task, t, np.abs(x[:, 1] - ref.x[:, 1]), np.abs(trace["f_n"] - ref.f_d), signals, dt))
+        d.update(_wall_polish(t, np.abs(x[:, 1] - ref.x[:, 1]), np.abs(trace["f_n"] - ref.f_d), signals))
     if run.experiment == "CircleConstraint":
         post = t >= task.config.transient_time
         d["q1_err_max_deg"] = float(np.degrees(np.max(np.abs(dq_err[:, 0]))))

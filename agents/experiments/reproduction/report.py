@@ -17,6 +17,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from agents.atomic import atomic_write_text
 from agents.experiments.reproduction.claims import SIM_TITLES, ClaimVerdict, ResultIndex, fmt, judge_all
 from agents.experiments.reproduction.derived import DERIVED_CHOICES
 from agents.experiments.reproduction.paper_claims import paper_claims
@@ -216,8 +217,8 @@ def write_report(results: Sequence[RunResult], out: Path, runtime_s: float, figu
                  ) -> list[ClaimVerdict]:
     """Judge every claim on ``results``, write ``<out>/REPORT.md`` and ``timing.md``; return the verdicts."""
     verdicts = judge_all(paper_claims(), ResultIndex(results))
-    (out / "REPORT.md").write_text("\n".join(report_lines(results, figures, verdicts)) + "\n")
-    (out / "timing.md").write_text("\n".join(timing_lines(results, runtime_s)) + "\n")
+    atomic_write_text(out / "REPORT.md", "\n".join(report_lines(results, figures, verdicts)) + "\n")
+    atomic_write_text(out / "timing.md", "\n".join(timing_lines(results, runtime_s)) + "\n")
     return verdicts
 
 

@@ -185,7 +185,7 @@ def execute(run: Run, out_dir: str | Path, decimate: int = 10) -> RunResult:
     task, trace, signals, termination = simulate(run)
     wall = time.perf_counter() - t0
     metrics = episode_metrics(task, trace)
-    derived = derive(run, task, trace, signals, DT)
+    derived = derive(run, task, trace, signals)
     out = Path(out_dir) / "traces"
     out.mkdir(parents=True, exist_ok=True)
     ref = task.reference_table(trace["t"])

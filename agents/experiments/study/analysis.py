@@ -14,14 +14,14 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from agents.experiments.study.config import RESIDUAL
+from agents.experiments.study.config import RESIDUAL, STUDY_ALGOS
 from agents.experiments.study.evaluation import evaluation_scenarios
 from agents.experiments.study.statistics import Estimate, improvement_probability, iqm, ratio
 from agents.experiments.study.tables import StudyResults, cube
 from agents.experiments.study.trials import family_name
 
 GROUPS = ("in_distribution", "held_out")
-AGENT_ORDER = ("residual_sac", "residual_ppo", "sac", "ppo")
+AGENT_ORDER = STUDY_ALGOS
 
 
 @dataclass

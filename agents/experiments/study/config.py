@@ -30,15 +30,16 @@ the field path and what is allowed, raised before anything is trained.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, Literal, get_args
 
 from pydantic import Field, field_validator, model_validator
 
 from constrained_envs.config_files import packaged_names, read_packaged, read_yaml
 from constrained_envs.schema import StrictModel, integer, name, real, validate
 
-#: The algorithms a study can train (names of :data:`agents.factory.ALGOS`).
-STUDY_ALGOS = ("residual_sac", "residual_ppo", "sac", "ppo")
+#: The algorithms a study can train (names of :data:`agents.factory.ALGOS`), in report order.
+StudyAlgo = Literal["residual_sac", "residual_ppo", "sac", "ppo"]
+STUDY_ALGOS: tuple[str, ...] = get_args(StudyAlgo)
 RESIDUAL = frozenset({"residual_sac", "residual_ppo"})
 #: The packaged folder of study files (``configs/studies/``).
 STUDY_FOLDER = "studies"
@@ -99,7 +100,7 @@ class StudyConfig(StrictModel):
 
     name: name()
     description: name("a description")
-    algorithms: Annotated[dict[Literal["residual_sac", "residual_ppo", "sac", "ppo"], AlgorithmPlan],
+    algorithms: Annotated[dict[StudyAlgo, AlgorithmPlan],
                           Field(min_length=1)]
     tasks: Annotated[dict[name("a task name"), TaskPlan], Field(min_length=1)]
     baselines: Literal["all"] | Names

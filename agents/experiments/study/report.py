@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from agents.atomic import atomic_write_text
 from agents.experiments.study.analysis import GROUPS, Cell, FamilyRow, TaskAnalysis
 from agents.experiments.study.statistics import Estimate
 
@@ -150,9 +151,7 @@ def write_summary(out: str | Path, analyses: list[TaskAnalysis], *, title: str, 
     lines += ["## Cost of the run", "", "Wall and CPU time of every session: [`cost.md`](cost.md).", ""]
     lines += ["## Failures", ""] + (failures or ["none"]) + [""]
     lines += ["## Method", ""] + method
-    path = Path(out) / "summary.md"
-    path.write_text("\n".join(lines).rstrip() + "\n")
-    return path
+    return atomic_write_text(Path(out) / "summary.md", "\n".join(lines).rstrip() + "\n")
 
 
 __all__ = ["GROUP_TITLES", "headline", "sample_cost_table", "task_table", "unit", "verdicts", "write_summary"]
