@@ -121,7 +121,7 @@ def test_iqm_is_rliables_interquartile_mean_with_a_ci_around_it():
     cube = rng.random((8, 2, 5))
     est = iqm(cube, reps=500, seed=3)
     per_scenario = [scipy.stats.trim_mean(cube.mean(axis=2)[:, j], 0.25) for j in range(2)]
-    assert est.value == pytest.approx(np.mean(per_scenario))  # every scenario weighs the same
+    assert est.value == pytest.approx(np.mean(per_scenario))  # trimmed within each scenario, then averaged
     assert est.low <= est.value <= est.high
     assert iqm(cube, reps=500, seed=3) == est  # seeded: reproducible
     assert "training seeds" in est.basis
@@ -147,7 +147,14 @@ def test_ratio_and_probability_of_improvement():
     assert improvement_probability(2 * better + 1, prior, reps=200, seed=0).value == 0.0
 
 
-def test_scenarios_of_different_scale_weigh_the_same_in_iqm_and_ratio():
+def test_a_baseline_rows_ratio_ci_comes_from_its_own_episodes_too():
+    prior = np.ones((1, 1, 10))  # no spread: any width must come from the row's own episodes
+    row = np.random.default_rng(6).uniform(0.5, 1.5, (1, 1, 10))
+    r = ratio(row, prior, reps=500, seed=0)
+    assert r.value == pytest.approx(row.mean()) and r.high - r.low > 0.1
+
+
+def test_trimming_acts_within_scenarios_and_the_ratio_is_scale_free():
     """Held-out groups mix scenarios whose errors differ by orders of magnitude: an agent 2x better on the
     large-error scenario and 2x worse on two small ones is not 'better' because trimming dropped a scenario."""
     rng = np.random.default_rng(5)

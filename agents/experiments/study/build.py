@@ -28,11 +28,12 @@ METHOD = [
     "- An episode's score is its headline error, or the task's `failure_value` if it ended early (collision, force "
     "limit, unstable, workspace). A run score is the mean over the episodes of one scenario.",
     "- IQM = for each scenario the interquartile mean of the run scores over runs (`rliable.metrics.aggregate_iqm`), "
-    "then the mean over the group's scenarios, so each scenario weighs the same whatever its scale. 95 % CIs: "
+    "then the mean over the group's scenarios (in the metric's units: scenarios with large errors dominate it; "
+    "the ratio is the scale-free summary). 95 % CIs: "
     "rliable's stratified bootstrap (percentile), over training seeds for agents and over evaluation episodes for "
     "baselines (one run each). Ratios: each run score divided by the reference prior's mean on the same scenario, "
     "then the IQM over runs × scenarios (a prior-normalised score; IQM(row) / mean(prior) for one scenario); "
-    "independent bootstrap of both.",
+    "independent bootstrap of both (a baseline row over its episodes).",
     "- P(better than ref.): `rliable.metrics.probability_of_improvement` on negated run scores: the probability that "
     "a training seed has a lower error than the reference prior, averaged over scenarios; CI over training seeds.",
     "- Learning curves: deterministic evaluations of each trial on fixed curve episodes of its training distribution; "

@@ -10,9 +10,10 @@ training seed, a baseline (no training) has one run.
 * **IQM** of a policy over a scenario group: for each scenario the
   interquartile mean (``rliable.metrics.aggregate_iqm``) of its run scores (a
   run score: the mean over that scenario's evaluation episodes), then the mean
-  over the group's scenarios, so every scenario weighs the same whatever its
-  scale (pooling runs of scenarios whose errors differ by 10^4 would let the
-  trimming pick scenarios instead of runs). 95 % CI by rliable's stratified
+  over the group's scenarios: the trimming acts on runs within a scenario
+  (pooling runs of scenarios whose errors differ by 10^4 would let it pick
+  scenarios instead), and the mean is in the metric's units, so scenarios
+  with large errors dominate it; the ratio below is the scale-free summary. 95 % CI by rliable's stratified
   bootstrap (``get_interval_estimates``, percentile method): over training
   seeds (stratified by scenario) for agents; for a baseline, which has one
   run, over its evaluation episodes (stratified by scenario). Never over
@@ -22,7 +23,7 @@ training seed, a baseline (no training) has one run.
   same scenario (a prior-normalised score, as rliable normalises per task),
   then the IQM over runs × scenarios; for one scenario this is IQM(agent) /
   mean(prior). CI by rliable's independent stratified bootstrap of both
-  (agent over seeds, prior over episodes).
+  (an agent over seeds, a baseline row and the prior over their episodes).
 * **P(improvement)**: ``rliable.metrics.probability_of_improvement`` of the
   agent over its prior on negated errors: the probability that a training seed
   of the agent has a lower run score than the prior (Mann-Whitney), averaged
@@ -128,10 +129,12 @@ def ratio(cube: np.ndarray, prior: np.ndarray, reps: int, seed: int) -> Estimate
     cube, prior = _check(cube), _check(prior)
     if prior.shape[0] != 1 or cube.shape[1] != prior.shape[1]:
         raise ValueError(f"the prior must be one run on the same scenarios: {cube.shape} vs {prior.shape}")
-    x, y = cube.mean(axis=2), prior[0].T
+    # A one-run row (a baseline) resamples its own episodes too, as in :func:`iqm`.
+    x, y = (cube.mean(axis=2) if cube.shape[0] > 1 else cube[0].T), prior[0].T
 
     def func(mx: np.ndarray, my: np.ndarray) -> np.ndarray:
-        return np.array([metrics.aggregate_iqm(mx / my.mean(axis=0, keepdims=True))])
+        runs = mx if cube.shape[0] > 1 else mx.mean(axis=0, keepdims=True)
+        return np.array([metrics.aggregate_iqm(runs / my.mean(axis=0, keepdims=True))])
     with _seeded(seed):
         point, interval = rly.get_interval_estimates({"r": [x, y]}, func, reps=reps)
     return Estimate(float(point["r"][0]), float(interval["r"][0, 0]), float(interval["r"][1, 0]),
