@@ -4,7 +4,7 @@
 # gain_set="paper" is asked for.
 #
 # Why the paper's set is unstable outside the ideal simulation (SPEC §3.4,
-# re-measured in tests/test_baselines_constrained.py): the J_phi^+T * dlambda
+# re-measured in tests/test_baselines_constrained_ideal_sim.py): the J_phi^+T * dlambda
 # term of ddq_r, applied through H_hat, closes an algebraic force loop of gain
 # ~ beta * m_n * H_hat/H ~ 38 at beta = 5 (m_n ~ 6 kg). The papers' DAE solves
 # the force together with the torque, and there beta = 5 converges (force

@@ -27,7 +27,7 @@ PayloadTracking:
   K_P: 800.0     # SPEC §4.4 / seed 004 Example 1: the "adaptive without sliding surface" controller (c) is this entry with sliding: false
   Gamma: 50.0    # SPEC §4.4: Γ not given by seed 004; one value chosen, not tuned per controller. SPEC's numpy
                  # reference needs Γ ≈ 15/50/80 I for 0.5°/0.08°/0.12°; 50 I is the value of the headline
-                 # sliding-surface result (Example 2). Measured here (tests/test_baselines_free.py):
+                 # sliding-surface result (Example 2). Measured here (tests/test_baselines_free_tracking.py):
                  # no sliding 0.20°, sliding Λ=30 0.079°, Λ=5 0.16° (PD 7.1°, PD+FF 3.0°).
 
 FineMotion:

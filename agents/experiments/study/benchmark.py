@@ -3,22 +3,41 @@
 :func:`evaluation_throughput` evaluates the same baseline episodes (Ray tasks
 of one policy × task × scenario batch each, as the study does) on an embedded
 local Ray with ``workers`` CPUs and returns episodes per second of wall time;
-the scaling from 1 to 2 workers is the ratio of the two rates. The study's
-overhead and trials per hour come from a real run (``cost.md``). Numbers, not
-assertions: ``constrained-bench`` prints them.
+the scaling from 1 to 2 workers is the ratio of the two rates. The work is
+:data:`BATCHES` batches of equal size (one policy, one seed each), so two
+workers can share it evenly: the ratio measures the parallel machinery, not
+how unequal batches happen to pack.
+
+Two references put the ratio in context, measured in the same round:
+:func:`process_throughput` runs the same batches in a plain process pool (no
+Ray), and :func:`machine_scaling` runs a pure-Python CPU loop in one and in
+two processes (what this machine's cores give two independent processes at
+best). The study's overhead and trials per hour come from a real run
+(``cost.md``). Numbers, not assertions: ``constrained-bench`` prints them.
 """
 
 from __future__ import annotations
 
+import multiprocessing
 import os
+import statistics
 import time
+from collections.abc import Callable
 
 from agents.experiments.study.tasks import evaluate_jobs
-from agents.specs import parse_policy, plan_jobs
+from agents.specs import Job, parse_policy, plan_jobs
 
-#: What is evaluated: every baseline that serves the task, on a varied-start scenario.
-BENCH_TASK, BENCH_SCENARIO = "CircleConstraint", "varied_start"
-BENCH_POLICIES = ("parra_vega_force", "su_stepanenko", "pd", "slotine_li")
+#: What is evaluated: one baseline on a varied-start scenario, :data:`BATCHES` batches (seeds 0, 1, …).
+BENCH_TASK, BENCH_SCENARIO, BENCH_POLICY = "CircleConstraint", "varied_start", "parra_vega_force"
+BATCHES = 4
+#: Iterations of the pure-Python loop of :func:`machine_scaling` (about 2 s on one core here).
+CPU_LOOP_ITERATIONS = 20_000_000
+
+
+def bench_batches(episodes_per_batch: int) -> list[list[Job]]:
+    """:data:`BATCHES` equal batches: :data:`BENCH_POLICY` on ``episodes_per_batch`` episodes of one seed each."""
+    return [plan_jobs([parse_policy(BENCH_POLICY)], [BENCH_TASK], [seed], episodes_per_batch, BENCH_SCENARIO)[0]
+            for seed in range(BATCHES)]
 
 
 def evaluation_throughput(workers: int, episodes_per_batch: int = 4) -> dict[str, float]:
@@ -35,10 +54,7 @@ def evaluation_throughput(workers: int, episodes_per_batch: int = 4) -> dict[str
     try:
         remote = ray.remote(num_cpus=1)(evaluate_jobs)
         ray.get([remote.remote([]) for _ in range(workers)])  # warm the workers (imports) before timing
-        batches = []
-        for name in BENCH_POLICIES:
-            jobs, _ = plan_jobs([parse_policy(name)], [BENCH_TASK], [0], episodes_per_batch, BENCH_SCENARIO)
-            batches.append(jobs)
+        batches = bench_batches(episodes_per_batch)
         t1 = time.perf_counter()
         results = ray.get([remote.remote(b) for b in batches])
         seconds = time.perf_counter() - t1
@@ -48,21 +64,70 @@ def evaluation_throughput(workers: int, episodes_per_batch: int = 4) -> dict[str
     return {"ray_start_s": start, "episodes": float(n), "seconds": seconds, "episodes_per_s": n / seconds}
 
 
+def _pool(workers: int) -> multiprocessing.pool.Pool:
+    from agents.evaluation import init_worker
 
+    return multiprocessing.get_context("spawn").Pool(processes=workers, initializer=init_worker)
+
+
+def process_throughput(workers: int, episodes_per_batch: int = 4) -> float:
+    """Episodes per second of the same batches in a plain spawn process pool of ``workers`` (no Ray)."""
+    batches = bench_batches(episodes_per_batch)
+    with _pool(workers) as pool:
+        pool.map(evaluate_jobs, [[] for _ in range(workers)], chunksize=1)  # imports before timing
+        t0 = time.perf_counter()
+        results = pool.map(evaluate_jobs, batches, chunksize=1)
+        seconds = time.perf_counter() - t0
+    return sum(len(r) for r, _ in results) / seconds
+
+
+def cpu_loop(iterations: int) -> int:
+    """A pure-Python loop (no memory traffic, no libraries): the work of :func:`machine_scaling`."""
+    total = 0
+    for i in range(iterations):
+        total += i * i
+    return total
+
+
+def machine_scaling(iterations: int = CPU_LOOP_ITERATIONS) -> float:
+    """Work per second of :func:`cpu_loop` in two processes at once over one process alone: this machine's
+    ceiling for the scaling of two independent CPU-bound workers."""
+    def rate(workers: int) -> float:
+        with _pool(workers) as pool:
+            pool.map(cpu_loop, [1] * workers, chunksize=1)
+            t0 = time.perf_counter()
+            pool.map(cpu_loop, [iterations] * workers, chunksize=1)
+            return workers / (time.perf_counter() - t0)
+
+    return rate(2) / rate(1)
+
+
+def _median(reps: int, fn: Callable[[], float]) -> float:
+    return statistics.median(fn() for _ in range(reps))
 
 
 def study_rows(quick: bool) -> list[dict[str, object]]:
     """Rows of ``constrained-bench`` (its ``COLUMNS``): Ray start, study evaluation episodes/s with 1 and 2
-    Ray workers (the median of the repeats) and the scaling ratio."""
-    import statistics
-
+    Ray workers and their scaling, the same batches in a plain process pool, and the machine's own
+    two-process scaling (medians of the repeats)."""
     reps, per_batch = (1, 2) if quick else (3, 6)
     runs = {w: [evaluation_throughput(w, per_batch) for _ in range(reps)] for w in (1, 2)}
     rate = {w: statistics.median(r["episodes_per_s"] for r in rs) for w, rs in runs.items()}
     start = statistics.median(r["ray_start_s"] for rs in runs.values() for r in rs)
+    pool = {w: _median(reps, lambda w=w: process_throughput(w, per_batch)) for w in (1, 2)}
+    loop = _median(reps, lambda: machine_scaling(CPU_LOOP_ITERATIONS // (10 if quick else 1)))
     row = {"group": "study", "name": "ray_evaluation", "task": BENCH_TASK, "repeats": reps}
+    pool_row = {**row, "name": "process_pool_evaluation"}
     return [{**row, "metric": "ray_start_s", "value": start, "unit": "s"},
             {**row, "metric": "episodes_per_s_1worker", "value": rate[1], "unit": "1/s"},
             {**row, "metric": "episodes_per_s_2workers", "value": rate[2], "unit": "1/s"},
-            {**row, "metric": "scaling_2_over_1", "value": rate[2] / rate[1], "unit": "x"}]
-__all__ = ["BENCH_POLICIES", "BENCH_SCENARIO", "BENCH_TASK", "evaluation_throughput", "study_rows"]
+            {**row, "metric": "scaling_2_over_1", "value": rate[2] / rate[1], "unit": "x"},
+            {**pool_row, "metric": "episodes_per_s_1worker", "value": pool[1], "unit": "1/s"},
+            {**pool_row, "metric": "episodes_per_s_2workers", "value": pool[2], "unit": "1/s"},
+            {**pool_row, "metric": "scaling_2_over_1", "value": pool[2] / pool[1], "unit": "x"},
+            {**row, "name": "machine_cpu_loop", "task": "-", "metric": "scaling_2_over_1", "value": loop,
+             "unit": "x"}]
+
+
+__all__ = ["BATCHES", "BENCH_POLICY", "BENCH_SCENARIO", "BENCH_TASK", "bench_batches", "cpu_loop",
+           "evaluation_throughput", "machine_scaling", "process_throughput", "study_rows"]

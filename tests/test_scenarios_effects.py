@@ -1,217 +1,24 @@
-"""Scenario perturbations: files and suites, each perturbation's effect, fairness, bad input."""
+"""Scenario perturbations: each one's effect (sensors, contact, surface, payload, disturbances, actuator)
+and fairness (model error and true values reach the physics, never the controller or the observation).
+Definitions, bad input and seeding are in test_scenarios_loading.py."""
 
 from __future__ import annotations
 
 import math
-import re
 
 import numpy as np
 import pybullet
 import pytest
+from scenario_helpers import Recorder, WallSlide, run
 from spec_arm import SPEC_ARM
 
 from constrained_envs.env import ConstrainedArmEnv
-from constrained_envs.interfaces import ControllerContext, Measurement, Reference
-from constrained_envs.model import (
-    PlaneConstraint,
-    coriolis_matrix,
-    gravity_torque,
-    jacobian,
-    mass_matrix,
-    tool_position,
-    tool_velocity,
-)
-from constrained_envs.model.params import ArmParams
+from constrained_envs.model import PlaneConstraint, mass_matrix, tool_position, tool_velocity
 from constrained_envs.observation import FORCE_SCALE, OBS_SLICES
-from constrained_envs.scenarios import load_scenario, scenario_names, suite_members, suite_names
 from constrained_envs.sim import ArmSimulation
 
 #: A short PayloadTracking episode that does not end on the tracking error.
 PAYLOAD_SHORT = dict(duration=0.3, move_time=0.1, max_tracking_error=10.0)
-
-SUITES = {
-    "nominal": ("nominal",),
-    "paper": ("paper",),
-    "model_error": ("model_error_10", "model_error_25", "model_error_50",
-                    "model_error_minus_10", "model_error_minus_25", "model_error_minus_50"),
-    "friction": ("friction_0.1", "friction_0.3", "friction_0.6"),
-    "stiffness": ("stiffness_3e4", "stiffness_1e5"),
-    "sensor": ("sensor_noise", "sensor_bias", "sensor_lowpass", "sensor_delay", "sensor_quantisation",
-               "encoder_noise", "sensor_all"),
-    "disturbance": ("disturbance_step", "disturbance_impulse", "disturbance_sinusoid"),
-    "payload_jump": ("payload_jump",),
-    "stress": ("stress",),
-    "study": ("varied_start", "randomised", "held_out_delay", "held_out_payload_jump", "held_out_friction_0.6",
-              "held_out_push"),
-}
-
-
-class Recorder:
-    """A controller that records what it is given; ``inner`` (or zero) gives the torque."""
-
-    def __init__(self, inner=None):
-        self.inner = inner
-        self.contexts: list[ControllerContext] = []
-        self.measurements: list[Measurement] = []
-
-    def reset(self, context: ControllerContext) -> None:
-        self.contexts.append(context)
-        self.measurements = []
-        if self.inner is not None:
-            self.inner.reset(context)
-
-    def torque(self, m: Measurement, r: Reference) -> np.ndarray:
-        self.measurements.append(m)
-        return self.inner.torque(m, r) if self.inner is not None else np.zeros(2)
-
-    def signals(self) -> dict[str, float]:
-        return {}
-
-
-class WallSlide:
-    """Exact-model feed-forward along the WallPolish reference, pressing with ``press``
-    N (a number or a function of t), with a tangential PD (the test's controller: it is
-    given the true arm)."""
-
-    def __init__(self, arm: ArmParams, press=20.0):
-        self.arm = arm
-        self.press = press if callable(press) else (lambda t: press)
-
-    def reset(self, context: ControllerContext) -> None:
-        self.constraint = context.constraint
-
-    def torque(self, m: Measurement, r: Reference) -> np.ndarray:
-        a, q, dq = self.arm, m.q, m.dq
-        p, dp = tool_position(a, q), tool_velocity(a, q, dq)
-        f_t = np.array([0.0, -(2000.0 * (p[1] - r.x[1]) + 100.0 * (dp[1] - r.dx[1]))])
-        return (mass_matrix(a, q) @ r.ddq + coriolis_matrix(a, q, dq) @ r.dq + gravity_torque(a, q)
-                + self.constraint.J_phi(a, q) * self.press(r.t) + jacobian(a, q).T @ f_t)
-
-    def signals(self) -> dict[str, float]:
-        return {}
-
-
-def run(task="FreeMotion", scenario=None, steps=None, action=(0.0, 0.0), seed=0, prior=None, **kw):
-    """One episode (or ``steps`` env steps); returns (env, observations, infos). The env is closed."""
-    env = ConstrainedArmEnv(task, scenario=scenario, record_trace=True, prior=prior,
-                            residual_scale=0.0 if prior is not None else None, **kw)
-    obs, info = env.reset(seed=seed)
-    observations, infos = [obs], [info]
-    n = 0
-    while steps is None or n < steps:
-        obs, _, term, trunc, info = env.step(np.asarray(action))
-        observations.append(obs)
-        infos.append(info)
-        n += 1
-        if term or trunc:
-            break
-    env.close()
-    return env, np.array(observations), infos
-
-
-# ------------------------------------------------------------------- files and API
-def test_suites_and_members():
-    assert set(suite_names()) == set(SUITES)
-    for suite, members in SUITES.items():
-        assert suite_members(suite) == members
-    assert set(scenario_names()) == {m for ms in SUITES.values() for m in ms}
-    for name in scenario_names():
-        assert load_scenario(name).name == name
-    stress = load_scenario("stress").params
-    assert stress["model_error.m2"] == 0.25 and stress["contact.friction"] == 0.3
-    assert stress["sensor.force_noise"] == 0.5 and stress["disturbance.sinusoid.torque1"] == 3.0
-    assert load_scenario("nominal").is_nominal and load_scenario(None).is_nominal
-
-
-def test_include_and_override_and_dict():
-    s = load_scenario({"name": "mine", "include": ["stress"], "contact": {"friction": 0.6},
-                       "sensor": {"force_noise": [0.1, 0.2]}})
-    assert s.name == "mine" and s.params["contact.friction"] == 0.6
-    assert s.params["sensor.force_noise"] == (0.1, 0.2) and s.params["model_error.m1"] == 0.25
-    assert s.ranges() == {"sensor.force_noise": (0.1, 0.2)}
-
-
-@pytest.mark.parametrize("scenario, field", [
-    ("no_such_scenario", "unknown scenario"),
-    ("friction", "is a scenario suite"),
-    ({"sensr": {"force_noise": 1}}, "sensr is not a known field; allowed: ['model_error'"),
-    ({"sensor": {"noise": 1}}, "sensor.noise is not a known field; allowed: ['force_noise'"),
-    ({"sensor": {"force_noise": -0.1}}, "sensor.force_noise must be a finite number in [0, 1000] N"),
-    ({"sensor": {"encoder_noise": [-1, 1]}}, "sensor.encoder_noise"),
-    ({"contact": {"stiffness": -1.0}}, "contact.stiffness must be a finite number in (0, "),
-    ({"contact": {"friction": 11.0}}, "contact.friction must be a finite number in [0, 10]"),
-    ({"contact": {"friction": -0.1}}, "contact.friction must be a finite number in [0, 10]"),
-    ({"sensor": {"force_delay": 1.5}}, "sensor.force_delay must be an integer"),
-    ({"sensor": {"force_noise": [0.3, 0.1]}}, "sensor.force_noise must be a finite number in [0, 1000] N or a "
-     "[low, high] range of them (low <= high)"),
-    ({"model_error": {"m3": 0.1}}, "model_error.m3"),
-    ({"model_error": {"m1": -1.0}}, "model_error.m1 must be a finite number in (-1, 10]"),
-    ({"payload": {"jump_mass": 2.0}}, "payload: jump_mass and jump_time"),
-    ({"payload": {"position": [0.1, 0.2]}}, "payload.position must be a finite number in [0, 10] m (a fixed value"),
-    ({"include": ["nope"]}, "includes unknown scenario 'nope'"),
-    ({"actuator": {"torque_scale": 0.0}}, "actuator.torque_scale must be a finite number in (0, 10]"),
-])
-def test_bad_scenarios_name_the_field(scenario, field):
-    with pytest.raises(ValueError, match=re.escape(field)):
-        load_scenario(scenario)
-
-
-def test_bad_scenarios_for_a_task():
-    with pytest.raises(ValueError, match=r"sensor\.force_delay \(2001 physics steps\) is longer than the episode"):
-        ConstrainedArmEnv("FineMotion", scenario={"sensor": {"force_delay": 2001}})
-    with pytest.raises(ValueError, match=r"surface\.tilt applies to plane surfaces only"):
-        ConstrainedArmEnv("CircleConstraint", scenario={"surface": {"tilt": 0.1}})
-    with pytest.raises(ValueError, match=r"payload\.position"):
-        ConstrainedArmEnv("WallPolish", scenario={"payload": {"mass": 1.0, "position": 0.9}})
-    with pytest.raises(ValueError, match=r"sensor\.force_cutoff"):
-        ConstrainedArmEnv("WallPolish", scenario={"sensor": {"force_cutoff": 600.0}})
-
-
-# ---------------------------------------------------------- nominal, draws, info keys
-def test_nominal_and_paper_are_bit_for_bit_the_plain_env():
-    rng = np.random.default_rng(0)
-    actions = rng.uniform(-0.3, 0.3, (15, 2))
-
-    def obs_of(scenario):
-        env = ConstrainedArmEnv("WallPolish")
-        slide = WallSlide(env.task.arm)
-        env.close()
-        env = ConstrainedArmEnv("WallPolish", scenario=scenario, prior=slide)
-        out = [np.append(env.reset(seed=1)[0], [0.0, 0.0])]
-        for a in actions:
-            obs, r, term, trunc, info = env.step(a)
-            out.append(np.append(obs, [r, info["normal_force"]]))
-        env.close()
-        return np.array(out)
-
-    base = obs_of(None)
-    np.testing.assert_array_equal(base, obs_of("nominal"))
-    np.testing.assert_array_equal(base, obs_of("paper"))
-
-
-def test_info_records_name_and_values():
-    env, _, infos = run("WallPolish", {"name": "r", "contact": {"friction": [0.1, 0.5]}}, duration=0.05)
-    first, last = infos[0]["scenario"], infos[-1]["scenario"]
-    assert first == last and first["name"] == "r"
-    assert 0.1 <= first["values"]["contact.friction"] <= 0.5
-    assert first["values"]["model_error.m2"] == 0.25  # the task's own error, inherited
-    metrics = infos[-1]["episode_metrics"]
-    assert metrics["scenario"] == "r" and metrics["scenario_values"] == first["values"]
-    _, _, infos = run("WallPolish", None, duration=0.02)
-    assert infos[0]["scenario"] == {"name": "nominal", "values": {f"model_error.{k}": 0.25
-                                                                   for k in ("I1", "I2", "m1", "m2")}}
-
-
-def test_same_seed_same_draw():
-    scn = {"contact": {"friction": [0.0, 1.0]}, "sensor": {"force_noise": [0.1, 1.0], "force_delay": [0, 5]},
-           "model_error": {"m1": [-0.5, 0.5]}}
-    draws = []
-    for seed in (4, 4, 5):
-        _, obs, infos = run("WallPolish", scn, seed=seed, duration=0.05)
-        draws.append((infos[0]["scenario"]["values"], infos[-1]["trace"]["sensed_force"]))
-    assert draws[0][0] == draws[1][0] and draws[0][0] != draws[2][0]
-    np.testing.assert_array_equal(draws[0][1], draws[1][1])
-    assert isinstance(draws[0][0]["sensor.force_delay"], int)
 
 
 # ------------------------------------------------------------------------- sensors

@@ -1,16 +1,14 @@
-"""Constrained-motion baselines (SPEC §3.4–§3.6) in the ideal-constraint simulation.
+"""Constrained-motion baselines (SPEC §3.4–§3.6) rolled out in the ideal-constraint simulation.
 
-Setups are hard-coded here (SPEC §4.1–§4.3):
+First the simulator itself (SPEC §2 sign convention, bilateral drift, the delayed-force
+wrapper, the dt check), then each controller against the SPEC numbers:
 
-* WallPolish: true arm ``SPEC_ARM`` (tests/spec_arm.py), controller's arm +25 % masses and
-  inertias, wall x = 1.2 (q2 dependent), ``x_d = (1.2, −0.35 + 0.25 t)``,
-  elbow q2 > 0, ``f_d = 20 + 5 sin t``, start on the wall at z = −0.55, dq = 0.
-* CircleConstraint: point masses 0.5 kg at the link ends, circle of radius
-  ``|p(q2 = 80°)|``, ``q1_d = −90° + 52.5°(1 − cos 1.26 t)``, ``f_d = 2rλ``, λ = 10.
-* FineMotion: WallPolish arm, mirror x = 1.2, growth offset δ = 1 mm,
-  −10 % masses and inertias, path ``z_d = 0.16 t`` on the growth surface,
-  start ΔZ = −0.1 m (path start z = 0 reproduces SPEC §3.5's 9.4 / 1.9 /
-  0.45 mm; see the note at ``FINE_Z0``).
+* parra_vega_force on WallPolish (SPEC §3.4, §4.1),
+* parra_vega_fine on FineMotion (SPEC §3.5, §4.3),
+* su_stepanenko on CircleConstraint (SPEC §3.6, §4.2).
+
+The setups (SPEC §4.1–§4.3) are in ``tests/baselines_constrained_helpers.py``; the
+FineMotion path start is explained at ``FINE_Z0`` there.
 """
 
 from __future__ import annotations
@@ -20,93 +18,26 @@ from functools import cache
 
 import numpy as np
 import pytest
-from spec_arm import SPEC_ARM, spec_arm
+from baselines_constrained_helpers import (
+    DT,
+    ERR10,
+    ERR25,
+    FINE_DELTA,
+    WALL,
+    circle_setup,
+    fine_setup,
+    wall_setup,
+)
+from spec_arm import SPEC_ARM
 
 from baselines.base import load_gains, make_controller
 from baselines.ideal_sim import DelayedForce, simulate_ideal
-from baselines.parra_vega_fine import ParraVegaFine
-from baselines.parra_vega_force import ParraVegaForce
 from baselines.su_stepanenko import SuStepanenko
 from constrained_envs.interfaces import ControllerContext, Measurement, Reference
-from constrained_envs.model import (
-    ArmParams,
-    CircleConstraint,
-    PlaneConstraint,
-    gravity_torque,
-    inverse_kinematics,
-    jacobian,
-    jacobian_dot,
-    joint_reference,
-    tool_position,
-)
+from constrained_envs.model import ArmParams, gravity_torque
 
-DT = 1e-3
-ERR25 = {"m1": 0.25, "m2": 0.25, "I1": 0.25, "I2": 0.25}
-ERR10 = {"m1": -0.1, "m2": -0.1, "I1": -0.1, "I2": -0.1}
-LIMITS = np.array([1e4, 1e4])
-WALL = PlaneConstraint(dependent_joint=1, offset=0.0, normal=(1.0, 0.0), distance=1.2)
-#: FineMotion path start (m). SPEC §4.3 does not give it; z = 0 reproduces the
-#: SPEC §3.5 PyBullet numbers (9.4 / 1.9 / 0.45 mm) in the ideal simulation.
-FINE_Z0 = 0.0
-FINE_DELTA = 1e-3
 THETA_KEYS = ("theta1_hat", "theta2_hat", "theta3_hat", "theta4_hat", "theta5_hat",
               "b1_hat", "b2_hat")
-
-
-# ---------------------------------------------------------------------------
-# setups
-# ---------------------------------------------------------------------------
-
-
-def wall_setup(error: dict | None = ERR25):
-    arm = SPEC_ARM
-    est = arm.with_error(error) if error else arm
-    ctx = ControllerContext("WallPolish", est, WALL, DT, LIMITS)
-
-    def ref(t: float) -> Reference:
-        x, dx, ddx = np.array([1.2, -0.35 + 0.25 * t]), np.array([0.0, 0.25]), np.zeros(2)
-        q, dq, ddq = joint_reference(arm, x, dx, ddx, elbow=1)
-        return Reference.from_arrays(t, q, dq, ddq, x, dx, ddx, 20.0 + 5.0 * math.sin(t),
-                         20.0 * t + 5.0 * (1.0 - math.cos(t)))
-
-    q0 = inverse_kinematics(arm, np.array([1.2, -0.55]), elbow=1)
-    return arm, ctx, ref, q0, np.zeros(2)
-
-
-def circle_setup():
-    arm = spec_arm(l1=1.0, l2=0.8, lc1=1.0, lc2=0.8, m1=0.5, m2=0.5, I1=0.0, I2=0.0, g=9.81)
-    r = math.sqrt(1.0 + 0.64 + 1.6 * math.cos(math.radians(80.0)))
-    circle = CircleConstraint(dependent_joint=1, offset=0.0, radius=r)
-    ctx = ControllerContext("CircleConstraint", arm, circle, DT, LIMITS)
-    f_d, amp, w = 2.0 * r * 10.0, math.radians(52.5), 1.26
-
-    def ref(t: float) -> Reference:
-        q = np.array([-math.pi / 2 + amp * (1.0 - math.cos(w * t)), math.radians(80.0)])
-        dq = np.array([amp * w * math.sin(w * t), 0.0])
-        ddq = np.array([amp * w * w * math.cos(w * t), 0.0])
-        J = jacobian(arm, q)
-        x = tool_position(arm, q)
-        return Reference.from_arrays(t, q, dq, ddq, x, J @ dq, J @ ddq + jacobian_dot(arm, q, dq) @ dq,
-                         f_d, f_d * t)
-
-    return arm, circle, ctx, ref, np.array([-math.pi / 2, math.radians(80.0)]), np.zeros(2)
-
-
-def fine_setup(error: dict | None = ERR10):
-    arm = SPEC_ARM
-    est = arm.with_error(error) if error else arm
-    growth = PlaneConstraint(dependent_joint=1, offset=FINE_DELTA, normal=(1.0, 0.0),
-                             distance=1.2)
-    ctx = ControllerContext("FineMotion", est, growth, DT, LIMITS)
-    xw = 1.2 - FINE_DELTA
-
-    def ref(t: float) -> Reference:
-        x, dx, ddx = np.array([xw, FINE_Z0 + 0.16 * t]), np.array([0.0, 0.16]), np.zeros(2)
-        q, dq, ddq = joint_reference(arm, x, dx, ddx, elbow=1)
-        return Reference.from_arrays(t, q, dq, ddq, x, dx, ddx, 0.0, 0.0)
-
-    q0 = inverse_kinematics(arm, np.array([xw, FINE_Z0 - 0.1]), elbow=1)
-    return arm, ctx, ref, q0, np.zeros(2)
 
 
 # ---------------------------------------------------------------------------
@@ -151,11 +82,6 @@ def theta_hat(tr: dict) -> np.ndarray:
 def growth_deviation(tr: dict) -> np.ndarray:
     """φ' = φ + δ of the growth surface along the run (m; negative: away from the mirror)."""
     return tr["phi"] + FINE_DELTA
-
-
-# ---------------------------------------------------------------------------
-# helpers against the model
-# ---------------------------------------------------------------------------
 
 
 # ---------------------------------------------------------------------------
@@ -414,102 +340,3 @@ def test_su_stepanenko_seed_sign_pulls_away() -> None:
     tr = simulate_ideal(arm, circle, SeedSign(**load_gains("su_stepanenko", "CircleConstraint")),
                         ctx, ref, q0, dq0, 5.0)
     assert np.min(tr["f_n"]) < -250.0  # SPEC: −293 N measured (the tool pulls away)
-
-
-# ---------------------------------------------------------------------------
-# reset, needs_constraint, gain validation, configs
-# ---------------------------------------------------------------------------
-
-
-def _controllers() -> list[tuple[object, tuple]]:
-    wall = wall_setup()
-    return [
-        (make_controller("parra_vega_force", "WallPolish", "paper"), wall),
-        (make_controller("parra_vega_force", "WallPolish", "paper", estimator="robust"), wall),
-        (make_controller("parra_vega_force", "WallPolish", "paper", estimator="vss"), wall),
-        (make_controller("parra_vega_fine", "FineMotion"), fine_setup()),
-        (make_controller("parra_vega_fine", "FineMotion", stabilizer="baumgarte"), fine_setup()),
-        (make_controller("su_stepanenko", "CircleConstraint"), circle_setup()[:1] + circle_setup()[2:]),
-    ]
-
-
-@pytest.mark.parametrize("index", range(6))
-def test_reset_clears_every_integrator_and_estimate(index: int) -> None:
-    ctrl, (arm, ctx, ref, q0, dq0) = _controllers()[index]
-
-    def rollout() -> np.ndarray:
-        rng = np.random.default_rng(3)
-        out = []
-        for k in range(50):
-            t = k * DT
-            q = q0 + 0.01 * rng.normal(size=2)
-            f = 20.0 + rng.normal()
-            out.append(ctrl.torque(Measurement.from_arrays(t, q, rng.normal(size=2) * 0.1,
-                                               np.array([-f, 0.0]), f), ref(t)))
-        return np.array(out)
-
-    ctrl.reset(ctx)
-    first = rollout()
-    signals_first = ctrl.signals()
-    ctrl.reset(ctx)
-    assert ctrl.signals() == {}
-    second = rollout()
-    np.testing.assert_array_equal(first, second)
-    assert ctrl.signals() == signals_first
-
-
-@pytest.mark.parametrize("name", ["parra_vega_force", "parra_vega_fine", "su_stepanenko"])
-def test_needs_constraint(name: str) -> None:
-    ctrl = make_controller(name)
-    ctx = ControllerContext("FreeMotion", SPEC_ARM, None, DT, LIMITS)
-    with pytest.raises(ValueError, match="constraint"):
-        ctrl.reset(ctx)
-
-
-@pytest.mark.parametrize(
-    ("cls", "kwargs", "field"),
-    [
-        (ParraVegaForce, {"beta": -1.0}, "beta"),
-        (ParraVegaForce, {"gamma1": 0.0}, "gamma1"),
-        (ParraVegaForce, {"K_d": [1.0, 2.0, 3.0]}, "K_d"),
-        (ParraVegaForce, {"Gamma": [1.0] * 6}, "Gamma"),
-        (ParraVegaForce, {"Gamma": -1.0}, "Gamma"),
-        (ParraVegaForce, {"delta": math.nan}, "delta"),
-        (ParraVegaForce, {"estimator": "newton"}, "estimator"),
-        (ParraVegaForce, {"force_feedthrough": "yes"}, "force_feedthrough"),
-        (ParraVegaForce, {"Gamma_w": 0.0}, "Gamma_w"),
-        (ParraVegaFine, {"K_s": 0.0}, "K_s"),
-        (ParraVegaFine, {"stabilizer": "pid"}, "stabilizer"),
-        (ParraVegaFine, {"rho": -5.0}, "rho"),
-        (ParraVegaFine, {"boundary": 0.0}, "boundary"),
-        (SuStepanenko, {"eta": [1.0, 2.0]}, "eta"),
-        (SuStepanenko, {"rho0": [1.0, -1.0, 1.0]}, "rho0"),
-        (SuStepanenko, {"K_lambda": -0.1}, "K_lambda"),
-        (SuStepanenko, {"epsilon": 0.0}, "epsilon"),
-        (SuStepanenko, {"Lambda": "ten"}, "Lambda"),
-        (SuStepanenko, {"K_lambada": 0.8}, "K_lambada"),
-    ],
-)
-def test_bad_gains_raise_naming_the_gain(cls, kwargs: dict, field: str) -> None:
-    with pytest.raises(ValueError, match=f"{cls.name}.{field} (must be|is not a known field)"):
-        make_controller(cls.name, **kwargs)
-
-
-def test_gain_files_paper_and_stable_sets() -> None:
-    paper = load_gains("parra_vega_force", "WallPolish", "paper")
-    stable = load_gains("parra_vega_force", "WallPolish")
-    assert paper["beta"] == 5.0 and stable["beta"] == 0.05
-    assert {k: v for k, v in paper.items() if k != "beta"} == \
-        {k: v for k, v in stable.items() if k != "beta"}
-    assert (paper["gamma1"], paper["gamma2"], paper["K_d"], paper["alpha"], paper["eta"],
-            paper["kappa"], paper["delta"]) == (10.0, 10.0, 10.0, 2.0, 2.0, 2.0, 0.01)
-    assert paper["Gamma"][:5] == [12.0] * 5
-    fine = load_gains("parra_vega_fine", "FineMotion")
-    assert fine["K_s"] == [50.0, 10.0] and fine["alpha"] == 10.0 and fine["boundary"] == 0.01
-    assert (fine["a"], fine["b"], fine["gamma"]) == (10.0, 50.0, 10.0)
-    assert 10.0 <= fine["rho"] <= 20.0
-    su = load_gains("su_stepanenko", "CircleConstraint")
-    assert (su["K_d"], su["K_lambda"], su["eta"], su["rho0"], su["epsilon"]) == \
-        (5.0, 0.8, [4.5] * 3, [2.0, 1.0, 1.0], 0.05)
-    for name in ("parra_vega_force", "parra_vega_fine", "su_stepanenko"):
-        make_controller(name)  # the default entry builds

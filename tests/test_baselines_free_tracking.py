@@ -1,198 +1,40 @@
-"""Free-motion baselines in closed loop with the numpy arm model (SPEC §3.1–§3.3, §4.4).
+"""Free-motion baselines in closed loop: tracking, adaptation and convergence (SPEC §3.1–§3.3, §4.4).
 
 Controllers: ``pd``, ``pd_ff``, ``computed_torque`` (baselines.classic),
 ``slotine_li`` (baselines.slotine_li), ``parra_vega_free``
-(baselines.parra_vega_free). The plant is the numpy model of SPEC §1
-integrated with RK4 at dt = 1 ms (a plain-float copy of
-``constrained_envs.model.dynamics.rk4_step``, checked against it below), the
-controller is called once per step with zero-order hold.
+(baselines.parra_vega_free) on the numpy arm model of SPEC §1 (harness in
+``baselines_free_helpers``): the harness's plant and regressor against the model, exact-model
+tracking bounds, Slotine-Li and Parra-Vega with a wrong model (Lyapunov function,
+exponential S_q ≡ 0 prediction, FreeMotion task from zero estimates, γ = 0 identity),
+the PayloadTracking ordering of seed 004 and the Slotine-Li robust term.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
-from pathlib import Path
 
 import numpy as np
 import pytest
-from pydantic import ValidationError
-from spec_arm import SPEC_ARM, spec_arm
+from baselines_free_helpers import (
+    DT,
+    ERR25,
+    FREE_ARM,
+    PAYLOAD_EST,
+    PAYLOAD_TRUE,
+    JointTraj,
+    amax_deg,
+    elbow_up,
+    make,
+    make_plant,
+    quintic,
+    simulate,
+    sinusoid,
+)
+from spec_arm import SPEC_ARM
 
-# Importing these modules registers their controllers (the package __init__ also
-# imports the constrained-motion controllers written in parallel).
-import baselines.classic  # noqa: F401
-import baselines.slotine_li  # noqa: F401
-from baselines.base import THETA_HAT_KEYS, BaseController, load_gains, make_controller
+from baselines.base import THETA_HAT_KEYS, load_gains
 from baselines.parra_vega_free import physical_map
-from constrained_envs.interfaces import ControllerContext, Measurement, Reference
-from constrained_envs.model import (
-    ArmParams,
-    jacobian,
-    jacobian_dot,
-    regressor,
-    rk4_step,
-    tool_position,
-)
-
-ROOT = Path(__file__).resolve().parents[1]
-DT = 1e-3
-DEG = 180.0 / math.pi
-
-# --- arms -------------------------------------------------------------------
-#: FreeMotion arm (SPEC §4.4, seed 002): lengths of §4.1, uniform links, b = (2, 2), vertical plane.
-FREE_ARM = spec_arm(
-    l1=1.0, l2=0.8, lc1=0.5, lc2=0.4, m1=4.0, m2=2.0,
-    I1=4.0 * 1.0**2 / 12.0, I2=2.0 * 0.8**2 / 12.0, b1=2.0, b2=2.0, g=9.81,
-)
-#: PayloadTracking arm (SPEC §4.4, seed 004): true and estimated, horizontal plane.
-PAYLOAD_TRUE = spec_arm(l1=1.0, l2=1.0, lc1=0.5, lc2=1.0, m1=0.9, m2=3.0, I1=0.075, I2=0.4, g=0.0)
-PAYLOAD_EST = spec_arm(l1=1.0, l2=1.0, lc1=0.5, lc2=0.895, m1=0.9, m2=1.9, I1=0.075, I2=0.378,
-                        g=0.0)
-
-
-# --- plant --------------------------------------------------------------------
-def make_plant(p: ArmParams) -> Callable[[list[float], float, float], list[float]]:
-    """Plain-float RK4 step ``x = [q1, q2, dq1, dq2] -> x(t + DT)`` of SPEC §1 at constant torque."""
-    th = p.theta()
-    t1, t2, t3, t4, t5, b1, b2 = (float(v) for v in th)
-    g = p.g
-
-    def f(q1: float, q2: float, w1: float, w2: float, u1: float, u2: float):
-        c2, s2 = math.cos(q2), math.sin(q2)
-        h11 = t1 + t2 + 2.0 * t3 * c2
-        h12 = t2 + t3 * c2
-        h = t3 * s2
-        gc12 = g * t5 * math.cos(q1 + q2)
-        r1 = u1 - (-h * w2 * w1 - h * (w1 + w2) * w2 + g * t4 * math.cos(q1) + gc12 + b1 * w1)
-        r2 = u2 - (h * w1 * w1 + gc12 + b2 * w2)
-        det = h11 * t2 - h12 * h12
-        return (t2 * r1 - h12 * r2) / det, (h11 * r2 - h12 * r1) / det
-
-    def step(x: list[float], u1: float, u2: float) -> list[float]:
-        q1, q2, w1, w2 = x
-        a1, a2 = f(q1, q2, w1, w2, u1, u2)
-        k2q1, k2q2 = w1 + 0.5 * DT * a1, w2 + 0.5 * DT * a2
-        b1_, b2_ = f(q1 + 0.5 * DT * w1, q2 + 0.5 * DT * w2, k2q1, k2q2, u1, u2)
-        k3q1, k3q2 = w1 + 0.5 * DT * b1_, w2 + 0.5 * DT * b2_
-        c1_, c2_ = f(q1 + 0.5 * DT * k2q1, q2 + 0.5 * DT * k2q2, k3q1, k3q2, u1, u2)
-        k4q1, k4q2 = w1 + DT * c1_, w2 + DT * c2_
-        d1_, d2_ = f(q1 + DT * k3q1, q2 + DT * k3q2, k4q1, k4q2, u1, u2)
-        return [
-            q1 + DT / 6.0 * (w1 + 2.0 * k2q1 + 2.0 * k3q1 + k4q1),
-            q2 + DT / 6.0 * (w2 + 2.0 * k2q2 + 2.0 * k3q2 + k4q2),
-            w1 + DT / 6.0 * (a1 + 2.0 * b1_ + 2.0 * c1_ + d1_),
-            w2 + DT / 6.0 * (a2 + 2.0 * b2_ + 2.0 * c2_ + d2_),
-        ]
-
-    return step
-
-
-# --- references -----------------------------------------------------------------
-JointTraj = Callable[[float], tuple[tuple[float, float], tuple[float, float], tuple[float, float]]]
-
-
-def sinusoid(t: float):
-    """q_d = (cos t, sin t) (seed 002 §4.1)."""
-    c, s = math.cos(t), math.sin(t)
-    return (c, s), (-s, c), (-c, -s)
-
-
-PAYLOAD_GOAL = (math.radians(60.0), math.radians(90.0))
-
-
-def quintic(q0=(0.0, 0.0), qf=PAYLOAD_GOAL, T=1.0) -> JointTraj:
-    """Fifth-order point-to-point motion q0 -> qf in T s, then hold (SPEC §4.4)."""
-    dqf = (qf[0] - q0[0], qf[1] - q0[1])
-
-    def traj(t: float):
-        tau = min(max(t / T, 0.0), 1.0)
-        inside = 0.0 < t < T
-        sh = 10 * tau**3 - 15 * tau**4 + 6 * tau**5
-        dsh = (30 * tau**2 - 60 * tau**3 + 30 * tau**4) / T if inside else 0.0
-        ddsh = (60 * tau - 180 * tau**2 + 120 * tau**3) / T**2 if inside else 0.0
-        return (
-            (q0[0] + dqf[0] * sh, q0[1] + dqf[1] * sh),
-            (dqf[0] * dsh, dqf[1] * dsh),
-            (dqf[0] * ddsh, dqf[1] * ddsh),
-        )
-
-    return traj
-
-
-def reference(model: ArmParams, traj: JointTraj, t: float) -> Reference:
-    """Joint reference with its task-space image x = p(q_d), dx = J dq_d, ddx = J ddq_d + dJ dq_d."""
-    q, dq, ddq = (np.array(v) for v in traj(t))
-    J = jacobian(model, q)
-    return Reference.from_arrays(
-        t=t, q=q, dq=dq, ddq=ddq, x=tool_position(model, q), dx=J @ dq,
-        ddx=J @ ddq + jacobian_dot(model, q, dq) @ dq, f_d=0.0, f_d_integral=0.0,
-    )
-
-
-def context(model: ArmParams, task: str = "FreeMotion") -> ControllerContext:
-    return ControllerContext(
-        task=task, model=model, constraint=None, dt=DT, torque_limit=np.array([1e6, 1e6])
-    )
-
-
-def simulate(
-    ctrl: BaseController,
-    true: ArmParams,
-    model: ArmParams,
-    traj: JointTraj,
-    T: float,
-    q0: tuple[float, float] | None = None,
-    dq0: tuple[float, float] | None = None,
-    keep: tuple[str, ...] = (),
-    task: str = "FreeMotion",
-) -> dict[str, np.ndarray]:
-    """Closed loop for T s: returns t, q, dq, e (= q − q_d), u and the requested signals."""
-    step = make_plant(true)
-    qd0, dqd0, _ = traj(0.0)
-    x = [*(q0 if q0 is not None else qd0), *(dq0 if dq0 is not None else dqd0)]
-    ctrl.reset(context(model, task))
-    n = int(round(T / DT))
-    out = {k: np.empty(n) for k in keep}
-    ts, qs, es, us = np.empty(n), np.empty((n, 2)), np.empty((n, 2)), np.empty((n, 2))
-    dqs = np.empty((n, 2))
-    zero2 = np.zeros(2)
-    for k in range(n):
-        t = k * DT
-        ref = reference(model, traj, t)
-        meas = Measurement.from_arrays(t=t, q=np.array(x[:2]), dq=np.array(x[2:]), force=zero2,
-                           normal_force=0.0)
-        u = ctrl.torque(meas, ref)
-        ts[k], qs[k], dqs[k], us[k] = t, x[:2], x[2:], u
-        es[k] = qs[k] - ref.q
-        if keep:
-            sig = ctrl.signals()
-            for name in keep:
-                out[name][k] = sig[name]
-        x = step(x, float(u[0]), float(u[1]))
-        if not all(math.isfinite(v) and abs(v) < 1e6 for v in x):
-            raise AssertionError(f"{ctrl.name}: state diverged at t = {t:.3f} s")
-    out.update(t=ts, q=qs, dq=dqs, e=es, u=us)
-    return out
-
-
-def make(name: str, **gains) -> BaseController:
-    """Controller ``name`` with the ``default`` gains of its YAML file, then ``gains``."""
-    return make_controller(name, **gains)
-
-
-def amax_deg(e: np.ndarray) -> float:
-    return float(np.abs(e).max() * DEG)
-
-
-def elbow_up(t: float):
-    """Smooth joint reference away from q2 = 0 (the Cartesian form needs a regular J_x)."""
-    c, s = math.cos(t), math.sin(t)
-    return (c, 1.2 + 0.5 * s), (-s, 0.5 * c), (-c, -0.5 * s)
-
-
-#: ±25 % model error on every mass, inertia and friction (SPEC §4.1 style).
-ERR25 = dict(m1=0.25, m2=-0.25, I1=0.25, I2=-0.25, b1=0.25, b2=-0.25)
+from constrained_envs.model import ArmParams, regressor, rk4_step, tool_position
 
 
 # --- building blocks --------------------------------------------------------------
@@ -443,87 +285,6 @@ def test_payload_tracking_ordering() -> None:
     assert np.abs(r_ns["dq"][-100:]).max() < 1e-3
 
 
-# --- reset ---------------------------------------------------------------------------------
-RESET_CASES = [
-    ("pd", dict(gravity_compensation=True)),
-    ("pd_ff", {}),
-    ("computed_torque", {}),
-    ("slotine_li", dict(k=2.0, Phi=0.02)),
-    ("slotine_li", dict(space="cartesian")),
-    ("parra_vega_free", dict(estimator="enhanced", parametrization="physical")),
-    ("parra_vega_free", dict(initial_estimate="zero", parametrization="base")),
-]
-
-
-@pytest.mark.parametrize("name,gains", RESET_CASES)
-def test_reset_clears_state(name: str, gains: dict) -> None:
-    """Two episodes with one controller instance give identical torques and signals."""
-    est = FREE_ARM.with_error(ERR25)
-    ctrl = make(name, **gains)
-    keep = tuple(ctrl.signals())  # {} before the first call
-    assert keep == ()
-    r1 = simulate(ctrl, FREE_ARM, est, elbow_up, 0.5, q0=(1.1, 1.0))
-    sig1 = ctrl.signals()
-    r2 = simulate(ctrl, FREE_ARM, est, elbow_up, 0.5, q0=(1.1, 1.0))
-    assert np.array_equal(r1["u"], r2["u"])
-    assert ctrl.signals() == sig1
-    ctrl.reset(context(est))
-    assert ctrl.signals() == {}
-
-
-# --- configs and default gains on every task arm ----------------------------------------
-TASK_ARMS = {
-    # SPEC §4.1 / §4.3 arm (vertical), WallPolish 25 % and FineMotion −10 % model error
-    "WallPolish": (SPEC_ARM, dict(m1=0.25, m2=0.25, I1=0.25, I2=0.25)),
-    "FineMotion": (SPEC_ARM, dict(m1=-0.1, m2=-0.1, I1=-0.1, I2=-0.1)),
-    # SPEC §4.2: point masses at the link ends, J = 0
-    "CircleConstraint": (spec_arm(l1=1.0, l2=0.8, lc1=1.0, lc2=0.8, m1=0.5, m2=0.5, I1=0.0,
-                                   I2=0.0), {}),
-    "FreeMotion": (FREE_ARM, ERR25),
-    "PayloadTracking": (PAYLOAD_TRUE, None),
-}
-NAMES = ("pd", "pd_ff", "computed_torque", "slotine_li", "parra_vega_free")
-
-
-def slow_wave(t: float):
-    """A slow joint motion around an elbow-up pose inside every task's workspace."""
-    c, s = math.cos(t), math.sin(t)
-    return (-0.3 + 0.2 * s, 1.5 + 0.2 * c), (0.2 * c, -0.2 * s), (-0.2 * s, -0.2 * c)
-
-
-@pytest.mark.parametrize("task", list(TASK_ARMS))
-@pytest.mark.parametrize("name", NAMES)
-def test_yaml_gains_work_on_every_task(name: str, task: str) -> None:
-    """The YAML entry of each task (or `default`) builds and tracks on that task's arm.
-
-    Measured max |Δq| over 2 s (pd / pd_ff / computed_torque / slotine_li / parra_vega_free):
-    WallPolish (25 % heavy model) 2.26 / 2.05 / 0.35 / 0.81 / 0.11°; FineMotion (−10 %)
-    0.72 / 0.83 / 1.3e-3 / 0.10 / 0.030°; CircleConstraint (exact) 0.020 / 3.4e-5 / 2.5e-4 /
-    2.5e-5 / 7.1e-6°; FreeMotion (±25 %; parra_vega_free from zero estimates) 0.033 / 0.028 /
-    0.17 / 0.18 / 0.79°; PayloadTracking 0.11 / 0.044 / 0.020 / 7.1e-3 / 2.9e-3°.
-    PD-type errors on the heavy vertical arm are the gravity-model error over K_P.
-    """
-    true, err = TASK_ARMS[task]
-    model = PAYLOAD_EST if err is None else true.with_error(err)
-    ctrl = make(name, **load_gains(name, task))
-    r = simulate(ctrl, true, model, slow_wave, 2.0, task=task)
-    assert amax_deg(r["e"]) < (3.0 if name in ("pd", "pd_ff") else 1.5)
-    assert np.all(np.isfinite(r["u"]))
-
-
-def test_yaml_files_only_known_keys() -> None:
-    """Every entry of every YAML file is accepted by its controller (unknown key -> ValueError)."""
-    import yaml
-
-    for name in NAMES:
-        table = yaml.safe_load((ROOT / "configs" / "baselines" / f"{name}.yaml").read_text())
-        assert "default" in table
-        for task, entry in table.items():
-            assert task in {"default", *TASK_ARMS}
-            make(name, **load_gains(name, task))
-            assert entry
-
-
 # --- robust term ---------------------------------------------------------------------------
 def test_slotine_li_adaptation_frozen_inside_boundary_layer() -> None:
     """With k > 0 and s inside the layer Φ, θ̂ does not move (seed 004 §2.3.3)."""
@@ -536,62 +297,3 @@ def test_slotine_li_adaptation_frozen_inside_boundary_layer() -> None:
     # outside the layer it adapts
     r = simulate(ctrl, FREE_ARM, est, sinusoid, 0.5, q0=(0.0, 0.5), keep=THETA_HAT_KEYS)
     assert abs(r["theta1_hat"][-1] - est.theta()[0]) > 1e-3
-
-
-# --- bad input -----------------------------------------------------------------------------
-BAD = [
-    ("pd", dict(K_P=[1.0, 2.0, 3.0]), "K_P"),
-    ("pd", dict(K_D=-1.0), "K_D"),
-    ("pd", dict(K_P=0.0), "K_P"),
-    ("pd", dict(gravity_compensation="yes"), "gravity_compensation"),
-    ("pd", dict(Kp=1.0), "Kp"),
-    ("pd_ff", dict(K_D=[[1.0, 0.0], [0.0, 1.0]]), "K_D"),
-    ("computed_torque", dict(K_V=float("nan")), "K_V"),
-    ("computed_torque", dict(K_D=1.0), "K_D"),
-    ("slotine_li", dict(Gamma=[1.0, 2.0]), "Gamma"),
-    ("slotine_li", dict(Gamma=-1.0), "Gamma"),
-    ("slotine_li", dict(Lambda=[1.0, -1.0]), "Lambda"),
-    ("slotine_li", dict(space="task"), "space"),
-    ("slotine_li", dict(sliding=1), "sliding"),
-    ("slotine_li", dict(Phi=0.0), "Phi"),
-    ("slotine_li", dict(k=-1.0), "k"),
-    ("parra_vega_free", dict(estimator="vss"), "estimator"),
-    ("parra_vega_free", dict(initial_estimate="true"), "initial_estimate"),
-    ("parra_vega_free", dict(parametrization="full"), "parametrization"),
-    ("parra_vega_free", dict(parametrization="physical", Gamma=[1.0] * 7), "Gamma"),
-    ("parra_vega_free", dict(parametrization="base", Gamma=[1.0] * 4), "Gamma"),
-    ("parra_vega_free", dict(kappa=[1.0, 2.0]), "kappa"),
-    ("parra_vega_free", dict(delta=-0.05), "delta"),
-    ("parra_vega_free", dict(gamma=-1.0), "gamma"),
-    ("parra_vega_free", dict(alpha=0.0), "alpha"),
-    ("parra_vega_free", dict(Lambda=4.0), "Lambda"),
-]
-
-
-@pytest.mark.parametrize("name,gains,field", BAD)
-def test_bad_gains_raise(name: str, gains: dict, field: str) -> None:
-    with pytest.raises(ValueError, match=field):
-        make(name, **gains)
-
-
-def test_gains_are_frozen_and_normalised() -> None:
-    ctrl = make("parra_vega_free", Gamma=[1, 2, 3, 4], alpha=3)
-    assert ctrl.gains.Gamma == (1.0, 2.0, 3.0, 4.0) and ctrl.gains.alpha == (3.0, 3.0)
-    with pytest.raises(ValidationError, match="frozen"):
-        ctrl.gains.alpha = (1.0, 1.0)  # type: ignore[misc]
-
-
-def test_signals_names() -> None:
-    """signals() exposes Δq, the sliding variables and every θ̂ component by THETA_HAT_KEYS."""
-    est = FREE_ARM.with_error(ERR25)
-    expected = {
-        "pd": {"delta_q1", "delta_q2"},
-        "slotine_li": {"s1", "s2", *THETA_HAT_KEYS},
-        "parra_vega_free": {"S_q1", "S_r2", "S_d1", "int_sat1", "enhanced_active", *THETA_HAT_KEYS,
-                            "p_m1", "p_m2", "p_b1", "p_b2"},
-    }
-    for name, keys in expected.items():
-        ctrl = make(name)
-        simulate(ctrl, FREE_ARM, est, sinusoid, 0.01)
-        sig = ctrl.signals()
-        assert keys <= set(sig) and all(isinstance(v, float) for v in sig.values())
