@@ -176,6 +176,9 @@ def test_early_terminations_score_the_failure_value():
 def test_verdict_words_follow_the_ci():
     assert _change(Estimate(0.25, 0.2, 0.3, "")).startswith("cuts it 4")
     assert _change(Estimate(2.0, 1.5, 3.0, "")).startswith("worsens it 2")
+    # a CI that excludes 1 never reads as "1× [1, …]"
+    assert _change(Estimate(1.03, 1.01, 1.07, "")) == "worsens it 1.03× [1.01, 1.1]"
+    assert _change(Estimate(0.97, 0.95, 0.99, "")) == "cuts it 1.03× [1.01, 1.1]"
     assert "unresolved" in _change(Estimate(0.9, 0.7, 1.1, ""))
 
 

@@ -1,7 +1,7 @@
-# The full RL-vs-adaptive study: about 21 core-hours, scaled from the CPU time per env step that the
-# committed standard study measured (results/study/standard/trials.csv: SAC ~7.5 ms, PPO ~1.5 ms,
-# residual SAC ~8 ms, residual PPO ~1.7 ms per step incl. learning curves) plus its evaluation share:
-# ~11 h on 2 cores, or well under an hour on a cluster of a few dozen cores:
+# The full RL-vs-adaptive study: about 18 core-hours, scaled from the CPU time per env step that the
+# committed standard study measured in one run (results/study/standard/trials.csv: SAC ~6.5 ms, PPO ~1.2 ms,
+# residual SAC ~7.0 ms, residual PPO ~1.7 ms per step incl. learning curves) plus its evaluation share:
+# ~9 h on 2 cores, or well under an hour on a cluster of a few dozen cores:
 #   constrained-study full --address <ray address>   (--out on a file system every node sees)
 # Pure agents get 10x the residual budget; 10 training seeds per residual agent, 5 per pure agent.
 name: full

@@ -13,8 +13,12 @@ run normalises. Each episode is one row of ``<run dir>/curve.sqlite`` (table
 trial's ``step`` (env steps trained). Rows are written by the trial's own
 process, one file per run directory (a shared file system is enough on a
 cluster), so an interrupted trial keeps its curve up to the checkpoint it
-resumes from; points after it are re-evaluated after the resume (training
-resume is exact, so they are equal; a key written twice is kept once).
+resumes from; points after it come from the resumed training (a key written
+twice is kept once). A resumed trial is not bit for bit the uninterrupted
+one: the checkpoint restores the model, its optimiser, the replay buffer and
+the normalisation statistics, not the training envs' mid-episode state or the
+random streams (measured: a PPO trial resumed at 196,608 of 251,904 steps
+gave other curve points from the next one on).
 """
 
 from __future__ import annotations

@@ -64,12 +64,18 @@ def task_table(a: TaskAnalysis) -> list[str]:
             "value).", ""] + lines
 
 
+def _factor(v: float) -> str:
+    """``v`` to 2 significant digits, 3 where 2 would print a factor that is not 1 as ``1``."""
+    text = f"{v:.2g}"
+    return f"{v:.3g}" if text == "1" and v != 1 else text
+
+
 def _change(r: Estimate) -> str:
     if r.high < 1:
-        return f"cuts it {1 / r.value:.2g}× [{1 / r.high:.2g}, {1 / r.low:.2g}]"
+        return f"cuts it {_factor(1 / r.value)}× [{_factor(1 / r.high)}, {_factor(1 / r.low)}]"
     if r.low > 1:
-        return f"worsens it {r.value:.2g}× [{r.low:.2g}, {r.high:.2g}]"
-    return f"leaves it unresolved (×{r.value:.2g} [{r.low:.2g}, {r.high:.2g}], the CI includes 1)"
+        return f"worsens it {_factor(r.value)}× [{_factor(r.low)}, {_factor(r.high)}]"
+    return f"leaves it unresolved (×{_factor(r.value)} [{_factor(r.low)}, {_factor(r.high)}], the CI includes 1)"
 
 
 def verdicts(a: TaskAnalysis) -> list[str]:
