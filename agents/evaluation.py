@@ -334,19 +334,24 @@ def _results(jobs: list[Job], workers: int) -> Iterator[Iterator[dict[str, Any]]
     if workers <= 1 or len(jobs) <= 1:
         yield map(run_job, jobs)
         return
+    with worker_pool(min(workers, len(jobs))) as pool:
+        yield pool.imap_unordered(run_job, jobs, chunksize=1)
+
+
+def worker_pool(workers: int) -> multiprocessing.pool.Pool:
+    """A spawn-context pool of ``workers`` processes with one thread each (:data:`THREAD_VARIABLES`,
+    :func:`init_worker`); use it as a context manager."""
     ctx = multiprocessing.get_context("spawn")
     saved = {k: os.environ.get(k) for k in THREAD_VARIABLES}
     os.environ.update({k: "1" for k in THREAD_VARIABLES})  # inherited by the children at spawn
     try:
-        pool = ctx.Pool(processes=min(workers, len(jobs)), initializer=init_worker)
+        return ctx.Pool(processes=workers, initializer=init_worker)
     finally:
         for k, v in saved.items():
             if v is None:
                 os.environ.pop(k, None)
             else:
                 os.environ[k] = v
-    with pool:
-        yield pool.imap_unordered(run_job, jobs, chunksize=1)
 
 
 @contextmanager
@@ -362,5 +367,5 @@ def _progress(total: int, enabled: bool) -> Iterator[Any]:
 
 __all__ = [
     "RunReport", "check_agent", "derived_trace", "episode_seed", "evaluate_episode", "init_worker", "run_job",
-    "run_jobs", "scenario_values_json", "trace_only",
+    "run_jobs", "scenario_values_json", "trace_only", "worker_pool",
 ]

@@ -9,21 +9,22 @@ workers can share it evenly: the ratio measures the parallel machinery, not
 how unequal batches happen to pack.
 
 Two references put the ratio in context, measured in the same round:
-:func:`process_throughput` runs the same batches in a plain process pool (no
-Ray), and :func:`machine_scaling` runs a pure-Python CPU loop in one and in
-two processes (what this machine's cores give two independent processes at
-best). The study's overhead and trials per hour come from a real run
+:func:`process_throughput` runs the same batches in the evaluation's plain
+process pool (:func:`agents.evaluation.worker_pool`, no Ray), and
+:func:`machine_scaling` runs a pure-Python CPU loop in one and in two
+processes (what this machine's cores give two independent processes at best).
+The study's overhead and trials per hour come from a real run
 (``cost.md``). Numbers, not assertions: ``constrained-bench`` prints them.
 """
 
 from __future__ import annotations
 
-import multiprocessing
 import os
 import statistics
 import time
 from collections.abc import Callable
 
+from agents.evaluation import worker_pool
 from agents.experiments.study.tasks import evaluate_jobs
 from agents.specs import Job, parse_policy, plan_jobs
 
@@ -64,16 +65,10 @@ def evaluation_throughput(workers: int, episodes_per_batch: int = 4) -> dict[str
     return {"ray_start_s": start, "episodes": float(n), "seconds": seconds, "episodes_per_s": n / seconds}
 
 
-def _pool(workers: int) -> multiprocessing.pool.Pool:
-    from agents.evaluation import init_worker
-
-    return multiprocessing.get_context("spawn").Pool(processes=workers, initializer=init_worker)
-
-
 def process_throughput(workers: int, episodes_per_batch: int = 4) -> float:
     """Episodes per second of the same batches in a plain spawn process pool of ``workers`` (no Ray)."""
     batches = bench_batches(episodes_per_batch)
-    with _pool(workers) as pool:
+    with worker_pool(workers) as pool:
         pool.map(evaluate_jobs, [[] for _ in range(workers)], chunksize=1)  # imports before timing
         t0 = time.perf_counter()
         results = pool.map(evaluate_jobs, batches, chunksize=1)
@@ -93,7 +88,7 @@ def machine_scaling(iterations: int = CPU_LOOP_ITERATIONS) -> float:
     """Work per second of :func:`cpu_loop` in two processes at once over one process alone: this machine's
     ceiling for the scaling of two independent CPU-bound workers."""
     def rate(workers: int) -> float:
-        with _pool(workers) as pool:
+        with worker_pool(workers) as pool:
             pool.map(cpu_loop, [1] * workers, chunksize=1)
             t0 = time.perf_counter()
             pool.map(cpu_loop, [iterations] * workers, chunksize=1)
