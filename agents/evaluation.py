@@ -4,7 +4,8 @@ What is evaluated (policy specs, tasks, scenarios, the job list) is :mod:`agents
 Baselines run through the env's per-physics-step hook (``prior=controller,
 residual_scale=0``), so they act at ``sim_hz`` as designed; agents are loaded with
 :func:`agents.loading.load_agent` and run deterministically with ``predict`` on
-:func:`agents.loading.make_eval_env` (observations normalised as in training).
+:func:`agents.loading.make_eval_env` (observations normalised as in training), inside
+:func:`agents.inference.fast_predict` (the same actions without SB3's per-call overhead).
 
 Episode ``e`` of seed ``s`` calls ``reset(seed=s·1000 + e)``. A baseline that
 cannot serve a task (``ValueError`` when built, e.g. a force controller on a task
@@ -34,6 +35,7 @@ from typing import Any
 
 import numpy as np
 
+from agents.inference import fast_predict
 from agents.results import (
     EPISODES_CSV,
     ResultsWriter,
@@ -198,31 +200,32 @@ def _run_agent(spec: PolicySpec, reset_seed: int, record_trace: bool, scenario: 
     policy = loaded.policy
     vec = _is_vec_env(env)
     try:
-        t0 = time.perf_counter()
-        state, start = None, np.ones(1, dtype=bool)
-        if vec:  # an SB3 VecEnv (e.g. VecNormalize) of one env
-            env.seed(reset_seed)
-            obs = env.reset()
-            while True:
-                action, state = policy.predict(obs, state=state, episode_start=start, deterministic=True)
-                obs, _, dones, infos = env.step(action)
-                start = dones
-                if dones[0]:
-                    info = infos[0]
-                    break
-            task = env.get_attr("task")[0]
-        else:
-            obs, _ = env.reset(seed=reset_seed)
-            while True:
-                action, state = policy.predict(obs, state=state, episode_start=start, deterministic=True)
-                obs, _, terminated, truncated, info = env.step(action)
-                start = np.zeros(1, dtype=bool)
-                if terminated or truncated:
-                    break
-            task = env.unwrapped.task
-        return info, task, time.perf_counter() - t0
+        with fast_predict(policy):
+            return _agent_episode(env, policy, vec, reset_seed)
     finally:
         env.close()
+
+
+def _agent_episode(env: Any, policy: Any, vec: bool, reset_seed: int) -> tuple[dict[str, Any], Any, float]:
+    """One deterministic episode of ``policy`` on ``env``; returns (last info, task, wall seconds)."""
+    t0 = time.perf_counter()
+    state, start = None, np.ones(1, dtype=bool)
+    if vec:  # an SB3 VecEnv (e.g. VecNormalize) of one env
+        env.seed(reset_seed)
+        obs = env.reset()
+        while True:
+            action, state = policy.predict(obs, state=state, episode_start=start, deterministic=True)
+            obs, _, dones, infos = env.step(action)
+            start = dones
+            if dones[0]:
+                return infos[0], env.get_attr("task")[0], time.perf_counter() - t0
+    obs, _ = env.reset(seed=reset_seed)
+    while True:
+        action, state = policy.predict(obs, state=state, episode_start=start, deterministic=True)
+        obs, _, terminated, truncated, info = env.step(action)
+        start = np.zeros(1, dtype=bool)
+        if terminated or truncated:
+            return info, env.unwrapped.task, time.perf_counter() - t0
 
 
 def _is_vec_env(env: Any) -> bool:

@@ -32,6 +32,7 @@ import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
 from agents.evaluation import episode_seed, scenario_values_json
+from agents.inference import fast_predict
 from agents.results import CSV_COLUMNS
 from agents.specs import task_name
 from agents.store import ResultStore
@@ -131,7 +132,7 @@ class LearningCurveCallback(BaseCallback):
                 obs = normalizer.normalize_obs(obs)
             return policy.predict(obs, deterministic=True)[0]
 
-        with curve_store(self.run_dir) as store:
+        with curve_store(self.run_dir) as store, fast_predict(policy):
             for e in range(self.episodes):
                 info, wall = run_episode(self._env, act, episode_seed(self.seed, e))
                 row = episode_row(info, policy=self.label, kind="agent", env_id=self.env_id, seed=self.seed,
