@@ -35,12 +35,12 @@ def test_mode_and_validation_restored_even_after_an_error() -> None:
     model, observations = _model(SAC)
     model.policy.set_training_mode(True)
     validate = torch.distributions.Distribution._validate_args
-    with pytest.raises(ZeroDivisionError), fast_predict(model):
+    with pytest.raises(KeyboardInterrupt), fast_predict(model):
         assert model.policy.training is False
         assert torch.distributions.Distribution._validate_args is False
         model.predict(observations[0], deterministic=True)
         assert model.policy.training is False  # the per-call walk is skipped, the mode stays eval
-        1 / 0
+        raise KeyboardInterrupt  # e.g. a user stopping a sweep mid-episode
     assert model.policy.training is True and model.policy.actor.training is True
     assert "set_training_mode" not in vars(model.policy)
     assert torch.distributions.Distribution._validate_args is validate

@@ -7,10 +7,9 @@ unit, repeats``; ``value`` is the median over ``repeats``) and a Markdown page
 with the machine described. The physics, env, controller and construction
 times are CPU seconds of this process (``time.process_time``), so a loaded
 machine inflates them less than wall time (training and evaluation, which use
-several processes, are wall time), and every figure compared with another is
-measured side by side in the same round. Targets (reported, never asserted, issue 11): the env at 100 Hz
-without a prior ≤ 2.0× the raw physics loop of the same trajectory (the
-median of the rounds' ratios), controllers ≤ 8 µs per call.
+several processes, are wall time), and every figure compared with another is measured side by side in
+the same round. Targets (reported, never asserted, issue 11): the env at 100 Hz without a prior ≤ 2.0×
+the raw physics loop of the same trajectory (the median of the rounds' ratios), controllers ≤ 8 µs/call.
 
 The raw loop sets the torques, steps and reads the joints and contacts with
 PyBullet's own calls. ``overhead_ratio`` compares the env with the raw loop
@@ -352,7 +351,8 @@ def render_markdown(rows: list[Row], command: str, complete: bool) -> str:
         f"instead. Controllers target ≤ {CONTROLLER_TARGET_US:.0f} µs per call. The study rows evaluate the same",
         "equal batches on Ray (`ray_evaluation`) and in a plain process pool (`process_pool_evaluation`);",
         "`machine_cpu_loop` is what this machine gives two independent CPU-bound processes (a pure-Python",
-        "loop in two processes over one), the ceiling of both scalings.",
+        "loop in two processes over one), the ceiling of both; each scaling (and `scaling_over_machine`, Ray's",
+        "over the machine's) is the median of per-round ratios, a round measuring all of them back to back.",
         "",
         "| group | name | task | metric | value | unit | repeats |",
         "| --- | --- | --- | --- | ---: | --- | ---: |",

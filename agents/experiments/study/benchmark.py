@@ -22,7 +22,6 @@ from __future__ import annotations
 import os
 import statistics
 import time
-from collections.abc import Callable
 
 from agents.evaluation import worker_pool
 from agents.experiments.study.tasks import evaluate_jobs
@@ -97,32 +96,42 @@ def machine_scaling(iterations: int = CPU_LOOP_ITERATIONS) -> float:
     return rate(2) / rate(1)
 
 
-def _median(reps: int, fn: Callable[[], float]) -> float:
-    return statistics.median(fn() for _ in range(reps))
+def study_round(per_batch: int, loop_iterations: int) -> dict[str, float]:
+    """One round, every measure back to back (so the ratios of a round share the machine's state):
+    Ray with 1 and 2 workers, the process pool with 1 and 2, the machine's two-process scaling."""
+    ray1, ray2 = evaluation_throughput(1, per_batch), evaluation_throughput(2, per_batch)
+    pool1, pool2 = process_throughput(1, per_batch), process_throughput(2, per_batch)
+    ray_scaling, machine = ray2["episodes_per_s"] / ray1["episodes_per_s"], machine_scaling(loop_iterations)
+    return {"ray_start_s": statistics.median([ray1["ray_start_s"], ray2["ray_start_s"]]),
+            "ray1": ray1["episodes_per_s"], "ray2": ray2["episodes_per_s"], "pool1": pool1, "pool2": pool2,
+            "ray_scaling": ray_scaling, "pool_scaling": pool2 / pool1, "machine_scaling": machine,
+            "ray_over_machine": ray_scaling / machine}
 
 
 def study_rows(quick: bool) -> list[dict[str, object]]:
     """Rows of ``constrained-bench`` (its ``COLUMNS``): Ray start, study evaluation episodes/s with 1 and 2
-    Ray workers and their scaling, the same batches in a plain process pool, and the machine's own
-    two-process scaling (medians of the repeats)."""
-    reps, per_batch = (1, 2) if quick else (3, 6)
-    runs = {w: [evaluation_throughput(w, per_batch) for _ in range(reps)] for w in (1, 2)}
-    rate = {w: statistics.median(r["episodes_per_s"] for r in rs) for w, rs in runs.items()}
-    start = statistics.median(r["ray_start_s"] for rs in runs.values() for r in rs)
-    pool = {w: _median(reps, lambda w=w: process_throughput(w, per_batch)) for w in (1, 2)}
-    loop = _median(reps, lambda: machine_scaling(CPU_LOOP_ITERATIONS // (10 if quick else 1)))
+    Ray workers and their scaling, the same batches in a plain process pool, the machine's own two-process
+    scaling, and Ray's scaling over the machine's. Medians over rounds (:func:`study_round`); a scaling is
+    the median of the rounds' own ratios, not a ratio of medians taken at different times."""
+    reps, per_batch = (1, 2) if quick else (5, 6)
+    rounds = [study_round(per_batch, CPU_LOOP_ITERATIONS // (10 if quick else 1)) for _ in range(reps)]
+
+    def med(k: str) -> float:
+        return statistics.median(r[k] for r in rounds)
+
     row = {"group": "study", "name": "ray_evaluation", "task": BENCH_TASK, "repeats": reps}
     pool_row = {**row, "name": "process_pool_evaluation"}
-    return [{**row, "metric": "ray_start_s", "value": start, "unit": "s"},
-            {**row, "metric": "episodes_per_s_1worker", "value": rate[1], "unit": "1/s"},
-            {**row, "metric": "episodes_per_s_2workers", "value": rate[2], "unit": "1/s"},
-            {**row, "metric": "scaling_2_over_1", "value": rate[2] / rate[1], "unit": "x"},
-            {**pool_row, "metric": "episodes_per_s_1worker", "value": pool[1], "unit": "1/s"},
-            {**pool_row, "metric": "episodes_per_s_2workers", "value": pool[2], "unit": "1/s"},
-            {**pool_row, "metric": "scaling_2_over_1", "value": pool[2] / pool[1], "unit": "x"},
-            {**row, "name": "machine_cpu_loop", "task": "-", "metric": "scaling_2_over_1", "value": loop,
-             "unit": "x"}]
+    return [{**row, "metric": "ray_start_s", "value": med("ray_start_s"), "unit": "s"},
+            {**row, "metric": "episodes_per_s_1worker", "value": med("ray1"), "unit": "1/s"},
+            {**row, "metric": "episodes_per_s_2workers", "value": med("ray2"), "unit": "1/s"},
+            {**row, "metric": "scaling_2_over_1", "value": med("ray_scaling"), "unit": "x"},
+            {**row, "metric": "scaling_over_machine", "value": med("ray_over_machine"), "unit": "x"},
+            {**pool_row, "metric": "episodes_per_s_1worker", "value": med("pool1"), "unit": "1/s"},
+            {**pool_row, "metric": "episodes_per_s_2workers", "value": med("pool2"), "unit": "1/s"},
+            {**pool_row, "metric": "scaling_2_over_1", "value": med("pool_scaling"), "unit": "x"},
+            {**row, "name": "machine_cpu_loop", "task": "-", "metric": "scaling_2_over_1",
+             "value": med("machine_scaling"), "unit": "x"}]
 
 
 __all__ = ["BATCHES", "BENCH_POLICY", "BENCH_SCENARIO", "BENCH_TASK", "bench_batches", "cpu_loop",
-           "evaluation_throughput", "machine_scaling", "process_throughput", "study_rows"]
+           "evaluation_throughput", "machine_scaling", "process_throughput", "study_round", "study_rows"]
