@@ -4,8 +4,9 @@ Trials report to a :class:`ProgressBoard` (a Ray actor that takes no CPU):
 when they start and at every learning-curve point (env steps done). The ETA
 is the remaining env steps of every unfinished trial at its algorithm's
 measured seconds per env step (from this session's running and finished
-trials; an algorithm not yet measured counts at the slowest measured rate),
-divided by the CPUs. Rendered with ``rich`` (a live table on a terminal, one
+trials; an algorithm not yet measured counts at the slowest measured rate, and
+the status line names it, since that ETA is then an overestimate), divided by
+the CPUs. Rendered with ``rich`` (a live table on a terminal, one
 line per change otherwise); ``enabled=False`` prints nothing.
 """
 
@@ -90,24 +91,34 @@ class Display:
 
     def eta_s(self, running: dict[str, dict[str, float]]) -> float | None:
         """Seconds until every trial is trained (``None`` before any rate is measured)."""
-        rates = dict(self.rates)
+        per_algo = self._seconds_per_step(running)
+        if not per_algo:
+            return None
+        slowest = max(per_algo.values())
+        remaining = 0.0
+        for label, t in self._unfinished().items():
+            steps_done = running.get(label, {}).get("steps", 0.0)
+            remaining += max(t.timesteps - steps_done, 0.0) * per_algo.get(t.algo, slowest)
+        return remaining / self.cpus
+
+    def unmeasured(self, running: dict[str, dict[str, float]]) -> list[str]:
+        """Algorithms with unfinished trials and no measured rate yet (the ETA counts them at the slowest)."""
+        per_algo = self._seconds_per_step(running)
+        return sorted({t.algo for t in self._unfinished().values()} - set(per_algo))
+
+    def _unfinished(self) -> dict[str, Trial]:
+        return {k: t for k, t in self.trials.items() if k not in self.done and k not in self.failed}
+
+    def _seconds_per_step(self, running: dict[str, dict[str, float]]) -> dict[str, float]:
+        """Measured wall seconds per env step of each algorithm (finished and running trials)."""
+        rates = {a: list(v) for a, v in self.rates.items()}
         for label, s in running.items():
             if label in self.done or label in self.failed:
                 continue
             trained = s.get("steps", 0.0) - s.get("start_steps", 0.0)
             if trained > 0:
                 rates.setdefault(self.trials[label].algo, []).append((s["t"] - s["t0"]) / trained)
-        if not rates:
-            return None
-        per_algo = {a: sum(v) / len(v) for a, v in rates.items()}
-        slowest = max(per_algo.values())
-        remaining = 0.0
-        for label, t in self.trials.items():
-            if label in self.done or label in self.failed:
-                continue
-            steps_done = running.get(label, {}).get("steps", 0.0)
-            remaining += max(t.timesteps - steps_done, 0.0) * per_algo.get(t.algo, slowest)
-        return remaining / self.cpus
+        return {a: sum(v) / len(v) for a, v in rates.items() if v}
 
     def _snapshot(self) -> dict[str, dict[str, float]]:
         if self.board is None:
@@ -120,6 +131,9 @@ class Display:
         c = self.counts(running)
         eta = self.eta_s(running)
         eta_text = "ETA n/a" if eta is None else f"ETA ≈ {eta / 60:.0f} min"
+        assumed = self.unmeasured(running) if eta is not None else []
+        if assumed:
+            eta_text += f" (not measured yet, counted at the slowest rate: {', '.join(assumed)})"
         return (f"trials {c['done']} done, {c['running']} running, {c['pending']} pending, {c['failed']} failed; "
                 f"evaluations {self.evals_done}/{self.evals_total}; {time.perf_counter() - self.t0:.0f} s; "
                 f"{eta_text}")
