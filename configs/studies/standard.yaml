@@ -1,4 +1,4 @@
-# The committed RL-vs-adaptive study (results/study/standard/): 102 min on 2 cores in one run (194 core-minutes)
+# The committed RL-vs-adaptive study (results/study/standard/): 116 min on 2 cores in one run (222 core-minutes)
 # with an embedded local Ray (the runner resumes, so it may run in pieces). Pure agents get 3x (SAC) and
 # 5x (PPO) the residual budget; residual agents 5 training seeds, pure agents 3.
 name: standard
