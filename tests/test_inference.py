@@ -38,8 +38,10 @@ def test_mode_and_validation_restored_even_after_an_error() -> None:
     with pytest.raises(KeyboardInterrupt), fast_predict(model):
         assert model.policy.training is False
         assert torch.distributions.Distribution._validate_args is False
+        model.policy.actor.train(True)  # a module flipped by hand: only SB3's per-call walk would reset it
         model.predict(observations[0], deterministic=True)
-        assert model.policy.training is False  # the per-call walk is skipped, the mode stays eval
+        assert model.policy.actor.training is True  # so the walk was skipped
+        model.policy.actor.train(False)
         raise KeyboardInterrupt  # e.g. a user stopping a sweep mid-episode
     assert model.policy.training is True and model.policy.actor.training is True
     assert "set_training_mode" not in vars(model.policy)
