@@ -14,6 +14,7 @@ from agents.experiments.study.config import load_study, parse_study
 from agents.experiments.study.report import _change
 from agents.experiments.study.statistics import (
     Estimate,
+    episode_noise_share,
     episode_scores,
     improvement_probability,
     iqm,
@@ -173,6 +174,38 @@ def test_early_terminations_score_the_failure_value():
     assert list(s) == [0.1, 9.0, 9.0, 9.0]
 
 
+def test_episode_noise_share_separates_episode_sampling_from_seed_spread():
+    rng = np.random.default_rng(7)
+    same_episodes = np.repeat(rng.normal(size=(4, 2, 1)), 5, axis=2)  # runs differ, their episodes do not
+    assert list(episode_noise_share(same_episodes)) == [0.0, 0.0]
+    no_seed_effect = rng.normal(size=(400, 1, 40))  # run scores differ only by their episodes: share ~ 1
+    assert episode_noise_share(no_seed_effect)[0] == pytest.approx(1.0, abs=0.15)
+    seed_effect = rng.normal(0.0, 10.0, (400, 1, 1)) + rng.normal(size=(400, 1, 10))  # (1/10) / 100
+    assert episode_noise_share(seed_effect)[0] == pytest.approx(1e-3, rel=0.2)
+    assert episode_noise_share(np.array([[[0.0, 1.0]], [[1.0, 0.0]]]))[0] == np.inf  # equal run means
+    with pytest.raises(ValueError, match=">= 2 runs"):
+        episode_noise_share(np.ones((1, 1, 5)))
+
+
+def test_the_summary_states_the_episode_sampling_the_cis_leave_out():
+    import pandas as pd
+
+    from agents.experiments.study.build import _episode_noise
+    from agents.experiments.study.tables import StudyResults
+
+    rng = np.random.default_rng(8)
+    rows = [{"family": "residual_sac[parra_vega_fine]", "policy_kind": "agent", "task": "FineMotion", "run": r,
+             "scenario": s, "seed": 0, "episode": e, "score": r + (5.0 if s == "held_out_push" else 0.01) * x}
+            for r in range(3) for s in ("randomised", "held_out_push") for e, x in enumerate(rng.normal(size=4))]
+    results = StudyResults(load_study("tiny"), pd.DataFrame(rows), pd.DataFrame(), pd.DataFrame(), pd.DataFrame())
+    (line,) = _episode_noise(results)
+    assert "over 2 cells" in line and "its 4 episodes" in line
+    assert line.index("held_out_push") < line.index("`randomised`")  # the noisy scenario comes first
+    one_seed = results.episodes[results.episodes["run"] == 0]
+    (line,) = _episode_noise(StudyResults(results.study, one_seed, *[pd.DataFrame()] * 3))
+    assert "no agent cell" in line
+
+
 def test_verdict_words_follow_the_ci():
     assert _change(Estimate(0.25, 0.2, 0.3, "")).startswith("cuts it 4")
     assert _change(Estimate(2.0, 1.5, 3.0, "")).startswith("worsens it 2")
@@ -195,6 +228,7 @@ def test_tiny_study_runs_resumes_and_reports(tmp_path):
     assert main(["tiny", "--out", str(out), "--no-progress", "--num-cpus", "2"]) == 0
     summary = (out / "summary.md").read_text()
     assert "## FineMotion" in summary and "residual_sac[parra_vega_fine]" in summary
+    assert "Episode sampling: no agent cell" in summary  # one training seed per family
     for name in ("episodes.csv", "curves.csv", "trials.csv", "figures/learning_curves.png", "figures/iqm.png",
                  "figures/profiles.png"):
         assert (out / name).is_file(), name

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from agents.atomic import atomic_write_text
@@ -19,7 +20,7 @@ from agents.experiments.study.config import StudyConfig
 from agents.experiments.study.evaluation import evaluation_scenarios
 from agents.experiments.study.figures import iqm_bars, learning_curves, profiles
 from agents.experiments.study.report import GROUP_TITLES, unit, write_summary
-from agents.experiments.study.statistics import iqm
+from agents.experiments.study.statistics import episode_noise_share, iqm
 from agents.experiments.study.tables import StudyResults, cube, load_results
 
 METHOD = [
@@ -98,6 +99,31 @@ def _cost(results: StudyResults, sessions: pd.DataFrame) -> list[str]:
     return lines
 
 
+def _episode_noise(results: StudyResults) -> list[str]:
+    """What the final evaluation's episode count buys: :func:`episode_noise_share` over agent cells."""
+    df = results.episodes
+    cells: list[tuple[float, str, str, str]] = []
+    counts: set[int] = set()
+    for task in results.study.tasks:
+        scenarios = [s for names in evaluation_scenarios(results.study, task).values() for s in names]
+        for family in sorted(df[(df["task"] == task) & (df["policy_kind"] == "agent")]["family"].unique()):
+            c = cube(df, family, task, scenarios)
+            if c is not None and c.shape[0] > 1 and c.shape[2] > 1:
+                counts.add(c.shape[2])
+                cells += [(float(v), family, task, s) for v, s in zip(episode_noise_share(c), scenarios,
+                                                                       strict=True)]
+    if not cells:
+        return ["- Episode sampling: no agent cell with >= 2 training seeds and >= 2 episodes per scenario"]
+    shares = np.array([c[0] for c in cells])
+    top = ", ".join(f"`{f}` on {t} `{s}` {v:.2g}" for v, f, t, s in sorted(cells, reverse=True)[:3])
+    per_run = f"{min(counts)}" if len(counts) == 1 else f"{min(counts)}-{max(counts)}"
+    return [f"- Episode sampling, which the CIs leave out (they resample training seeds on the episodes every "
+            f"policy shares): the variance a run score would have over other draws of its {per_run} episodes, as "
+            f"a share of the variance of run scores between training seeds, is a median "
+            f"{np.median(shares):.2g}, 90th percentile {np.quantile(shares, 0.9):.2g} over {len(cells)} cells "
+            f"(agent family × task × scenario), largest {top}; it scales as 1 / episodes per scenario"]
+
+
 def make_report(study: StudyConfig, out: str | Path, *, title: str | None = None) -> Path:
     """Write the report files of ``out`` (see the module docstring); returns ``summary.md``'s path."""
     from agents.experiments.study.runner import session_store
@@ -139,7 +165,7 @@ def make_report(study: StudyConfig, out: str | Path, *, title: str | None = None
                 if r["status"] == "failed"] if len(results.trials) else []
     return write_summary(out, analyses, title=title or f"Study `{study.name}`: RL vs adaptive control",
                          header=header, setup=setup, per_scenario=_per_scenario(results, analyses),
-                         failures=failures, method=METHOD)
+                         failures=failures, method=METHOD + _episode_noise(results))
 
 
 def _export(results: StudyResults, sessions: pd.DataFrame, out: Path) -> None:

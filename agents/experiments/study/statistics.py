@@ -157,6 +157,26 @@ def improvement_probability(cube: np.ndarray, prior: np.ndarray, reps: int, seed
                     f"{cube.shape[0]} training seeds")
 
 
+def episode_noise_share(cube: np.ndarray) -> np.ndarray:
+    """Per scenario: how much of the spread of run scores between training seeds episode sampling could explain.
+
+    A run score is the mean of its ``E`` evaluation episodes, so drawing other episodes of the scenario would
+    move it by a variance of about ``σ²_episodes / E`` (σ² of that run's episode scores, ddof 1). The share is
+    that variance, averaged over runs, divided by the variance of the run scores between training seeds (ddof
+    1). The CIs of :func:`iqm` and :func:`ratio` resample training seeds only, on the fixed episodes every
+    policy shares; a small share says they are not missing much by that. Well above 1 means the episodes, not
+    the seeds, set the spread. 0 when every episode of every run scores the same; ``inf`` when episodes vary but
+    the run scores do not. Needs ≥ 2 runs and ≥ 2 episodes (``ValueError``)."""
+    cube = _check(cube)
+    if cube.shape[0] < 2 or cube.shape[2] < 2:
+        raise ValueError(f"episode noise needs >= 2 runs and >= 2 episodes per scenario, got shape {cube.shape}")
+    within = cube.var(axis=2, ddof=1).mean(axis=0) / cube.shape[2]
+    between = cube.mean(axis=2).var(axis=0, ddof=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        share = within / between
+    return np.where(within == 0.0, 0.0, share)
+
+
 def profile_matrix(cube: np.ndarray) -> np.ndarray:
     """Rows to resample for a performance profile: training seeds × (scenario·episode), or, for one run,
     episodes × scenarios."""
@@ -177,5 +197,5 @@ def performance_profiles(cubes: dict[str, np.ndarray], taus: np.ndarray, reps: i
     return profiles, cis
 
 
-__all__ = ["EARLY", "Estimate", "episode_scores", "improvement_probability", "iqm", "performance_profiles",
-           "profile_matrix", "ratio"]
+__all__ = ["EARLY", "Estimate", "episode_noise_share", "episode_scores", "improvement_probability", "iqm",
+           "performance_profiles", "profile_matrix", "ratio"]
