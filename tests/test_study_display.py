@@ -19,15 +19,15 @@ def _display() -> Display:
 
 def test_no_rate_no_eta():
     d = _display()
-    assert d.eta_s({}) is None and "ETA n/a" in d.status_line({})
+    assert d.eta({}) == (None, []) and "ETA n/a" in d.status_line({})
     assert d.counts({}) == {"done": 0, "running": 0, "failed": 0, "pending": 3}
 
 
 def test_an_unmeasured_algorithm_counts_at_the_slowest_rate_and_is_named():
     d = _display()
     d.trial_done(SAC_A, TrialOutcome(SAC_A.label, "trained", 1000, 100.0, 90.0, 1.0, None))  # 0.1 s/step
-    assert d.eta_s({}) == pytest.approx((1000 * 0.1 + 2000 * 0.1) / 2)
-    assert d.unmeasured({}) == ["ppo"]
+    eta, unmeasured = d.eta({})
+    assert eta == pytest.approx((1000 * 0.1 + 2000 * 0.1) / 2) and unmeasured == ["ppo"]
     assert "counted at the slowest rate: ppo" in d.status_line({})
 
 
@@ -35,6 +35,7 @@ def test_a_running_trial_measures_its_algorithm():
     d = _display()
     d.trial_done(SAC_A, TrialOutcome(SAC_A.label, "trained", 1000, 100.0, 90.0, 1.0, None))
     running = {PPO.label: {"t0": 0.0, "start_steps": 0.0, "steps": 500.0, "t": 10.0}}  # 0.02 s/step
-    assert d.eta_s(running) == pytest.approx((1000 * 0.1 + 1500 * 0.02) / 2)
-    assert d.unmeasured(running) == [] and "slowest" not in d.status_line(running)
+    eta, unmeasured = d.eta(running)
+    assert eta == pytest.approx((1000 * 0.1 + 1500 * 0.02) / 2)
+    assert unmeasured == [] and "slowest" not in d.status_line(running)
     assert d.counts(running) == {"done": 1, "running": 1, "failed": 0, "pending": 1}

@@ -89,22 +89,20 @@ class Display:
         return {"done": len(self.done), "running": len(run), "failed": len(self.failed),
                 "pending": len(self.trials) - len(finished) - len(run)}
 
-    def eta_s(self, running: dict[str, dict[str, float]]) -> float | None:
-        """Seconds until every trial is trained (``None`` before any rate is measured)."""
+    def eta(self, running: dict[str, dict[str, float]]) -> tuple[float | None, list[str]]:
+        """Seconds until every trial is trained (``None`` before any rate is measured), and the algorithms
+        with unfinished trials and no measured rate yet, which that figure counts at the slowest rate."""
         per_algo = self._seconds_per_step(running)
         if not per_algo:
-            return None
+            return None, []
         slowest = max(per_algo.values())
-        remaining = 0.0
+        remaining, unmeasured = 0.0, set()
         for label, t in self._unfinished().items():
             steps_done = running.get(label, {}).get("steps", 0.0)
             remaining += max(t.timesteps - steps_done, 0.0) * per_algo.get(t.algo, slowest)
-        return remaining / self.cpus
-
-    def unmeasured(self, running: dict[str, dict[str, float]]) -> list[str]:
-        """Algorithms with unfinished trials and no measured rate yet (the ETA counts them at the slowest)."""
-        per_algo = self._seconds_per_step(running)
-        return sorted({t.algo for t in self._unfinished().values()} - set(per_algo))
+            if t.algo not in per_algo:
+                unmeasured.add(t.algo)
+        return remaining / self.cpus, sorted(unmeasured)
 
     def _unfinished(self) -> dict[str, Trial]:
         return {k: t for k, t in self.trials.items() if k not in self.done and k not in self.failed}
@@ -129,9 +127,8 @@ class Display:
 
     def status_line(self, running: dict[str, dict[str, float]]) -> str:
         c = self.counts(running)
-        eta = self.eta_s(running)
+        eta, assumed = self.eta(running)
         eta_text = "ETA n/a" if eta is None else f"ETA ≈ {eta / 60:.0f} min"
-        assumed = self.unmeasured(running) if eta is not None else []
         if assumed:
             eta_text += f" (not measured yet, counted at the slowest rate: {', '.join(assumed)})"
         return (f"trials {c['done']} done, {c['running']} running, {c['pending']} pending, {c['failed']} failed; "
