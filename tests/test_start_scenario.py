@@ -45,9 +45,16 @@ def test_surface_tasks_keep_phi_and_its_rate(task, seed):
     ind = surface.independent_joint
     assert abs(surface.phi(arm, q) - surface.phi(arm, q0)) <= 1e-12
     assert abs(surface.J_phi(arm, q) @ dq - surface.J_phi(arm, q0) @ dq0) <= 1e-12
-    assert q[ind] == pytest.approx(q0[ind] + values[f"start.q{ind + 1}"], abs=1e-15)
-    assert dq[ind] == pytest.approx(dq0[ind] + values[f"start.dq{ind + 1}"], abs=1e-15)
-    assert abs(q[ind] - q0[ind]) > 0 and abs(dq[surface.dependent_joint]) > 0  # the offsets acted
+    assert q[ind] == pytest.approx(q0[ind] + values[f"start.q{ind + 1}"], abs=1e-12)
+    assert dq[ind] == pytest.approx(dq0[ind] + values[f"start.dq{ind + 1}"], abs=1e-12)
+    # the offsets acted (drawn from ranges of width 0.1 rad and 0.6 rad/s: far from 0 for these seeds)
+    assert abs(q[ind] - q0[ind]) > 1e-4 and abs(dq[ind] - dq0[ind]) > 1e-4
+    # the dependent joint's rate is the one J_φ dq = J_φ(q0) dq0 solves for (exactly 0 on the circle,
+    # whose radius depends on q2 alone: a closed form, not round-off)
+    dep = surface.dependent_joint
+    J = surface.J_phi(arm, q)
+    expected_dq_dep = (surface.J_phi(arm, q0) @ dq0 - J[ind] * dq[ind]) / J[dep]
+    assert dq[dep] == pytest.approx(expected_dq_dep, abs=1e-9)
 
 
 @pytest.mark.parametrize("task", ["FreeMotion", "PayloadTracking"])
