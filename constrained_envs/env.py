@@ -43,7 +43,7 @@ from constrained_envs.reference_window import ReferenceWindow
 from constrained_envs.scenarios import Scenario
 from constrained_envs.scenarios.session import ScenarioSession
 from constrained_envs.sim import ArmSimulation
-from constrained_envs.tasks import Task, make_task
+from constrained_envs.tasks import RewardInputs, Task, make_task
 from constrained_envs.trace import SENSED_COLUMNS, TRACE_COLUMNS, TRACE_VIEWS, Trace, column_slice
 
 TERMINATIONS = ("collision", "force_limit", "unstable", "workspace")
@@ -93,15 +93,27 @@ class ConstrainedArmEnv(gym.Env):
     ====  ======================  =============================================
 
     ## Rewards
-    ``r = −(w_p · min(|x − x_d| / σ_p, c) + w_f · min(|f_n − f_d| / σ_f, c)) / c
-    − w_u · mean |τ / limit|² − w_c · collision``, with the task's
-    ``reward`` weights (defaults σ_p = 1 cm, σ_f = 2 N, c = 10; the force term
-    only when contact is desired). A termination adds
-    ``−(w_p + w_f + w_u + w_c) / (1 − γ)``, the worst per-step cost over the
-    horizon of the reward's ``discount`` γ (0.99 in every task's YAML), so
-    ending an episode early never pays (SPEC §7). The task computes the terms
-    (:meth:`~constrained_envs.tasks.Task.reward_terms`); each is in
-    ``info["reward_terms"]``.
+    The task's ``reward`` names the variant (:mod:`constrained_envs.tasks.reward`;
+    ``gym.make(id, reward="clipped")`` picks the other), computed from the
+    *true* state of the env step; each term is in ``info["reward_terms"]`` and
+    they sum to the reward. ``dense`` (every task's default, for training):
+    with ``L(e; σ) = log(1 + e/σ)`` (strictly increasing, never saturating),
+    ``r = −w_p L(|x − x_d|; σ_p) − w_s L(d; σ_s) − w_f L(|f_n − f_d|; σ_f)
+    + w_c min(f_n, f_d)/f_d − w_u mean Σ(τ/limit)² − w_col · collision``, where
+    ``d`` is the gap to the surface a pressing task presses on (FineMotion: the
+    distance off the growth surface; no term on the free-motion tasks), the
+    force and contact terms only where contact is desired, ``f_n`` the true
+    env-step mean normal force (N). Defaults (``dense_reward`` in the task
+    YAML): σ_p = σ_s = 1 mm, σ_f = 0.5 N, every weight 1 but effort 0.05.
+    ``clipped`` (the reward of earlier releases; ``clipped_reward``):
+    ``r = −(w_p min(|x − x_d|/σ_p, c) + w_f min(|f_n − f_d|/σ_f, c))/c
+    − w_u mean Σ(τ/limit)² − w_c · collision`` with σ_p = 1 cm, σ_f = 2 N,
+    c = 10: flat wherever both errors exceed 10 units. A termination adds
+    ``−W / (1 − γ)``, W the worst per-step cost of a surviving step and γ the
+    variant's ``discount`` (0.99 in every task's YAML), so ending an episode
+    early never pays (SPEC §7). The task computes the terms
+    (:meth:`~constrained_envs.tasks.Task.reward_terms`). Evaluation and
+    verdicts use ``episode_metrics``, never the reward.
 
     ## Starting State
     The task's start (e.g. WallPolish: in contact, 0.2 m behind the reference
@@ -134,7 +146,7 @@ class ConstrainedArmEnv(gym.Env):
     ``render_mode`` (``"rgb_array"`` or ``"human"``), ``record_trace`` (a bool:
     keep the physics-rate trace in the last ``info["trace"]``), and any task
     field of ``configs/tasks/<task>.yaml`` (``duration``, ``model_error``,
-    ``arm``, ``contact``, ``reward``, …). Every argument is validated
+    ``arm``, ``contact``, ``reward``, ``dense_reward``, …). Every argument is validated
     (:mod:`constrained_envs.env_options`, the task's schema): a bad one is a
     ``ValueError`` naming it; ``duration × sim_hz`` is capped at 3.6e6 physics
     steps (an hour at 1 kHz). ``prior`` names are resolved by
@@ -194,7 +206,9 @@ class ConstrainedArmEnv(gym.Env):
 
     ## Version History
     * v0: initial release; ``scenario`` perturbations (the default changes nothing); the
-      episode length is the task's duration alone (no registered ``TimeLimit``).
+      episode length is the task's duration alone (no registered ``TimeLimit``). Before any
+      release the default reward became ``dense``; the earlier reward is ``reward="clipped"``
+      (the project has not been released, so the IDs stay at v0).
     """
 
     metadata = {"render_modes": RenderModes(RENDER_MODES), "render_fps": 25}
@@ -322,8 +336,10 @@ class ConstrainedArmEnv(gym.Env):
         error = kin_true.tracking_error
         reason = self.task.termination(st.max_joint_speed, st.collision_steps, f_n, error) if st.finite \
             else "unstable"
-        terms = self.task.reward_terms(error, f_n, ref.f_d, st.effort / n, st.collision_steps, self.substeps,
-                                       reason is not None)
+        surface = episode.surface
+        phi = surface.value_at(kin_true.x, kin_true.z) if surface is not None else None
+        terms = self.task.reward_terms(RewardInputs(error, self.task.surface_error(phi), f_n, ref.f_d, st.effort / n,
+                                                    st.collision_steps, self.substeps, reason is not None))
         reward = float(sum(terms.values()))
         terminated = reason is not None
         truncated = not terminated and self._steps >= self.max_steps

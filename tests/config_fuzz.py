@@ -2,7 +2,7 @@
 
 Each case perturbs one to three keys of one task's ``gym.make`` keyword
 arguments: a task field (common, task-specific, or a key of ``arm``,
-``model_error``, ``contact``, ``reward``), an env argument (``sim_hz``,
+``model_error``, ``contact``, ``dense_reward``, ``clipped_reward``), an env argument (``sim_hz``,
 ``control_hz``, ``prior``, ``residual_scale``, ``render_mode``,
 ``record_trace``) or a scenario field (every section, ``start`` included).
 Values are valid (drawn inside a plausible range) or invalid (NaN, inf, a
@@ -65,10 +65,15 @@ COMMON = [
                                                                            "b1", "b2")],
     Slot("contact.friction", "real", 0.0, 1.0),
     Slot("contact.stiffness", "real", 3e4, 1e5, True, True),
-    *_reals("reward.", {"position": (0.0, 2.0), "force": (0.0, 2.0), "effort": (0.0, 0.2),
-                        "collision": (0.0, 2.0), "position_scale": (0.005, 0.05, True),
-                        "force_scale": (0.5, 5.0, True), "clip": (2.0, 20.0, True),
-                        "discount": (0.9, 0.999)}),
+    Slot("reward", "choice", choices=("dense", "clipped")),
+    *_reals("dense_reward.", {"position": (0.0, 2.0), "position_scale": (0.0005, 0.05, True),
+                              "surface": (0.0, 2.0), "surface_scale": (0.0005, 0.05, True),
+                              "force": (0.0, 2.0), "force_scale": (0.1, 5.0, True), "contact": (0.0, 2.0),
+                              "effort": (0.0, 0.2), "collision": (0.0, 2.0), "discount": (0.9, 0.999)}),
+    *_reals("clipped_reward.", {"position": (0.0, 2.0), "force": (0.0, 2.0), "effort": (0.0, 0.2),
+                                "collision": (0.0, 2.0), "position_scale": (0.005, 0.05, True),
+                                "force_scale": (0.5, 5.0, True), "clip": (2.0, 20.0, True),
+                                "discount": (0.9, 0.999)}),
 ]
 SPECIFIC = {
     "WallPolish": [*_reals("", {"wall_x": (1.1, 1.3), "path_start_z": (-0.4, -0.2), "path_speed": (0.0, 0.3),
@@ -210,7 +215,7 @@ def generate(n: int, seed: int = 0) -> list[Case]:
         for _ in range(int(rng.integers(1, 4))):
             r = rng.random()
             if r < 0.06:  # an unknown key somewhere
-                where = ("", "arm.", "reward.", "contact.", "model_error.", "scenario.", "scenario.sensor.",
+                where = ("", "arm.", "dense_reward.", "contact.", "model_error.", "scenario.", "scenario.sensor.",
                          "scenario.start.")[int(rng.integers(8))]
                 path = f"{where}bogus_key"
                 if _put(case.kwargs, path, 1.0):

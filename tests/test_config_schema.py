@@ -19,7 +19,7 @@ from constrained_envs.env import ConstrainedArmEnv
 from constrained_envs.env_options import MAX_PHYSICS_STEPS, check_env_kwargs
 from constrained_envs.scenarios import FIELDS, ScenarioBody, load_scenario
 from constrained_envs.schema import Bool, StrictModel, choice, integer, pair, ranged, real, validate, vector
-from constrained_envs.tasks import TASKS, make_task
+from constrained_envs.tasks import TASKS, ClippedReward, DenseReward, make_task
 from constrained_envs.tasks import config as task_base
 
 REPO = Path(__file__).resolve().parents[1]
@@ -33,7 +33,8 @@ def _make(task: str, **kwargs):
 # --- the reproducers ----------------------------------------------------------------------
 @pytest.mark.parametrize(("task", "kwargs", "message"), [
     ("FreeMotion", {"arm": [1, 2]}, "FreeMotion.arm must be a mapping of ['l1', 'l2'"),
-    ("CircleConstraint", {"reward": "abc"}, "CircleConstraint.reward must be a mapping of ['position'"),
+    ("CircleConstraint", {"reward": "abc"}, "CircleConstraint.reward must be one of 'dense', 'clipped', got 'abc'"),
+    ("CircleConstraint", {"dense_reward": "abc"}, "CircleConstraint.dense_reward must be a mapping of ['position'"),
     ("CircleConstraint", {"arm": {"l2": 1e300}}, "CircleConstraint.arm.l2 must be a finite number in [0.05, 10] m, "
                                                   "got 1e+300"),
     ("FineMotion", {"duration": 1e9, "path_speed": 0}, "FineMotion.duration must be a finite number in (0, 3600] s"),
@@ -106,7 +107,7 @@ def _required_everywhere(model: type[BaseModel]) -> list[str]:
 def test_task_fields_have_no_code_defaults(task):
     config = TASKS[task].Config
     assert _required_everywhere(config) == []
-    for nested in (task_base.ArmConfig, task_base.ContactConfig, task_base.RewardWeights):
+    for nested in (task_base.ArmConfig, task_base.ContactConfig, DenseReward, ClippedReward):
         assert _required_everywhere(nested) == []
     # model_error is sparse by design: a parameter it does not name has no error
     assert set(task_base.ModelErrorConfig.model_fields) == {"m1", "m2", "lc1", "lc2", "I1", "I2", "b1", "b2"}

@@ -11,7 +11,7 @@ from constrained_envs.env import ConstrainedArmEnv
 from constrained_envs.interfaces import Measurement, Reference
 from constrained_envs.physics_loop import StepStats
 from constrained_envs.sensing import DelayLine
-from constrained_envs.tasks import make_task
+from constrained_envs.tasks import RewardInputs, make_task
 from constrained_envs.trace import TRACE_COLUMNS, Trace
 
 
@@ -111,12 +111,12 @@ def test_trace_extend_grows_the_buffer_in_chunks(monkeypatch):
 
 
 def test_tasks_own_reward_and_termination_with_the_configured_discount():
-    task = make_task("WallPolish", reward={"discount": 0.9})
-    w = task.config.reward
-    terms = task.reward_terms(0.02, 25.0, 20.0, 0.5, 0, 10, terminated=True)
+    task = make_task("WallPolish", reward="clipped", clipped_reward={"discount": 0.9})
+    w = task.config.clipped_reward
+    terms = task.reward_terms(RewardInputs(0.02, 0.0, 25.0, 20.0, 0.5, 0, 10, terminated=True))
     assert terms["termination"] == pytest.approx(-(w.position + w.force + w.effort + w.collision) / 0.1)
-    assert terms["position"] == -w.position * min(0.02 / w.position_scale, w.clip) / w.clip
-    assert terms["force"] == -w.force * min(5.0 / w.force_scale, w.clip) / w.clip
+    assert terms["position"] == pytest.approx(-w.position * min(0.02 / w.position_scale, w.clip) / w.clip)
+    assert terms["force"] == pytest.approx(-w.force * min(5.0 / w.force_scale, w.clip) / w.clip)
     assert task.termination(0.0, 0, 0.0, 0.0) is None
     assert task.termination(math.inf, 0, 0.0, 0.0) == "unstable"
     assert task.termination(0.0, 0, task.config.force_limit + 1.0, 0.0) == "force_limit"
@@ -124,8 +124,9 @@ def test_tasks_own_reward_and_termination_with_the_configured_discount():
     fine = make_task("FineMotion", terminate_on_collision=False)
     assert fine.termination(0.0, 3, 0.0, 0.0) is None and make_task("FineMotion").termination(0.0, 3, 0.0, 0.0) \
         == "collision"
-    assert "force" not in fine.reward_terms(0.0, 0.0, 0.0, 0.0, 2, 10, False)  # no contact desired
-    assert fine.reward_terms(0.0, 0.0, 0.0, 0.0, 2, 10, False)["collision"] == -fine.config.reward.collision * 2 / 10
+    step = RewardInputs(0.0, 0.0, 0.0, 0.0, 0.0, 2, 10, False)
+    assert "force" not in fine.reward_terms(step) and "contact" not in fine.reward_terms(step)  # no contact desired
+    assert fine.reward_terms(step)["collision"] == pytest.approx(-fine.config.dense_reward.collision * 2 / 10)
 
 
 def test_advance_returns_what_the_simulation_reads_afterwards():

@@ -15,7 +15,11 @@ contact: {friction: 0.0, stiffness: null, damping: null, effective_mass: null}  
 max_tracking_error: 0.5  # m: farther from the reference ends the episode ("workspace")
 max_joint_velocity: 30.0  # rad/s: faster ends it ("unstable")
 tool_radius: 0.01        # m, the tool sphere
-reward:  # per-step cost (env docstring): 1 cm of position error = 2 N of force error, clipped at 10 units;
+reward: dense  # the variant the env computes: dense (training default) or clipped (constrained_envs/tasks/reward.py)
+dense_reward:  # log(1 + e/scale) kernels, never flat: 1 mm / 0.5 N scales; contact bonus up to f_d (env docstring)
+  {position: 1.0, position_scale: 0.001, surface: 1.0, surface_scale: 0.001, force: 1.0, force_scale: 0.5,
+   contact: 1.0, effort: 0.05, collision: 1.0, discount: 0.99}
+clipped_reward:  # the earlier reward: 1 cm of position error = 2 N of force error, clipped at 10 units;
   # a termination costs the worst per-step cost over the horizon of discount γ (SPEC §7)
   {position: 1.0, force: 1.0, effort: 0.05, collision: 1.0, position_scale: 0.01, force_scale: 2.0, clip: 10.0,
    discount: 0.99}

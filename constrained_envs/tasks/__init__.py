@@ -6,10 +6,11 @@ from typing import Any
 
 from constrained_envs.tasks.base import ReferenceTable, Task
 from constrained_envs.tasks.circle_constraint import CircleConstraintTask
-from constrained_envs.tasks.config import RewardWeights, TaskConfig
+from constrained_envs.tasks.config import TaskConfig
 from constrained_envs.tasks.fine_motion import FineMotionTask
 from constrained_envs.tasks.free_motion import FreeMotionTask
 from constrained_envs.tasks.payload_tracking import PayloadTrackingTask
+from constrained_envs.tasks.reward import REWARD_VARIANTS, ClippedReward, DenseReward, RewardInputs
 from constrained_envs.tasks.wall_polish import WallPolishTask
 
 TASKS: dict[str, type[Task]] = {
@@ -34,7 +35,10 @@ __all__ = [
     "FreeMotionTask",
     "PayloadTrackingTask",
     "ReferenceTable",
-    "RewardWeights",
+    "REWARD_VARIANTS",
+    "ClippedReward",
+    "DenseReward",
+    "RewardInputs",
     "Task",
     "TaskConfig",
     "WallPolishTask",

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, fields
+from functools import cached_property
 from typing import Any, ClassVar
 
 import numpy as np
@@ -23,6 +24,7 @@ from constrained_envs.model.constraints import Constraint
 from constrained_envs.model.kinematics import forward_kinematics_batch, joint_reference_batch
 from constrained_envs.model.params import ArmParams
 from constrained_envs.tasks.config import TaskConfig, load_config
+from constrained_envs.tasks.reward import RewardInputs, clipped_terms, dense_terms, dense_worst
 
 #: Distance (m) the tool starts inside a surface it should press on (SPEC §6:
 #: starting at exactly zero distance gives a three-step transient).
@@ -132,24 +134,29 @@ class Task(ABC):
             return "workspace"
         return None
 
-    def reward_terms(self, tracking_error: float, normal_force: float, f_d: float, effort: float,
-                     collision_steps: int, substeps: int, terminated: bool) -> dict[str, float]:
-        """The reward terms (they sum to the reward) of an env step of ``substeps`` physics steps.
+    def surface_error(self, phi: float | None) -> float | None:
+        """The dense reward's surface error d (m) at the true surface value ``phi`` (m, unit gradient,
+        negative on the robot's side; ``None`` without a surface): for a task that presses, the gap
+        ``max(0, −φ)`` (0 in contact); ``None`` for a task without a surface term (FineMotion
+        overrides it: its tool should glide in front of the surface)."""
+        if phi is None or not self.contact_desired:
+            return None
+        return max(0.0, -phi)
 
-        ``tracking_error`` |x − x_d| (m), ``normal_force`` its step mean and ``f_d``
-        the desired force (N), ``effort`` the mean ``Σ(τ/limit)²``, ``collision_steps``
-        of the step; a termination costs the worst per-step cost over the horizon
-        of the reward's ``discount`` γ, ``−(w_p + w_f + w_u + w_c) / (1 − γ)``.
-        """
-        w = self.config.reward
-        pos = min(tracking_error / w.position_scale, w.clip) / w.clip
-        terms = {"position": -w.position * pos, "effort": -w.effort * effort}
-        if self.contact_desired:
-            terms["force"] = -w.force * min(abs(normal_force - f_d) / w.force_scale, w.clip) / w.clip
-        terms["collision"] = -w.collision * collision_steps / substeps
-        worst = w.position + w.force + w.effort + w.collision
-        terms["termination"] = -worst / (1.0 - w.discount) if terminated else 0.0
-        return terms
+    def reward_terms(self, step: RewardInputs) -> dict[str, float]:
+        """The reward terms (they sum to the reward) of one env step, in the variant the task's
+        ``reward`` names (:mod:`constrained_envs.tasks.reward`, the env docstring's "Rewards")."""
+        cfg = self.config
+        if cfg.reward == "clipped":
+            return clipped_terms(cfg.clipped_reward, step, contact_desired=self.contact_desired)
+        return dense_terms(cfg.dense_reward, step, contact_desired=self.contact_desired, worst=self._dense_worst)
+
+    @cached_property
+    def _dense_worst(self) -> float:
+        cfg = self.config
+        has_surface = self.surface_error(0.0) is not None
+        return dense_worst(cfg.dense_reward, max_distance=cfg.max_tracking_error, force_limit=cfg.force_limit,
+                           has_surface=has_surface, contact_desired=self.contact_desired)
 
     # --- shared -----------------------------------------------------------------------
     def reference(self, t: float) -> Reference:

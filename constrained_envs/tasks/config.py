@@ -4,8 +4,8 @@ Each task's numbers live in ``configs/tasks/<TaskName>.yaml`` (package data,
 read with :mod:`constrained_envs.config_files`), which must set every field of
 the task's schema (:class:`TaskConfig` and the task's subclass): no field has a
 default in code. :func:`load_config` merges keyword overrides into the file's
-values (nested dicts for ``arm``, ``contact``, ``model_error`` and ``reward``
-key by key) and validates the result; an unknown key, a missing value, a
+values (nested dicts for ``arm``, ``contact``, ``model_error``, ``dense_reward`` and
+``clipped_reward`` key by key) and validates the result; an unknown key, a missing value, a
 non-finite or out-of-range number, a boolean or string where a number goes or
 a list of the wrong length is a ``ValueError`` naming the field path
 (``WallPolish.path_speed must be ...``). SI units throughout.
@@ -21,13 +21,14 @@ from pydantic import AfterValidator, PlainSerializer, model_validator
 
 from constrained_envs.config_files import packaged_path, read_mapping
 from constrained_envs.model.params import ArmParams
-from constrained_envs.schema import StrictModel, pair, real, validate
+from constrained_envs.schema import StrictModel, choice, pair, real, validate
 from constrained_envs.sim.contact import MAX_FRICTION
+from constrained_envs.tasks.reward import REWARD_VARIANTS, ClippedReward, DenseReward
 
 #: Longest task duration (s, one hour): the trace grows to duration × sim_hz rows (in chunks).
 MAX_DURATION = 3600.0
 
-_MERGED_FIELDS = ("arm", "model_error", "contact", "reward")
+_MERGED_FIELDS = ("arm", "model_error", "contact", "dense_reward", "clipped_reward")
 
 
 class ArmConfig(StrictModel):
@@ -84,25 +85,6 @@ class ContactConfig(StrictModel):
         return self
 
 
-class RewardWeights(StrictModel):
-    """Weights and scales of the per-step cost (see the env docstring).
-
-    ``position_scale`` (m) and ``force_scale`` (N) are the errors that cost
-    one unit before the weight; each normalised error is clipped at ``clip``.
-    ``discount`` γ ∈ [0, 1) sets the termination penalty: the worst per-step
-    cost summed over the horizon ``1 / (1 − γ)`` (SPEC §7).
-    """
-
-    position: real(0.0, 1000.0)
-    force: real(0.0, 1000.0)
-    effort: real(0.0, 1000.0)
-    collision: real(0.0, 1000.0)
-    position_scale: real(0.0, 10.0, low_open=True, unit="m")
-    force_scale: real(0.0, 1e4, low_open=True, unit="N")
-    clip: real(0.0, 1000.0, low_open=True)
-    discount: real(0.0, 1.0, high_open=True)
-
-
 def _plain(value: Any) -> Any:
     return dataclasses.asdict(value) if dataclasses.is_dataclass(value) else value
 
@@ -125,7 +107,9 @@ class TaskConfig(StrictModel):
     "unstable"; ``transient_time`` (s) splits metrics into whole-episode and
     post-transient parts; ``tool_radius`` (m) is the tool sphere's;
     ``contact`` holds the contact model (:class:`ContactConfig`); ``reward``
-    the cost weights (:class:`RewardWeights`).
+    names the reward variant the env computes (``dense`` or ``clipped``:
+    :mod:`constrained_envs.tasks.reward`), ``dense_reward`` and
+    ``clipped_reward`` hold the weights of each.
     """
 
     arm: ArmField
@@ -138,7 +122,9 @@ class TaskConfig(StrictModel):
     transient_time: real(0.0, MAX_DURATION, unit="s")
     tool_radius: real(0.0, 0.1, low_open=True, unit="m")
     contact: ContactField
-    reward: RewardWeights
+    reward: choice(*REWARD_VARIANTS)
+    dense_reward: DenseReward
+    clipped_reward: ClippedReward
 
 
 @cache

@@ -60,6 +60,10 @@ class FineMotionTask(Task):
     def terminates_on_collision(self) -> bool:
         return self.config.terminate_on_collision
 
+    def surface_error(self, phi: float | None) -> float | None:
+        """``|φ + δ|`` (m): how far the tool centre is off the growth surface, on either side."""
+        return None if phi is None else abs(phi + self.config.growth_offset)
+
     def reference_table(self, t: np.ndarray) -> ReferenceTable:
         c = self.config
         x = np.stack([np.full_like(t, c.mirror_x - c.growth_offset),
