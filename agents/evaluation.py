@@ -151,7 +151,8 @@ def _run_baseline(spec: PolicySpec, env_id: str, reset_seed: int, record_trace: 
 
     task = task_name(env_id)
     try:
-        controller = make_controller(spec.controller, task=task, gain_set=spec.gain_set)
+        controller = make_controller(spec.controller, task=task, gain_set=spec.gain_set,
+                                     **{k: list(v) if isinstance(v, tuple) else v for k, v in spec.gains})
     except ValueError as exc:
         raise NotApplicable(f"cannot build {spec.label} for {task}: {exc}") from None
     try:  # the env resets the prior once at construction: a task it cannot serve fails here

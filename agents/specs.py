@@ -42,7 +42,8 @@ class NotApplicable(Exception):
 class PolicySpec:
     """A parsed policy spec; ``label`` is the CSV ``policy`` value.
 
-    Baselines: ``controller`` and ``gain_set`` (``None`` = the file's default).
+    Baselines: ``controller`` and ``gain_set`` (``None`` = the file's default), and ``gains``: explicit
+    ``(name, value)`` pairs set over the gain set (e.g. a study's tuned gains; vectors as tuples).
     Agents: ``run_dir`` (absolute), ``algo`` and the training ``env_id``.
     """
 
@@ -51,6 +52,7 @@ class PolicySpec:
     kind: str
     controller: str | None = None
     gain_set: str | None = None
+    gains: tuple[tuple[str, object], ...] = ()
     run_dir: str | None = None
     algo: str | None = None
     env_id: str | None = None

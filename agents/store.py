@@ -55,6 +55,17 @@ def _value(column: str, v: Any) -> Any:
     raise ValueError(f"column {column!r}: {type(v).__name__} {v!r} is not an int, float, str or None")
 
 
+def _parsed(path: Path, line: int, column: str, text: str, is_text: bool) -> Any:
+    if text == "":
+        return None
+    if is_text:
+        return text
+    try:
+        return int(text) if re.match(r"^[-+]?\d+$", text) else float(text)
+    except ValueError:
+        raise ValueError(f"{path}, line {line}: column {column!r} holds {text!r}, not a number") from None
+
+
 def stored_columns(path: str | Path, table: str) -> tuple[tuple[str, ...], tuple[str, ...]] | None:
     """``(columns, key)`` of ``table`` in an existing store file (read-only), ``None`` if file or table is absent."""
     path = Path(path)
@@ -202,6 +213,23 @@ class ResultStore:
             tmp.unlink(missing_ok=True)
             self._con.execute("COMMIT")
         return path
+
+    def import_csv(self, path: str | Path, text_columns: Sequence[str] = ()) -> int:
+        """Insert the rows of a CSV written by :meth:`export_csv` (same columns, in order) whose keys are
+        not stored; returns how many. Cells read back as written: empty → ``None``, ``text_columns`` as
+        text, other cells as ``int`` when written as integers, else ``float`` (``repr`` is exact). A
+        missing file has no rows; other columns are a ``ValueError`` naming the file."""
+        path = Path(path)
+        if not path.is_file():
+            return 0
+        with open(path, newline="", encoding="utf-8") as f:
+            reader = csv.reader(f, strict=True)
+            header = tuple(next(reader, ()))
+            if header != tuple(self.columns):
+                raise ValueError(f"{path} has columns {list(header)}, the store {self.path} {list(self.columns)}")
+            rows = [{c: _parsed(path, reader.line_num, c, t, c in text_columns) for c, t in zip(header, cells)}
+                    for cells in reader]
+        return self.insert_many(rows)
 
     def close(self) -> None:
         self._con.close()

@@ -24,7 +24,7 @@ import statistics
 import time
 
 from agents.evaluation import worker_pool
-from agents.experiments.study.tasks import evaluate_jobs
+from agents.experiments.study.work import evaluate_jobs
 from agents.specs import Job, parse_policy, plan_jobs
 
 #: What is evaluated: one baseline on a varied-start scenario, :data:`BATCHES` batches (seeds 0, 1, …).

@@ -1,25 +1,43 @@
 """The study definition: a validated YAML file (``configs/studies/<name>.yaml``).
 
 A study asks: do SAC, PPO and residual RL on top of the papers' controllers
-beat the adaptive controllers, where, and at what sample cost? Its file names
+beat the adaptive controllers, where, at what sample and safety cost? Its file
+names
 
-* ``algorithms``: for each of ``residual_sac``, ``residual_ppo``, ``sac``,
-  ``ppo`` the training budget (env steps), the training seeds and the
-  learning-curve interval (env steps);
+* ``agents``: the agent *families*, each a name (the row of the study's
+  tables, e.g. ``residual_sac`` or the ablation ``sac_clipped``) mapped to its
+  algorithm (``residual_sac``, ``residual_ppo``, ``sac``, ``ppo``), the reward
+  variant it trains on (``dense`` or ``clipped``), its training budget (env
+  steps), training seeds and learning-curve interval (env steps), where its
+  hyperparameters come from (``tuning``: ``own`` — its own Optuna study;
+  ``none`` — the packaged zoo config; or another family's name, whose tuned
+  values it reuses) and ``overrides`` (``key=value`` strings applied last,
+  e.g. a fixed update-to-data ratio for an ablation);
 * ``tasks``: for each task its priors (the controllers residual agents are
   trained on), the headline metric (a column of
-  :data:`constrained_envs.metrics.METRIC_COLUMNS`) and the value an episode
-  that terminates early scores on it (``failure_value``, in the metric's SI
-  unit), the training scenario (one name or a list: domain randomisation), and
-  the evaluation scenarios split into ``in_distribution`` and ``held_out``
-  (never seen in training);
+  :data:`constrained_envs.metrics.METRIC_COLUMNS`) and ``failure_value`` (in
+  the metric's SI unit: an episode that ends early scores it, and a surviving
+  episode's error is capped at it, so a failure never beats a survivor: set it
+  to the task's own termination limit), the training scenario (one name or a
+  list: domain randomisation), the evaluation scenarios split into
+  ``in_distribution``, the no-fault ``control`` and the ``held_out`` faults
+  (never seen in training; each must change the prior's error measurably
+  against ``control``);
 * ``baselines``: ``all`` (every registered controller that can serve the task)
-  or a list of names: each is a zero-training row;
+  or a list of names, and ``gain_sets``: the gain sets each is evaluated with
+  (``paper``, ``default``, ``tuned``): zero-training rows;
+* ``tuning`` (or ``null`` for a study without tuning): the Optuna budget every
+  tuned method gets alike — ``trials`` per method and task, asked in fixed
+  ``batch``es (so the result does not depend on how many workers run them),
+  each RL trial trained for ``budget_share`` of its family's budget, scored on
+  ``episodes`` objective episodes of the training distribution whose reset
+  seeds (``seed``) are disjoint from every evaluation and curve seed, with
+  ``reports`` intermediate values for the pruner, ``startup_trials`` random
+  trials before TPE models and the pruner acts, and the sampler's ``sampler_seed``;
 * ``evaluation``: the evaluation seeds and episodes per seed (every policy runs
   the same episodes: ``reset(seed = seed · 1000 + episode)``);
 * ``curves``: the reset seed and number of episodes of the learning-curve
-  evaluations (the training distribution on fixed seeds, distinct from the
-  evaluation seeds);
+  evaluations (the training distribution on fixed seeds);
 * ``bootstrap_reps``: bootstrap resamples of every confidence interval.
 
 Everything is required (the file is the one place a study's values live);
@@ -35,12 +53,14 @@ from typing import Annotated, Any, Literal, get_args
 from pydantic import Field, field_validator, model_validator
 
 from constrained_envs.config_files import packaged_names, read_packaged, read_yaml
-from constrained_envs.schema import StrictModel, integer, name, real, validate
+from constrained_envs.schema import StrictModel, choice, integer, name, real, validate
 
 #: The algorithms a study can train (names of :data:`agents.factory.ALGOS`), in report order.
 StudyAlgo = Literal["residual_sac", "residual_ppo", "sac", "ppo"]
 STUDY_ALGOS: tuple[str, ...] = get_args(StudyAlgo)
 RESIDUAL = frozenset({"residual_sac", "residual_ppo"})
+#: Gain sets a baseline can be evaluated with (``default`` is the controller's default set).
+GAIN_SETS = ("paper", "default", "tuned")
 #: The packaged folder of study files (``configs/studies/``).
 STUDY_FOLDER = "studies"
 
@@ -48,25 +68,37 @@ Seed = integer(0, 2**31 - 1)
 Names = Annotated[list[name()], Field(min_length=1)]
 
 
-class AlgorithmPlan(StrictModel):
-    """Training budget of one algorithm: env steps, training seeds, learning-curve interval (env steps)."""
+def _distinct(values: list[Any], what: str) -> list[Any]:
+    if len(set(map(str, values))) != len(values):
+        raise ValueError(f"{what} must be distinct, got {values}")
+    return values
 
+
+class AgentPlan(StrictModel):
+    """One agent family: algorithm, reward variant, budget (env steps), seeds, curve interval, tuning."""
+
+    algo: StudyAlgo
+    reward: choice("dense", "clipped")
     timesteps: integer(1, 10**9, unit="env steps")
     seeds: Annotated[list[Seed], Field(min_length=1)]
     curve_interval: integer(1, 10**9, unit="env steps")
+    tuning: name("own, none or another family's name")
+    overrides: list[name("a key=value string")]
 
     @field_validator("seeds")
     @classmethod
     def _unique(cls, seeds: list[int]) -> list[int]:
-        if len(set(seeds)) != len(seeds):
-            raise ValueError(f"seeds must be distinct, got {seeds}")
-        return seeds
+        return _distinct(seeds, "seeds")
 
     @model_validator(mode="after")
-    def _interval(self) -> AlgorithmPlan:
+    def _interval(self) -> AgentPlan:
         if self.curve_interval > self.timesteps:
             raise ValueError(f"curve_interval ({self.curve_interval}) must be <= timesteps ({self.timesteps})")
         return self
+
+    @property
+    def residual(self) -> bool:
+        return self.algo in RESIDUAL
 
 
 class TaskPlan(StrictModel):
@@ -77,12 +109,36 @@ class TaskPlan(StrictModel):
     failure_value: real(0.0, 1e6, low_open=True)
     train_scenario: name("a scenario name") | Names
     in_distribution: Names
+    control: name("a scenario name")
     held_out: Names
 
     @property
     def train_scenarios(self) -> list[str]:
         """The training scenario(s) as a list."""
         return [self.train_scenario] if isinstance(self.train_scenario, str) else list(self.train_scenario)
+
+
+class BaselinePlan(StrictModel):
+    controllers: Literal["all"] | Names
+    gain_sets: Annotated[list[choice(*GAIN_SETS)], Field(min_length=1)]
+
+    @field_validator("gain_sets")
+    @classmethod
+    def _unique(cls, sets: list[str]) -> list[str]:
+        return _distinct(sets, "gain_sets")
+
+
+class TuningPlan(StrictModel):
+    """The equal tuning budget of every tuned method (see the module docstring)."""
+
+    trials: integer(1, 10**4)
+    batch: integer(1, 1000)
+    budget_share: real(0.0, 1.0, low_open=True)
+    episodes: integer(1, 1000)
+    seed: Seed
+    reports: integer(1, 100)
+    startup_trials: integer(0, 10**4)
+    sampler_seed: Seed
 
 
 class EvaluationPlan(StrictModel):
@@ -100,20 +156,45 @@ class StudyConfig(StrictModel):
 
     name: name()
     description: name("a description")
-    algorithms: Annotated[dict[StudyAlgo, AlgorithmPlan],
-                          Field(min_length=1)]
+    agents: Annotated[dict[name("a family name"), AgentPlan], Field(min_length=1)]
     tasks: Annotated[dict[name("a task name"), TaskPlan], Field(min_length=1)]
-    baselines: Literal["all"] | Names
+    baselines: BaselinePlan
+    tuning: TuningPlan | None
     evaluation: EvaluationPlan
     curves: CurvePlan
     bootstrap_reps: integer(100, 10**6)
 
     @model_validator(mode="after")
-    def _seeds_apart(self) -> StudyConfig:
-        if self.curves.seed in self.evaluation.seeds:
-            raise ValueError(f"curves.seed {self.curves.seed} is also an evaluation seed: the learning curves "
-                             "must not evaluate on the evaluation episodes")
+    def _consistent(self) -> StudyConfig:
+        reset_bases = {"curves.seed": self.curves.seed}
+        if self.tuning is not None:
+            reset_bases["tuning.seed"] = self.tuning.seed
+        for what, seed in reset_bases.items():
+            if seed in self.evaluation.seeds:
+                raise ValueError(f"{what} {seed} is also an evaluation seed: its episodes must not be the "
+                                 "evaluation episodes")
+        if self.tuning is not None and self.tuning.seed == self.curves.seed:
+            raise ValueError(f"tuning.seed and curves.seed are both {self.curves.seed}: the tuning objective "
+                             "must not score the learning-curve episodes")
+        for family, plan in self.agents.items():
+            if plan.tuning in ("own", "none"):
+                continue
+            source = self.agents.get(plan.tuning)
+            if source is None or source.tuning != "own" or source.algo != plan.algo:
+                raise ValueError(f"agents.{family}.tuning: {plan.tuning!r} must be own, none or the name of a "
+                                 f"family with tuning: own and the same algo ({plan.algo})")
+        own = [f for f, p in self.agents.items() if p.tuning == "own"]
+        if own and self.tuning is None:
+            raise ValueError(f"agents {own} have tuning: own but the study has no tuning section")
+        if self.tuning is not None and "tuned" not in self.baselines.gain_sets:
+            raise ValueError("a study with tuning evaluates the baselines' tuned gains: add tuned to "
+                             "baselines.gain_sets")
         return self
+
+    def tuned_family(self, family: str) -> str | None:
+        """The family whose tuned hyperparameters ``family`` trains with (``None``: the zoo config)."""
+        plan = self.agents[family]
+        return family if plan.tuning == "own" else None if plan.tuning == "none" else plan.tuning
 
 
 def parse_study(data: Any, source: str = "study") -> StudyConfig:
@@ -142,26 +223,25 @@ def _check_names(study: StudyConfig, source: str) -> None:
         for prior in plan.priors:
             if prior not in controllers:
                 raise ValueError(f"{where}.priors: unknown controller {prior!r}; known: {controllers}")
-        if len(set(plan.priors)) != len(plan.priors):
-            raise ValueError(f"{where}.priors: listed twice: {plan.priors}")
+        _distinct(plan.priors, f"{where}.priors")
         if plan.headline not in METRIC_COLUMNS:
             raise ValueError(f"{where}.headline: unknown metric {plan.headline!r}; known: {list(METRIC_COLUMNS)}")
         groups = {}
-        for group in ("train_scenario", "in_distribution", "held_out"):
+        for group in ("train_scenario", "in_distribution", "control", "held_out"):
             try:
                 groups[group] = expand_scenarios(getattr(plan, group))
             except ValueError as exc:
                 raise ValueError(f"{where}.{group}: {exc}") from None
         seen = set(groups["train_scenario"])
-        overlap = sorted(seen & set(groups["held_out"]))
+        overlap = sorted(seen & set(groups["held_out"] + groups["control"]))
         if overlap:
-            raise ValueError(f"{where}.held_out: {overlap} are training scenarios; held-out scenarios must be "
-                             f"unseen in training ({known_scenarios()})")
-    if study.baselines != "all":
-        for baseline in study.baselines:
+            raise ValueError(f"{where}: {overlap} are training scenarios; the control and held-out scenarios "
+                             f"must be unseen in training ({known_scenarios()})")
+    if study.baselines.controllers != "all":
+        for baseline in study.baselines.controllers:
             if baseline not in controllers:
-                raise ValueError(f"{source}: baselines: unknown controller {baseline!r}; known: {controllers} "
-                                 "or 'all'")
+                raise ValueError(f"{source}: baselines.controllers: unknown controller {baseline!r}; known: "
+                                 f"{controllers} or 'all'")
 
 
 def load_study(name_or_path: str | Path) -> StudyConfig:
@@ -176,4 +256,5 @@ def load_study(name_or_path: str | Path) -> StudyConfig:
     return parse_study(read_yaml(Path(text)), source=text)
 
 
-__all__ = ["RESIDUAL", "STUDY_ALGOS", "AlgorithmPlan", "StudyConfig", "TaskPlan", "load_study", "parse_study"]
+__all__ = ["GAIN_SETS", "RESIDUAL", "STUDY_ALGOS", "AgentPlan", "BaselinePlan", "StudyConfig", "TaskPlan",
+           "TuningPlan", "load_study", "parse_study"]

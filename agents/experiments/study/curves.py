@@ -74,6 +74,25 @@ def episode_row(info: Mapping[str, Any], *, policy: str, kind: str, env_id: str,
     return row
 
 
+def model_rows(model: Any, env: Any, *, label: str, env_id: str, seed: int, episodes: int) -> list[dict[str, Any]]:
+    """Result rows of ``model``'s deterministic policy on episodes ``reset(seed = seed · 1000 + e)``,
+    ``e < episodes``, of ``env`` (observations normalised with the model's training statistics, if any)."""
+    normalizer = model.get_vec_normalize_env()
+
+    def act(obs: np.ndarray) -> np.ndarray:
+        if normalizer is not None:
+            obs = normalizer.normalize_obs(obs)
+        return model.predict(obs, deterministic=True)[0]
+
+    rows = []
+    with fast_predict(model):
+        for e in range(episodes):
+            info, wall = run_episode(env, act, episode_seed(seed, e))
+            rows.append(episode_row(info, policy=label, kind="agent", env_id=env_id, seed=seed, episode=e,
+                                    wall=wall))
+    return rows
+
+
 class LearningCurveCallback(BaseCallback):
     """Evaluate the policy on the curve episodes every ``interval`` env steps (see the module docstring).
 
@@ -124,19 +143,10 @@ class LearningCurveCallback(BaseCallback):
         t0 = time.perf_counter()
         if self._env is None:
             self._env = self.make_env()
-        normalizer = self.model.get_vec_normalize_env()
-        policy = self.model
-
-        def act(obs: np.ndarray) -> np.ndarray:
-            if normalizer is not None:
-                obs = normalizer.normalize_obs(obs)
-            return policy.predict(obs, deterministic=True)[0]
-
-        with curve_store(self.run_dir) as store, fast_predict(policy):
-            for e in range(self.episodes):
-                info, wall = run_episode(self._env, act, episode_seed(self.seed, e))
-                row = episode_row(info, policy=self.label, kind="agent", env_id=self.env_id, seed=self.seed,
-                                  episode=e, wall=wall)
+        rows = model_rows(self.model, self._env, label=self.label, env_id=self.env_id, seed=self.seed,
+                          episodes=self.episodes)
+        with curve_store(self.run_dir) as store:
+            for row in rows:
                 store.insert({"step": step, **row})
         self._done_steps.add(step)
         self.seconds += time.perf_counter() - t0
@@ -144,4 +154,5 @@ class LearningCurveCallback(BaseCallback):
             self.on_point(step)
 
 
-__all__ = ["CURVE_COLUMNS", "CURVE_FILE", "LearningCurveCallback", "curve_store", "episode_row", "run_episode"]
+__all__ = ["CURVE_COLUMNS", "CURVE_FILE", "LearningCurveCallback", "curve_store", "episode_row", "model_rows",
+           "run_episode"]

@@ -45,6 +45,7 @@ class Display:
         self.done: set[str] = set()
         self.failed: set[str] = set()
         self.evals_total = self.evals_done = 0
+        self.tuning_asked = self.tuning_finished = 0
         self.rates: dict[str, list[float]] = {}  # algo -> measured seconds per env step
         self.t0 = time.perf_counter()
         self._live = None
@@ -69,6 +70,13 @@ class Display:
 
     def eval_done(self) -> None:
         self.evals_done += 1
+
+    def tuning_total(self, n: int) -> None:
+        """``n`` more tuning trials were asked."""
+        self.tuning_asked += n
+
+    def tuning_done(self) -> None:
+        self.tuning_finished += 1
 
     def trial_done(self, trial: Trial, outcome: Any) -> None:
         self.done.add(trial.label)
@@ -131,9 +139,10 @@ class Display:
         eta_text = "ETA n/a" if eta is None else f"ETA ≈ {eta / 60:.0f} min"
         if assumed:
             eta_text += f" (not measured yet, counted at the slowest rate: {', '.join(assumed)})"
-        return (f"trials {c['done']} done, {c['running']} running, {c['pending']} pending, {c['failed']} failed; "
-                f"evaluations {self.evals_done}/{self.evals_total}; {time.perf_counter() - self.t0:.0f} s; "
-                f"{eta_text}")
+        tuning = f"tuning {self.tuning_finished}/{self.tuning_asked} asked; " if self.tuning_asked else ""
+        return (f"{tuning}trials {c['done']} done, {c['running']} running, {c['pending']} pending, "
+                f"{c['failed']} failed; evaluations {self.evals_done}/{self.evals_total}; "
+                f"{time.perf_counter() - self.t0:.0f} s; {eta_text}")
 
     def _table(self, running: dict[str, dict[str, float]]):
         from rich.table import Table

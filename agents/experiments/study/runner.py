@@ -1,76 +1,70 @@
-"""Run a study on Ray: trials and evaluation episodes as Ray tasks, resumable, with a live display.
+"""Run a study on Ray: tuning, training and evaluation as Ray tasks, resumable, with a live display.
 
-``run_study(study, out)`` starts an embedded local Ray instance on this
+``run_study(study, folders)`` starts an embedded local Ray instance on this
 machine's cores (``ray.init()``; nothing to start by hand) or connects to an
-existing cluster (``address``; then ``out`` must be on a file system every node
-sees, and the project installed on every node). Each trial
-(:func:`~agents.experiments.study.tasks.train_trial`) and each evaluation batch
-(one policy × task × scenario) is a Ray task using one CPU; a task that raises
-is retried once (Ray's ``max_retries=1, retry_exceptions=True``; a retried
-trial resumes from its checkpoint) and then reported, and the study goes on.
+existing cluster (``address``; then both folders must be on a file system
+every node sees, given as absolute paths, and the project installed on every
+node). Every unit of work is a Ray task on one CPU:
 
-Resuming: a trial whose model and final curve point exist is not trained
-again; an evaluation row whose key is in the store is not run again (the store
-cannot hold a row twice: :mod:`agents.store`). So an interrupted study, run
-again with the same arguments, trains no trial twice and loses or duplicates
-no row.
+1. **tuning** (:mod:`~agents.experiments.study.tuning`): each method's trials,
+   a batch at a time; when a method is tuned its best values are written to
+   ``tuned/`` and what waits for them starts;
+2. **training** (:func:`~agents.experiments.study.work.train_trial`): a trial
+   starts when its family's tuned values exist (at once for ``tuning: none``);
+3. **evaluation**: every baseline row (``paper``/``default`` at once,
+   ``tuned`` after its tuning) and every finished trial on the same episodes,
+   in batches of one policy × task × scenario, and the baselines' levels on
+   the curve episodes.
 
-Output folder::
-
-    study.yaml           the study as run (validated)
-    runs/<algo>/<run>/   one run directory per trial (agents.run_dir layout) + curve.sqlite
-    results.sqlite       evaluation episodes (agents.results), exported to episodes.csv
-    study.sqlite         trial outcomes (table trials) and baseline curve levels (table baseline_curve)
+A task that raises is retried once (Ray's ``max_retries=1,
+retry_exceptions=True``; a retried trial resumes from its checkpoint) and then
+reported, and the study goes on. Resuming: tuned methods are not tuned again,
+a trial with a finished row is not trained again, an evaluation or curve row
+whose key is stored is not run again (the stores cannot hold a row twice). The
+folders: :mod:`~agents.experiments.study.stores`.
 """
 
 from __future__ import annotations
 
 import os
 import time
-from collections.abc import Iterable
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import yaml
 
+from agents.experiments.study import plan as study_plan
+from agents.experiments.study import tuning
 from agents.experiments.study.config import StudyConfig
-from agents.experiments.study.curves import CURVE_COLUMNS, CURVE_KEY
-from agents.experiments.study.evaluation import agent_jobs, baseline_jobs, batches
-from agents.experiments.study.tasks import TrialOutcome, baseline_curve_rows, evaluate_jobs, is_complete, train_trial
+from agents.experiments.study.stores import (
+    TUNING_CSV,
+    StudyFolders,
+    completed_trial_labels,
+    export_csvs,
+    write_tuned,
+)
 from agents.experiments.study.trials import Trial, plan_trials
-from agents.results import EPISODES_CSV, ResultsWriter, write_skipped
-from agents.store import ResultStore
+from agents.experiments.study.work import (
+    TrialOutcome,
+    baseline_curve_rows,
+    evaluate_jobs,
+    train_trial,
+    trial_curve_rows,
+    tune_trial,
+)
+from agents.results import write_skipped
 
-STUDY_DB = "study.sqlite"
-TRIAL_COLUMNS = ("label", "algo", "task", "prior", "seed", "timesteps", "status", "num_timesteps", "wall_s",
-                 "cpu_s", "curve_s", "resumed_from", "error", "finished_at")
-#: Environment of every Ray worker: one thread per process (SPEC §7).
-WORKER_ENV = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
-
-
-def trial_store(out: str | Path) -> ResultStore:
-    """Trial outcomes, keyed by label and finish time (a failed then resumed trial keeps both rows)."""
-    return ResultStore(Path(out) / STUDY_DB, "trials", TRIAL_COLUMNS, ("label", "finished_at"))
-
-
-SESSION_COLUMNS = ("started_at", "wall_s", "ray_start_s", "num_cpus", "trials_run", "trials_failed", "train_cpu_s",
-                   "curve_s", "eval_cpu_s", "rows_written")
-
-
-def session_store(out: str | Path) -> ResultStore:
-    """One row per invocation of :func:`run_study` (its timing, for the cost of the run), rewritten with
-    the running totals as the session goes, so a session killed without a shutdown still counts."""
-    return ResultStore(Path(out) / STUDY_DB, "sessions", SESSION_COLUMNS, ("started_at",))
-
-
-def baseline_curve_store(out: str | Path) -> ResultStore:
-    return ResultStore(Path(out) / STUDY_DB, "baseline_curve", CURVE_COLUMNS, ("policy", "task") + CURVE_KEY)
+#: Environment of every Ray worker: one thread per process (SPEC §7), for torch, BLAS and JAX (XLA).
+WORKER_ENV = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
+              "XLA_FLAGS": "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1"}
+#: Seconds between two exports of the row CSVs (and the session's totals) while a study runs.
+EXPORT_INTERVAL_S = 30.0
 
 
 @dataclass
 class StudyRun:
-    """What :func:`run_study` did, with its timing (seconds) for the overhead figures."""
+    """What :func:`run_study` did, with its timing (seconds) for the cost figures."""
 
     trials: list[TrialOutcome] = field(default_factory=list)
     failed: list[dict[str, str]] = field(default_factory=list)
@@ -81,6 +75,7 @@ class StudyRun:
     train_cpu_s: float = 0.0
     curve_s: float = 0.0
     eval_cpu_s: float = 0.0
+    tune_cpu_s: float = 0.0
     num_cpus: float = 0.0
 
 
@@ -99,161 +94,270 @@ def _init_ray(address: str | None, num_cpus: int | None) -> float:
     return time.perf_counter() - t0
 
 
-def write_study_file(study: StudyConfig, out: Path) -> None:
-    """``<out>/study.yaml``; an existing one must hold the same study (else ``ValueError``)."""
-    path = out / "study.yaml"
+def write_study_file(study: StudyConfig, folder: Path) -> None:
+    """``<folder>/study.yaml``; an existing one must hold the same study (else ``ValueError``)."""
+    path = folder / "study.yaml"
     text = yaml.safe_dump(study.model_dump(mode="json"), sort_keys=False)
     if path.exists() and path.read_text() != text:
-        raise ValueError(f"{out} holds another study ({path}); use a new --out or the same study file")
-    out.mkdir(parents=True, exist_ok=True)
+        raise ValueError(f"{folder} holds another study ({path}); use a new folder or the same study file")
+    folder.mkdir(parents=True, exist_ok=True)
     if not path.exists():
         path.write_text(text)
 
 
-def run_study(study: StudyConfig, out: str | Path, *, address: str | None = None, num_cpus: int | None = None,
-              progress: bool = True) -> StudyRun:
-    """Train every trial and evaluate every policy of ``study`` into ``out`` (see the module docstring)."""
-    import ray
+class _Run:
+    """The event loop of one study run (see the module docstring)."""
 
-    from agents.experiments.study.display import Display, ProgressBoard
+    def __init__(self, study: StudyConfig, folders: StudyFolders, display: Any, board: Any,
+                 stores: dict[str, Any]) -> None:
+        import ray
 
-    out = Path(out)
-    write_study_file(study, out)
-    trials = plan_trials(study)
-    run = StudyRun()
-    started, t0 = time.time(), time.perf_counter()
-    run.ray_start_s = _init_ray(address, num_cpus)
-    run.num_cpus = float(ray.cluster_resources().get("CPU", 0))
-    remote = {"max_retries": 1, "retry_exceptions": True, "num_cpus": 1}
-    train_remote = ray.remote(**remote)(train_trial)
-    eval_remote = ray.remote(**remote)(evaluate_jobs)
-    curve_remote = ray.remote(**remote)(baseline_curve_rows)
-    board = ray.remote(num_cpus=0)(ProgressBoard).remote()
-    display = Display(trials, enabled=progress, board=board, cpus=run.num_cpus)
-    try:
-        with ResultsWriter(out / EPISODES_CSV) as writer, trial_store(out) as tstore, \
-                baseline_curve_store(out) as cstore:
-            pending: dict[Any, tuple[str, Any]] = {}
-            todo = [t for t in trials if not is_complete(t, out)]
-            display.already_done([t.label for t in trials if t not in todo])
-            for t in todo:
-                pending[train_remote.remote(t, study, str(out), board)] = ("trial", t)
-            done_trials = [t for t in trials if t not in todo]
-            for jobs in batches(baseline_jobs(study, writer.done)):
-                pending[eval_remote.remote(jobs)] = ("eval", jobs)
-            for jobs in batches(agent_jobs(study, done_trials, out, writer.done)):
-                pending[eval_remote.remote(jobs)] = ("eval", jobs)
-            have = {(k[0], k[1]) for k in cstore.keys()}
-            for task in study.tasks:
-                for controller in _baselines(study):
-                    if (controller, task) not in have:
-                        pending[curve_remote.remote(controller, task, study)] = ("curve", (controller, task))
-            display.eval_total(sum(1 for kind, _ in pending.values() if kind == "eval"))
-            skipped: list[dict[str, str]] = []
-            saved = _save_session(out, started, t0, run)
-            while pending:
-                ready, _ = ray.wait(list(pending), num_returns=1, timeout=1.0)
-                display.refresh()
-                if time.perf_counter() - saved >= SESSION_SAVE_INTERVAL_S:
-                    saved = _save_session(out, started, t0, run)
-                for ref in ready:
-                    kind, what = pending.pop(ref)
-                    try:
-                        value = ray.get(ref)
-                    except Exception as exc:  # retried once by Ray already: report, go on
-                        _failed(run, tstore, kind, what, exc, display)
-                        continue
-                    if kind == "trial":
-                        _trial_done(run, tstore, what, value, display)
-                        for jobs in batches(agent_jobs(study, [what], out, writer.done)):
-                            pending[eval_remote.remote(jobs)] = ("eval", jobs)
-                            display.eval_total(1)
-                    elif kind == "eval":
-                        results, cpu = value
-                        run.eval_cpu_s += cpu
-                        for res in results:
-                            _record(run, writer, res, skipped)
-                        display.eval_done()
-                    else:
-                        rows, cpu = value
-                        run.eval_cpu_s += cpu
-                        for row in rows:
-                            cstore.insert(row)
-            if skipped:
-                write_skipped(out, skipped)
-    finally:
-        display.close()
-        ray.shutdown()
-    _save_session(out, started, t0, run)
-    return run
+        self.study, self.folders, self.display, self.board, self.stores = study, folders, display, board, stores
+        self.run = StudyRun()
+        remote = {"max_retries": 1, "retry_exceptions": True, "num_cpus": 1}
+        self.remote = {k: ray.remote(**remote)(f) for k, f in
+                       (("trial", train_trial), ("eval", evaluate_jobs), ("curve", baseline_curve_rows),
+                        ("tune", tune_trial))}
+        self.pending: dict[Any, tuple[str, Any]] = {}
+        self.controllers = study_plan.controllers_by_task(study)
+        self.methods = tuning.plan_methods(study, self.controllers)
+        self.trials = plan_trials(study)
+        self.batch: dict[str, dict[int, Any]] = {}  # method key -> {trial number: outcome or None}
+        self.tuned: dict[str, dict[str, Any]] = {}  # method key -> tuned values
+        self.skipped: list[dict[str, str]] = []
+        self.submitted: set[str] = set()  # trial labels sent to training in this run
+
+    # --- submitting ---------------------------------------------------------------------------
+    def submit(self, kind: str, payload: Any, *args: Any) -> None:
+        self.pending[self.remote[kind].remote(*args)] = (kind, payload)
+
+    def start(self) -> None:
+        for method in self.methods:
+            if tuning.is_tuned(self.study, method, self.folders.rows):
+                self.method_tuned(method)
+            else:
+                self.next_batch(method)
+        for task in self.study.tasks:
+            for spec in study_plan.fixed_baseline_specs(self.study, task):
+                self.baseline(spec, task)
+        done = completed_trial_labels(self.stores["trials"])
+        self.display.already_done([t.label for t in self.trials if t.label in done])
+        for trial in self.trials:
+            if trial.label in done:
+                self.evaluate_trial(trial)
+            elif self.tuned_values(trial) is not _WAIT:
+                self.train(trial)
+
+    def next_batch(self, method: tuning.Method) -> None:
+        asked = tuning.next_batch(self.study, method, self.folders.rows)
+        self.batch[method.key] = {a.number: None for a in asked}
+        for a in asked:
+            self.submit("tune", (method, a.number), a, self.study)
+        self.display.tuning_total(len(asked))
+
+    def tuned_values(self, trial: Trial) -> Any:
+        """The trial's hyperparameters: ``None`` (zoo), the tuned values, or ``_WAIT`` (tuning not done)."""
+        source = self.study.tuned_family(trial.family)
+        if source is None:
+            return None
+        key = tuning.Method("agent", source, trial.task, trial.prior).key
+        return self.tuned.get(key, _WAIT)
+
+    def train(self, trial: Trial) -> None:
+        if trial.label in self.submitted:
+            return
+        self.submitted.add(trial.label)
+        self.submit("trial", trial, trial, self.study, str(self.folders.work), self.tuned_values(trial), self.board)
+
+    def baseline(self, spec: Any, task: str) -> None:
+        writer = self.stores["episodes"]
+        for jobs in study_plan.batches(study_plan.jobs_of(self.study, spec, task, writer.done)):
+            self.submit("eval", jobs, jobs)
+            self.display.eval_total(1)
+        have = {(k[0], k[1]) for k in self.stores["curves"].keys()}
+        if (spec.label, task) not in have:
+            self.submit("curve", (spec.label, task), spec, task, self.study)
+
+    def evaluate_trial(self, trial: Trial) -> None:
+        done = self.stores["episodes"].done
+        if not study_plan.missing_rows(self.study, trial, done):
+            return
+        if not (trial.run_dir(self.folders.work) / "model.zip").is_file():
+            self.train(trial)  # rows missing and no model (e.g. another machine): train it again
+            return
+        for jobs in study_plan.batches(study_plan.trial_jobs(self.study, [trial], self.folders.work, done)):
+            self.submit("eval", jobs, jobs)
+            self.display.eval_total(1)
+
+    # --- completions --------------------------------------------------------------------------
+    def method_tuned(self, method: tuning.Method) -> None:
+        number, value, values = tuning.best(self.study, method, self.folders.rows)
+        self.tuned[method.key] = values
+        write_tuned(self.folders.tuned_file(method.key), values,
+                    f"{method.key}: best of {self.study.tuning.trials} trials (trial {number}, objective "
+                    f"{value:.6g}); written by constrained-study {self.study.name}")
+        if method.kind == "controller":
+            self.baseline(study_plan.tuned_spec(method.name, values), method.task)
+            return
+        for trial in self.trials:
+            if trial.label not in completed_trial_labels(self.stores["trials"]) and \
+                    self.study.tuned_family(trial.family) == method.name and trial.task == method.task and \
+                    trial.prior == method.prior:
+                self.train(trial)
+
+    def tune_done(self, method: tuning.Method, number: int, outcome: Any) -> None:
+        self.run.tune_cpu_s += outcome.cpu_s
+        self.display.tuning_done()
+        batch = self.batch[method.key]
+        batch[number] = outcome
+        if any(v is None for v in batch.values()):
+            return
+        tuning.record_batch(self.study, method, self.folders.rows, list(batch.values()))
+        if tuning.is_tuned(self.study, method, self.folders.rows):
+            self.method_tuned(method)
+        else:
+            self.next_batch(method)
+
+    def trial_done(self, trial: Trial, outcome: TrialOutcome) -> None:
+        self.run.trials.append(outcome)
+        self.run.train_cpu_s += outcome.cpu_s
+        self.run.curve_s += outcome.curve_s
+        self.stores["curves"].insert_many(trial_curve_rows(trial, self.folders.work))
+        self.stores["trials"].insert(_trial_row(trial, outcome.status, vars(outcome)))
+        self.display.trial_done(trial, outcome)
+        self.evaluate_trial(trial)
+
+    def failed(self, kind: str, what: Any, exc: Exception) -> None:
+        message = f"{type(exc).__name__}: {str(exc).strip().splitlines()[-1] if str(exc).strip() else ''}"
+        if kind == "trial":
+            self.run.failed.append({"trial": what.label, "error": message})
+            self.stores["trials"].insert(_trial_row(what, "failed", {"error": message}))
+            self.display.trial_failed(what, message)
+        elif kind == "tune":
+            method, number = what
+            self.run.failed.append({"trial": f"{method.key}#{number}", "error": message})
+            self.tune_done(method, number, tuning.TuneOutcome(number, (), None, 0.0, failed=True))
+        else:
+            self.run.eval_errors.append({"what": kind, "error": message})
+            if kind == "eval":
+                self.display.eval_done()
+
+    def finished(self, kind: str, what: Any, value: Any) -> None:
+        if kind == "tune":
+            self.tune_done(*what, value)
+        elif kind == "trial":
+            self.trial_done(what, value)
+        elif kind == "eval":
+            results, cpu = value
+            self.run.eval_cpu_s += cpu
+            for res in results:
+                self.record(res)
+            self.display.eval_done()
+        else:
+            rows, cpu = value
+            self.run.eval_cpu_s += cpu
+            self.stores["curves"].insert_many(rows)
+
+    def record(self, res: dict[str, Any]) -> None:
+        policy, task, seed, episode, scenario = res["key"]
+        if "row" in res:
+            self.run.rows_written += int(self.stores["episodes"].write(res["row"]))
+        elif "skip" in res:
+            self.skipped.append({"policy": policy, "task": task, "scenario": "", "reason": res["skip"]})
+        else:
+            self.run.eval_errors.append({"policy": policy, "task": task, "seed": seed, "episode": episode,
+                                         "scenario": scenario, "error": res["error"]})
+
+    # --- the loop -----------------------------------------------------------------------------
+    def loop(self, started: float, t0: float) -> None:
+        import ray
+
+        saved = self.save(started, t0)
+        while self.pending:
+            ready, _ = ray.wait(list(self.pending), num_returns=1, timeout=1.0)
+            self.display.refresh()
+            for ref in ready:
+                kind, what = self.pending.pop(ref)
+                try:
+                    value = ray.get(ref)
+                except Exception as exc:  # retried once by Ray already: report, go on
+                    self.failed(kind, what, exc)
+                    continue
+                self.finished(kind, what, value)
+            if time.perf_counter() - saved >= EXPORT_INTERVAL_S:
+                saved = self.save(started, t0)
+        if self.skipped:
+            write_skipped(self.folders.rows, self.skipped)
+
+    def save(self, started: float, t0: float) -> float:
+        """Export every row CSV and the session's totals so far; returns the time of the save."""
+        now = time.perf_counter()
+        run = self.run
+        run.wall_s = now - t0
+        self.stores["sessions"].replace({
+            "started_at": started, "wall_s": run.wall_s, "ray_start_s": run.ray_start_s, "num_cpus": run.num_cpus,
+            "trials_run": len(run.trials), "trials_failed": len(run.failed), "train_cpu_s": run.train_cpu_s,
+            "curve_s": run.curve_s, "eval_cpu_s": run.eval_cpu_s, "tune_cpu_s": run.tune_cpu_s,
+            "rows_written": run.rows_written})
+        export_csvs(self.folders, self.stores["trials"], self.stores["sessions"], self.stores["curves"])
+        self.stores["episodes"].export()
+        _write_tuning_csv(self.study, self.methods, self.folders.rows)
+        return now
 
 
-#: Seconds between two saves of a running session's totals.
-SESSION_SAVE_INTERVAL_S = 30.0
+_WAIT = object()
 
 
-def _save_session(out: Path, started: float, t0: float, run: StudyRun) -> float:
-    """Write the session's totals so far (wall time up to now); returns the time of the save."""
-    now = time.perf_counter()
-    run.wall_s = now - t0
-    with session_store(out) as store:
-        store.replace({"started_at": started, "wall_s": run.wall_s, "ray_start_s": run.ray_start_s,
-                       "num_cpus": run.num_cpus, "trials_run": len(run.trials), "trials_failed": len(run.failed),
-                       "train_cpu_s": run.train_cpu_s, "curve_s": run.curve_s, "eval_cpu_s": run.eval_cpu_s,
-                       "rows_written": run.rows_written})
-    return now
+def _write_tuning_csv(study: StudyConfig, methods: list[tuning.Method], rows: Path) -> None:
+    import pandas as pd
 
+    from agents.atomic import atomic_write_text
 
-def _baselines(study: StudyConfig) -> list[str]:
-    from baselines import controller_names
-
-    return controller_names() if study.baselines == "all" else list(study.baselines)
-
-
-def _record(run: StudyRun, writer: ResultsWriter, res: dict[str, Any], skipped: list[dict[str, str]]) -> None:
-    policy, task, seed, episode, scenario = res["key"]
-    if "row" in res:
-        run.rows_written += int(writer.write(res["row"]))
-    elif "skip" in res:
-        skipped.append({"policy": policy, "task": task, "scenario": "", "reason": res["skip"]})
-    else:
-        run.eval_errors.append({"policy": policy, "task": task, "seed": seed, "episode": episode,
-                                "scenario": scenario, "error": res["error"]})
-
-
-def _trial_done(run: StudyRun, store: ResultStore, trial: Trial, outcome: TrialOutcome, display: Any) -> None:
-    run.trials.append(outcome)
-    run.train_cpu_s += outcome.cpu_s
-    run.curve_s += outcome.curve_s
-    store.insert(_trial_row(trial, outcome.status, asdict(outcome)))
-    display.trial_done(trial, outcome)
-
-
-def _failed(run: StudyRun, store: ResultStore, kind: str, what: Any, exc: Exception, display: Any) -> None:
-    message = f"{type(exc).__name__}: {str(exc).strip().splitlines()[-1] if str(exc).strip() else ''}"
-    if kind == "trial":
-        run.failed.append({"trial": what.label, "error": message})
-        store.insert(_trial_row(what, "failed", {"error": message}))
-        display.trial_failed(what, message)
-    else:
-        run.eval_errors.append({"what": kind, "error": message})
-        if kind == "eval":
-            display.eval_done()
+    records = tuning.trial_rows(study, methods, rows)
+    if records:
+        atomic_write_text(rows / TUNING_CSV, pd.DataFrame.from_records(records).to_csv(index=False))
 
 
 def _trial_row(trial: Trial, status: str, values: dict[str, Any]) -> dict[str, Any]:
+    from agents.experiments.study.stores import TRIAL_COLUMNS
+
     row = {c: None for c in TRIAL_COLUMNS}
-    row.update({"label": trial.label, "algo": trial.algo, "task": trial.task, "prior": trial.prior,
-                "seed": trial.seed, "timesteps": trial.timesteps, "status": status,
+    row.update({"label": trial.label, "family": trial.family, "algo": trial.algo, "task": trial.task,
+                "prior": trial.prior, "seed": trial.seed, "timesteps": trial.timesteps, "status": status,
                 "finished_at": time.time()})
     row.update({k: v for k, v in values.items() if k in TRIAL_COLUMNS and k not in ("label", "status")})
     return row
 
 
-def trial_rows(out: str | Path) -> Iterable[dict[str, Any]]:
-    with trial_store(out) as store:
-        return store.frame().to_dict("records")
+def run_study(study: StudyConfig, folders: StudyFolders, *, address: str | None = None, num_cpus: int | None = None,
+              progress: bool = True) -> StudyRun:
+    """Tune, train and evaluate everything of ``study`` (see the module docstring)."""
+    import ray
+
+    from agents.experiments.study.display import Display, ProgressBoard
+
+    for folder in (folders.rows, folders.work):
+        write_study_file(study, folder)
+    started, t0 = time.time(), time.perf_counter()
+    ray_start_s = _init_ray(address, num_cpus)
+    board = ray.remote(num_cpus=0)(ProgressBoard).remote()
+    cpus = float(ray.cluster_resources().get("CPU", 0))
+    display = Display(plan_trials(study), enabled=progress, board=board, cpus=cpus)
+    try:
+        with folders.episodes() as episodes, folders.trials() as trials, folders.sessions() as sessions, \
+                folders.curves() as curves:
+            loop = _Run(study, folders, display, board,
+                        {"episodes": episodes, "trials": trials, "sessions": sessions, "curves": curves})
+            loop.run.ray_start_s, loop.run.num_cpus = ray_start_s, cpus
+            loop.start()
+            try:
+                loop.loop(started, t0)
+            finally:
+                loop.save(started, t0)
+    finally:
+        display.close()
+        ray.shutdown()
+    return loop.run
 
 
-__all__ = ["STUDY_DB", "StudyRun", "baseline_curve_store", "run_study", "session_store", "trial_rows",
-           "trial_store"]
+__all__ = ["StudyRun", "WORKER_ENV", "run_study", "write_study_file"]

@@ -6,7 +6,8 @@
 * :func:`evaluate_jobs` evaluates a batch of episodes (one policy, task and
   scenario) and returns their rows;
 * :func:`baseline_curve_rows` runs a baseline on the curve episodes (its level
-  on the learning-curve plots).
+  on the learning-curve plots);
+* :func:`tune_trial` runs one tuning trial (:mod:`agents.experiments.study.objective`).
 
 Each runs in one process with torch at one thread (SPEC §7: one process per
 core) and reports its CPU time, so the study can state its core-minutes.
@@ -59,8 +60,10 @@ def is_complete(trial: Trial, out: str | Path) -> bool:
         return any(k[0] == total for k in store.keys())
 
 
-def train_trial(trial: Trial, study: StudyConfig, out: str, board: Any = None) -> TrialOutcome:
-    """Train ``trial`` into ``trial.run_dir(out)`` (resumable; see the module docstring).
+def train_trial(trial: Trial, study: StudyConfig, out: str, tuned: dict[str, Any] | None = None,
+                board: Any = None) -> TrialOutcome:
+    """Train ``trial`` into ``trial.run_dir(out)`` with its family's ``tuned`` hyperparameters (``None``:
+    the zoo config), resumable (see the module docstring).
 
     ``board`` (a :class:`~agents.experiments.study.display.ProgressBoard` actor handle, or ``None``)
     is told when training starts and at every learning-curve point."""
@@ -71,7 +74,7 @@ def train_trial(trial: Trial, study: StudyConfig, out: str, board: Any = None) -
 
     _one_thread()
     t0, c0 = time.perf_counter(), time.process_time()
-    config = trial_run_config(trial, study)
+    config = trial_run_config(trial, study, tuned)
     run_dir = trial.run_dir(out)
     if is_complete(trial, out):
         return TrialOutcome(trial.label, "complete", config.n_timesteps, 0.0, 0.0, 0.0, None)
@@ -123,9 +126,9 @@ def evaluate_jobs(jobs: list) -> tuple[list[dict[str, Any]], float]:
     return results, time.process_time() - c0
 
 
-def baseline_curve_rows(controller: str, task: str, study: StudyConfig) -> tuple[list[dict[str, Any]], float]:
-    """A baseline on the curve episodes with the task's training scenario(s) (rows with ``step = 0``);
-    ``([], cpu)`` if it cannot serve the task."""
+def baseline_curve_rows(spec: Any, task: str, study: StudyConfig) -> tuple[list[dict[str, Any]], float]:
+    """A baseline (a :class:`agents.specs.PolicySpec`) on the curve episodes with the task's training
+    scenario(s) (rows with ``step = 0``); ``([], cpu)`` if it cannot serve the task."""
     import gymnasium as gym
 
     import constrained_envs  # noqa: F401  (registers the IDs)
@@ -135,20 +138,38 @@ def baseline_curve_rows(controller: str, task: str, study: StudyConfig) -> tuple
     c0 = time.process_time()
     env_id = env_id_of(task)
     try:
-        env = gym.make(env_id, prior=make_controller(controller, task=task), residual_scale=0.0,
-                       scenario=study.tasks[task].train_scenarios, disable_env_checker=True)
+        controller = make_controller(spec.controller, task=task, gain_set=spec.gain_set,
+                                     **{k: list(v) if isinstance(v, tuple) else v for k, v in spec.gains})
+        env = gym.make(env_id, prior=controller, residual_scale=0.0, scenario=study.tasks[task].train_scenarios,
+                       disable_env_checker=True)
     except ValueError:
         return [], time.process_time() - c0
-    zero = np.zeros(2)
+    zero = np.zeros(env.action_space.shape)
     rows = []
     try:
         for e in range(study.curves.episodes):
             info, wall = run_episode(env, lambda _obs: zero, episode_seed(study.curves.seed, e))
-            rows.append({"step": 0, **episode_row(info, policy=controller, kind="baseline", env_id=env_id,
+            rows.append({"step": 0, **episode_row(info, policy=spec.label, kind="baseline", env_id=env_id,
                                                   seed=study.curves.seed, episode=e, wall=wall)})
     finally:
         env.close()
     return rows, time.process_time() - c0
 
 
-__all__ = ["TrialOutcome", "baseline_curve_rows", "evaluate_jobs", "is_complete", "train_trial"]
+def trial_curve_rows(trial: Trial, out: str | Path) -> list[dict[str, Any]]:
+    """The learning-curve rows a trial's worker wrote into its run directory (``curve.sqlite``)."""
+    with curve_store(trial.run_dir(out)) as store:
+        return [dict(zip(store.columns, r)) for r in store.rows()]
+
+
+def tune_trial(asked: Any, study: StudyConfig) -> Any:
+    """One tuning trial (an :class:`~agents.experiments.study.tuning.AskedTrial`) in this worker."""
+    from agents.experiments.study.objective import tune_agent_trial, tune_controller_trial
+
+    _one_thread()
+    run = tune_agent_trial if asked.method.kind == "agent" else tune_controller_trial
+    return run(asked, study)
+
+
+__all__ = ["TrialOutcome", "baseline_curve_rows", "evaluate_jobs", "is_complete", "train_trial", "trial_curve_rows",
+           "tune_trial"]
