@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import pytest
+from agents.experiments.study.tasks import TrialOutcome
 
 from agents.experiments.study.display import Display
-from agents.experiments.study.tasks import TrialOutcome
 from agents.experiments.study.trials import Trial
 
 SAC_A = Trial("sac", "WallPolish", None, 0, 1000, 100)
