@@ -14,6 +14,7 @@ from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
 from agents.atomic import atomic_write
 from agents.normalization import NormalizationStats, save_normalization
 from agents.residual import init_residual_policy
+from agents.resume_state import TrainingState, replayable
 
 CHECKPOINT_PREFIX = "rl_model"
 _CHECKPOINT_RE = re.compile(rf"^{CHECKPOINT_PREFIX}_(\d+)_steps\.zip$")
@@ -21,7 +22,8 @@ _CHECKPOINT_RE = re.compile(rf"^{CHECKPOINT_PREFIX}_(\d+)_steps\.zip$")
 
 @dataclass(frozen=True)
 class Checkpoint:
-    """The files of checkpoint ``steps`` (SB3's names; the normaliser as ``.npz``, see :mod:`agents.normalization`).
+    """The files of checkpoint ``steps`` (SB3's names; the normaliser as ``.npz``, see :mod:`agents.normalization`;
+    ``state``: the envs' and random streams' state for an exact resume, :mod:`agents.resume_state`).
 
     ``replay_buffer`` and ``vecnormalize`` are where those files belong; whether the run has
     them depends on the algorithm and config.
@@ -31,12 +33,13 @@ class Checkpoint:
     model: Path
     replay_buffer: Path
     vecnormalize: Path
+    state: Path
 
     @classmethod
     def at(cls, checkpoint_dir: str | Path, steps: int) -> Checkpoint:
         stem = Path(checkpoint_dir) / CHECKPOINT_PREFIX
         return cls(int(steps), Path(f"{stem}_{steps}_steps.zip"), Path(f"{stem}_replay_buffer_{steps}_steps.pkl"),
-                   Path(f"{stem}_vecnormalize_{steps}_steps.npz"))
+                   Path(f"{stem}_vecnormalize_{steps}_steps.npz"), Path(f"{stem}_state_{steps}_steps.pkl"))
 
 
 def list_checkpoints(checkpoint_dir: str | Path) -> list[Checkpoint]:
@@ -54,10 +57,11 @@ def latest_checkpoint(checkpoint_dir: str | Path) -> tuple[int, Path] | None:
     return (found[0].steps, found[0].model) if found else None
 
 
-def remove_other_replay_buffers(checkpoint: Checkpoint) -> int:
-    """Delete every replay buffer in ``checkpoint``'s directory but its own; returns how many."""
+def remove_other_replay_buffers(checkpoint: Checkpoint, keep: Checkpoint | None = None) -> int:
+    """Delete every replay buffer in ``checkpoint``'s directory but its own (and ``keep``'s); returns how many."""
+    kept = {checkpoint.replay_buffer} | ({keep.replay_buffer} if keep is not None else set())
     others = [p for p in checkpoint.model.parent.glob(f"{CHECKPOINT_PREFIX}_replay_buffer_*_steps.pkl")
-              if p != checkpoint.replay_buffer]
+              if p not in kept]
     for p in others:
         p.unlink(missing_ok=True)
     return len(others)
@@ -72,13 +76,16 @@ class RolloutCheckpointCallback(BaseCallback):
     ``on_rollout_start`` (after the previous rollout was stored and trained
     on) captures a consistent state; with PPO the step count is then a
     multiple of ``n_steps · n_envs``. Files (:class:`Checkpoint`): the replay
-    buffer, then the normaliser, then the model, each written to a temporary
-    name and renamed (:func:`agents.atomic.atomic_write`), so a checkpoint
-    whose ``.zip`` exists is complete and a kill mid-write leaves only a
-    temporary. Once the model is in place the older replay buffers are
-    deleted (each is the size of the whole buffer): only the newest
-    checkpoint keeps one, so an off-policy run resumes from its newest
-    checkpoint only; model ``.zip`` and normaliser files are kept.
+    buffer, then the normaliser, then the envs' and random streams' state
+    (:class:`agents.resume_state.TrainingState`, for an exact resume; only when
+    the training envs are a DummyVecEnv, which can be replayed), then the model,
+    each written to a temporary name and renamed
+    (:func:`agents.atomic.atomic_write`), so a checkpoint whose ``.zip`` exists
+    is complete and a kill mid-write leaves only a temporary. Once the model is
+    in place the replay buffers older than the previous checkpoint's are
+    deleted (each is the size of the whole buffer): the newest two checkpoints
+    keep theirs, so a torn newest checkpoint falls back to the previous one;
+    model ``.zip``, normaliser and state files are kept.
     """
 
     def __init__(self, save_freq: int, save_path: str | Path, verbose: int = 0) -> None:
@@ -110,9 +117,12 @@ class RolloutCheckpointCallback(BaseCallback):
         vec_normalize = self.model.get_vec_normalize_env()
         if vec_normalize is not None:
             save_normalization(NormalizationStats.from_vec_normalize(vec_normalize), checkpoint.vecnormalize)
+        if replayable(self.model.get_env()):
+            TrainingState.capture(self.model).save(checkpoint.state)
         atomic_write(checkpoint.model, self.model.save)
         if has_buffer:
-            remove_other_replay_buffers(checkpoint)
+            previous = list_checkpoints(self.save_path)[1:2]
+            remove_other_replay_buffers(checkpoint, keep=previous[0] if previous else None)
         self._last_saved = n
         if self.verbose:
             print(f"checkpoint {checkpoint.model}")

@@ -22,6 +22,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv,
 
 import constrained_envs  # noqa: F401  (registers the env IDs)
 from agents.residual import ResidualSAC, init_residual_policy
+from agents.resume_state import EpisodeReplay
 from agents.sb3_introspection import parameter_names
 
 #: Algorithm name -> SB3 class.
@@ -138,8 +139,9 @@ def make_training_env(
     if vec_env not in VEC_ENVS:
         raise ValueError(f"vec_env must be one of {sorted(VEC_ENVS)}, got {vec_env!r}")
     kwargs = dict(env_kwargs)
+    # EpisodeReplay records each env's episode so a checkpoint can rebuild it (an exact resume)
     venv = make_vec_env(make_env, n_envs=n_envs, seed=seed, env_kwargs={"env_id": env_id, **kwargs},
-                        vec_env_cls=VEC_ENVS[vec_env] if n_envs > 1 else DummyVecEnv)
+                        vec_env_cls=VEC_ENVS[vec_env] if n_envs > 1 else DummyVecEnv, wrapper_class=EpisodeReplay)
     if normalize is None:
         return venv
     nkw = {"gamma": gamma, **normalize}

@@ -23,8 +23,8 @@ norm_reward        whether rewards are normalised (training only)
 :class:`NormalizationStats` holds them frozen (arrays read-only) and normalises
 observations exactly as ``VecNormalize.normalize_obs`` does; :meth:`wrap`
 rebuilds a training ``VecNormalize`` around a VecEnv for resume. The episode
-accumulator ``returns`` is not kept: SB3 resets it when learning resumes (a
-loaded model resets its env). Observations must be arrays (no ``Dict`` spaces).
+accumulator ``returns`` is not kept here: a checkpoint's state file holds it
+(:mod:`agents.resume_state`). Observations must be arrays (no ``Dict`` spaces).
 """
 
 from __future__ import annotations

@@ -43,6 +43,7 @@ from agents.callbacks import (
 )
 from agents.factory import algo_class, make_model, make_training_env
 from agents.normalization import NormalizationStats, load_normalization, save_normalization
+from agents.resume_state import TrainingState
 from agents.run_config import RunConfig
 from agents.run_dir import (
     CHECKPOINT_DIR,
@@ -193,7 +194,9 @@ def _resume(config: RunConfig, run_dir: Path, *, extra_callbacks: tuple[BaseCall
     torch.set_num_threads(config.torch_threads)
     env, eval_env = make_envs(config, wrap_normalize=False)
     try:
-        model, checkpoint, skipped = _load_newest_intact(config, run_dir, env, checkpoints, verbose)
+        model, state, checkpoint, skipped = _load_newest_intact(config, run_dir, env, checkpoints, verbose)
+        if state is not None:
+            state.restore(model)  # the envs replayed to their mid-episode state, the random streams set
     except BaseException:
         env.close()
         eval_env.close()
@@ -205,19 +208,22 @@ def _resume(config: RunConfig, run_dir: Path, *, extra_callbacks: tuple[BaseCall
         append_command(run_dir, command)
     for reason in skipped:
         print(f"skipped damaged checkpoint {reason}", file=sys.stderr)
+    how = "exactly (envs and random streams restored)" if state is not None else \
+        "inexactly (the checkpoint has no env and RNG state: the envs start new episodes)"
     print(f"resuming {run_dir} from {checkpoint.model.relative_to(run_dir)} at {checkpoint.steps} of "
-          f"{config.n_timesteps} steps", file=sys.stderr)
+          f"{config.n_timesteps} steps, {how}", file=sys.stderr)
     return _learn(model, config, run_dir, model.get_env(), eval_env, fresh=False, extra_callbacks=extra_callbacks,
                   progress_bar=progress_bar, resumed_from=checkpoint.model, skipped=tuple(skipped))
 
 
 def _load_newest_intact(config: RunConfig, run_dir: Path, env, checkpoints: list[Checkpoint], verbose: int):
-    """``(model, checkpoint, skipped)``: the newest checkpoint that loads completely, and why newer ones did not."""
+    """``(model, state, checkpoint, skipped)``: the newest checkpoint that loads completely (``state``: its
+    :class:`~agents.resume_state.TrainingState`, ``None`` if it has none), and why newer ones did not."""
     skipped = []
     for checkpoint in checkpoints:
         set_random_seed(config.seed + checkpoint.steps)  # the same state whichever checkpoint is loaded
         try:
-            return _load_checkpoint(config, run_dir, env, checkpoint, verbose), checkpoint, skipped
+            return (*_load_checkpoint(config, run_dir, env, checkpoint, verbose), checkpoint, skipped)
         except _Damaged as exc:
             skipped.append(f"{checkpoint.model.name} ({exc})")
     raise ValueError(f"nothing to resume: no intact checkpoint in {run_dir / CHECKPOINT_DIR}: " + "; ".join(skipped))
@@ -227,7 +233,8 @@ class _Damaged(Exception):
     """A checkpoint file is missing or does not load."""
 
 
-def _load_checkpoint(config: RunConfig, run_dir: Path, env, checkpoint: Checkpoint, verbose: int) -> BaseAlgorithm:
+def _load_checkpoint(config: RunConfig, run_dir: Path, env, checkpoint: Checkpoint,
+                     verbose: int) -> tuple[BaseAlgorithm, TrainingState | None]:
     cls = algo_class(config.algo)
     try:
         with zipfile.ZipFile(checkpoint.model) as z:
@@ -242,19 +249,25 @@ def _load_checkpoint(config: RunConfig, run_dir: Path, env, checkpoint: Checkpoi
             venv = load_normalization(checkpoint.vecnormalize).wrap(env, training=True)
         except ValueError as exc:
             raise _Damaged(f"normaliser: {exc}") from None
+    exact = checkpoint.state.is_file()  # then the envs are replayed: keep the model's last observation
     try:
         model = cls.load(checkpoint.model, env=venv, device="cpu", tensorboard_log=str(run_dir / TENSORBOARD_DIR),
-                         verbose=verbose)
+                         verbose=verbose, force_reset=not exact)
     except Exception as exc:  # SB3 reports a damaged file with many exception types
         raise _Damaged(f"model does not load: {type(exc).__name__}: {exc}") from None
     if getattr(model, "replay_buffer", None) is not None:
         if not checkpoint.replay_buffer.is_file():
-            raise _Damaged(f"{checkpoint.replay_buffer.name} is missing (only the newest checkpoint keeps one)")
+            raise _Damaged(f"{checkpoint.replay_buffer.name} is missing (only the newest two checkpoints keep one)")
         try:
             model.load_replay_buffer(checkpoint.replay_buffer)
         except Exception as exc:  # a truncated pickle: EOFError, UnpicklingError, …
             raise _Damaged(f"replay buffer does not load: {type(exc).__name__}: {exc}") from None
-    return model
+    if not exact:
+        return model, None
+    try:
+        return model, TrainingState.load(checkpoint.state)
+    except ValueError as exc:
+        raise _Damaged(f"state: {exc}") from None
 
 
 def _learn(model: BaseAlgorithm, config: RunConfig, run_dir: Path, env, eval_env, *, fresh: bool,

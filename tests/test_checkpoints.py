@@ -111,7 +111,8 @@ def test_the_old_code_failure_a_truncated_newest_zip_fails_with_every_reason_whe
 def test_sac_killed_while_writing_a_checkpoint_resumes_from_the_last_complete_one(tmp_path, capsys):
     run_dir = _crashed(tmp_path, "residual_sac", "env_kwargs.prior=pd")
     ckpt = run_dir / "checkpoints"
-    assert sorted(p.name for p in ckpt.glob("*replay_buffer*")) == ["rl_model_replay_buffer_200_steps.pkl"]
+    assert sorted(p.name for p in ckpt.glob("*replay_buffer*")) == ["rl_model_replay_buffer_100_steps.pkl",
+                                                                   "rl_model_replay_buffer_200_steps.pkl"]
     # what a kill during the next checkpoint leaves: a buffer renamed in place, a truncated temporary zip
     buffer = (ckpt / "rl_model_replay_buffer_200_steps.pkl").read_bytes()
     (ckpt / "rl_model_replay_buffer_300_steps.pkl").write_bytes(buffer)
@@ -124,13 +125,25 @@ def test_sac_killed_while_writing_a_checkpoint_resumes_from_the_last_complete_on
         "rl_model_replay_buffer_200_steps.pkl"]
 
 
-def test_sac_without_an_intact_newest_checkpoint_names_why(tmp_path, capsys):
+def test_a_torn_newest_sac_checkpoint_resumes_from_the_previous_one(tmp_path, capsys):
+    """The previous checkpoint keeps its replay buffer until a newer one is complete (issue 20 item 5)."""
     run_dir = _crashed(tmp_path, "residual_sac", "env_kwargs.prior=pd")
     _truncate(run_dir / "checkpoints" / "rl_model_replay_buffer_200_steps.pkl")
     rc = _cli(["--algo", "residual_sac", "--env", WALL, "--run-dir", str(run_dir), "--resume", "--no-progress-bar"])
     err = capsys.readouterr().err
-    assert rc == 2 and "replay buffer does not load" in err
-    assert "rl_model_replay_buffer_100_steps.pkl is missing (only the newest checkpoint keeps one)" in err
+    assert rc == 0, err
+    assert "skipped damaged checkpoint rl_model_200_steps.zip (replay buffer does not load" in err
+    assert "from checkpoints/rl_model_100_steps.zip at 100 of 300 steps, exactly" in err
+    assert load_agent(run_dir).policy.num_timesteps == 300
+
+
+def test_sac_without_any_intact_checkpoint_names_why(tmp_path, capsys):
+    run_dir = _crashed(tmp_path, "residual_sac", "env_kwargs.prior=pd")
+    for steps in (100, 200):
+        _truncate(run_dir / "checkpoints" / f"rl_model_replay_buffer_{steps}_steps.pkl")
+    rc = _cli(["--algo", "residual_sac", "--env", WALL, "--run-dir", str(run_dir), "--resume", "--no-progress-bar"])
+    err = capsys.readouterr().err
+    assert rc == 2 and "no intact checkpoint" in err and err.count("replay buffer does not load") == 2
 
 
 def _cli(argv):

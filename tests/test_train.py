@@ -57,11 +57,12 @@ def test_sac_run_directory(tmp_path):
     rc, run_dir = _run(tmp_path, "sac", "--seed", "4")
     assert rc == 0
     for name in ("config.yaml", "command.txt", "model.zip", "summary.yaml", "checkpoints/rl_model_100_steps.zip",
-                 "checkpoints/rl_model_200_steps.zip", "checkpoints/rl_model_replay_buffer_200_steps.pkl"):
+                 "checkpoints/rl_model_200_steps.zip", "checkpoints/rl_model_replay_buffer_200_steps.pkl",
+                 "checkpoints/rl_model_state_100_steps.pkl", "checkpoints/rl_model_state_200_steps.pkl"):
         assert (run_dir / name).is_file(), name
-    # only the newest checkpoint keeps its replay buffer; no temporaries are left
-    buffers = [p.name for p in (run_dir / "checkpoints").glob("*replay_buffer*")]
-    assert buffers == ["rl_model_replay_buffer_200_steps.pkl"]
+    # the newest two checkpoints keep their replay buffers (a torn newest one falls back); no temporaries
+    buffers = sorted(p.name for p in (run_dir / "checkpoints").glob("*replay_buffer*"))
+    assert buffers == ["rl_model_replay_buffer_100_steps.pkl", "rl_model_replay_buffer_200_steps.pkl"]
     assert not list(run_dir.rglob(".*.tmp*"))
     assert not (run_dir / "vecnormalize.npz").exists()  # sac.yaml: normalize false
     assert list((run_dir / "tensorboard").glob("sac_1/events.out.tfevents.*"))

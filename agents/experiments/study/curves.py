@@ -14,11 +14,9 @@ trial's ``step`` (env steps trained). Rows are written by the trial's own
 process, one file per run directory (a shared file system is enough on a
 cluster), so an interrupted trial keeps its curve up to the checkpoint it
 resumes from; points after it come from the resumed training (a key written
-twice is kept once). A resumed trial is not bit for bit the uninterrupted
-one: the checkpoint restores the model, its optimiser, the replay buffer and
-the normalisation statistics, not the training envs' mid-episode state or the
-random streams (measured: a PPO trial resumed at 196,608 of 251,904 steps
-gave other curve points from the next one on).
+twice is kept once). A resumed trial gives the uninterrupted trial's curve
+bit for bit on the same machine: the checkpoint restores the training envs'
+mid-episode state and the random streams too (:mod:`agents.resume_state`).
 """
 
 from __future__ import annotations
