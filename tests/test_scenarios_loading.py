@@ -24,8 +24,9 @@ SUITES = {
     "disturbance": ("disturbance_step", "disturbance_impulse", "disturbance_sinusoid"),
     "payload_jump": ("payload_jump",),
     "stress": ("stress",),
-    "study": ("varied_start", "randomised", "held_out_delay", "held_out_payload_jump", "held_out_friction_0.6",
-              "held_out_push"),
+    "study": ("varied_start", "randomised", "control", "fault_delay_2ms", "fault_force_bias", "fault_payload_jump",
+              "fault_payload_heavy", "fault_friction_0.6", "fault_push", "fault_push_strong", "fault_impulse",
+              "fault_surface_tilt"),
 }
 
 

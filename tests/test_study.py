@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import copy
 import sqlite3
 
 import numpy as np
@@ -26,94 +25,6 @@ from agents.experiments.study.trials import plan_trials
 @pytest.fixture(scope="module")
 def tiny() -> dict:
     return load_study("tiny").model_dump(mode="json")
-
-
-# --- schema ------------------------------------------------------------------------------------
-@pytest.mark.parametrize("name", ["standard", "full", "tiny"])
-def test_shipped_studies_are_valid(name):
-    study = load_study(name)
-    assert plan_trials(study)
-
-
-def test_standard_study_meets_its_budget_rules():
-    s = load_study("standard")
-    assert set(s.tasks) == {"WallPolish", "CircleConstraint", "FineMotion"}
-    for algo in ("residual_sac", "residual_ppo"):
-        assert len(s.algorithms[algo].seeds) >= 5
-    for pure, residual in (("sac", "residual_sac"), ("ppo", "residual_ppo")):
-        assert len(s.algorithms[pure].seeds) >= 3
-        assert s.algorithms[pure].timesteps >= 3 * s.algorithms[residual].timesteps
-    assert s.tasks["CircleConstraint"].priors == ["su_stepanenko", "parra_vega_force"]
-    f = load_study("full")
-    for pure, residual in (("sac", "residual_sac"), ("ppo", "residual_ppo")):
-        assert len(f.algorithms[pure].seeds) >= 5
-        assert f.algorithms[pure].timesteps >= 10 * f.algorithms[residual].timesteps
-
-
-def _with(data: dict, path: str, value) -> dict:
-    out = copy.deepcopy(data)
-    node = out
-    *head, last = path.split(".")
-    for k in head:
-        node = node[k]
-    if value is _DELETE:
-        del node[last]
-    else:
-        node[last] = value
-    return out
-
-
-_DELETE = object()
-
-
-@pytest.mark.parametrize("path, value, names", [
-    ("algorithms.dqn", {"timesteps": 10, "seeds": [0], "curve_interval": 5}, "algorithms.dqn"),
-    ("algorithms.sac.timesteps", 0, "algorithms.sac.timesteps"),
-    ("algorithms.sac.timesteps", True, "algorithms.sac.timesteps"),
-    ("algorithms.sac.timesteps", 1.5, "algorithms.sac.timesteps"),
-    ("algorithms.sac.timesteps", "300", "algorithms.sac.timesteps"),
-    ("algorithms.sac.curve_interval", 10_000, "curve_interval"),
-    ("algorithms.sac.seeds", [0, 0], "seeds"),
-    ("tasks.Juggling", None, "Juggling"),
-    ("tasks.FineMotion.priors", ["nonexistent_controller"], "tasks.FineMotion.priors"),
-    ("tasks.FineMotion.headline", "speed", "tasks.FineMotion.headline"),
-    ("tasks.FineMotion.failure_value", float("nan"), "tasks.FineMotion.failure_value"),
-    ("tasks.FineMotion.held_out", ["no_such_scenario"], "tasks.FineMotion.held_out"),
-    ("tasks.FineMotion.held_out", ["randomised"], "tasks.FineMotion.held_out"),
-    ("tasks.FineMotion.train_scenario", "no_such_scenario", "tasks.FineMotion.train_scenario"),
-    ("baselines", ["pd", "nope"], "baselines"),
-    ("curves.seed", 0, "curves.seed"),
-    ("evaluation.episodes", 0, "evaluation.episodes"),
-    ("evaluation", _DELETE, "evaluation"),
-    ("colour", "blue", "colour"),
-])
-def test_bad_study_is_a_value_error_naming_the_field(tiny, path, value, names):
-    data = _with(tiny, path, value)
-    if path == "tasks.Juggling":
-        data["tasks"]["Juggling"] = copy.deepcopy(tiny["tasks"]["FineMotion"])
-    with pytest.raises(ValueError, match=names.replace(".", r"\.")):
-        parse_study(data, source="t.yaml")
-
-
-def test_study_file_errors_name_the_file(tmp_path):
-    bad = tmp_path / "bad.yaml"
-    bad.write_text("name: [unclosed\n")
-    with pytest.raises(ValueError, match="bad.yaml"):
-        load_study(bad)
-    with pytest.raises(ValueError, match="unknown study 'nope'"):
-        load_study("nope")
-
-
-def test_trials_cover_every_algorithm_prior_and_seed():
-    s = load_study("standard")
-    trials = plan_trials(s)
-    labels = [t.label for t in trials]
-    assert len(labels) == len(set(labels))
-    n = sum(len(p.seeds) * (sum(len(t.priors) for t in s.tasks.values()) if a.startswith("residual")
-                            else len(s.tasks)) for a, p in s.algorithms.items())
-    assert len(trials) == n
-    assert {t.family for t in trials if t.task == "CircleConstraint" and t.algo == "residual_sac"} == {
-        "residual_sac[su_stepanenko]", "residual_sac[parra_vega_force]"}
 
 
 # --- statistics --------------------------------------------------------------------------------

@@ -1,0 +1,64 @@
+# The fair fight (issue 19; results/study/fair/): every method gets the same reward to learn from,
+# the same tuning budget and the same objective, RL trains at the machine's speed, and the verdicts
+# come from paired statistics on shared episodes. Measured cost per stage: results/study/fair/cost.md.
+name: fair
+description: >-
+  Does residual RL on the papers' controllers beat the best tuned analytical controller on WallPolish,
+  CircleConstraint and FineMotion, by how much, with what probability, at what sample and safety cost,
+  and does pure RL, given 10x the samples and the same tuning, ever match them? Every agent family and
+  every controller is tuned with Optuna (24 trials, the same objective on training-distribution episodes
+  disjoint from every evaluation episode); agents train under domain randomisation (`randomised`: varied
+  start, ±25 % mass/inertia error, friction up to 0.3, force noise up to 0.5 N) on the dense reward, and
+  are evaluated on it, on a no-fault control and on held-out faults that each change the prior's error.
+agents:
+  residual_sac: {algo: residual_sac, reward: dense, timesteps: 30000, seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9],
+                 curve_interval: 5000, tuning: own, overrides: []}
+  residual_ppo: {algo: residual_ppo, reward: dense, timesteps: 30720, seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9],
+                 curve_interval: 5120, tuning: own, overrides: []}
+  sac: {algo: sac, reward: dense, timesteps: 300000, seeds: [0, 1, 2, 3, 4], curve_interval: 50000,
+        tuning: own, overrides: []}
+  ppo: {algo: ppo, reward: dense, timesteps: 307200, seeds: [0, 1, 2, 3, 4], curve_interval: 51200,
+        tuning: own, overrides: []}
+  # ablation: the same tuned pure agents on the clipped reward of earlier releases
+  sac_clipped: {algo: sac, reward: clipped, timesteps: 300000, seeds: [0, 1, 2, 3, 4], curve_interval: 50000,
+                tuning: sac, overrides: []}
+  ppo_clipped: {algo: ppo, reward: clipped, timesteps: 307200, seeds: [0, 1, 2, 3, 4], curve_interval: 51200,
+                tuning: ppo, overrides: []}
+tasks:
+  WallPolish:
+    priors: [parra_vega_force]          # the task's paper controller (seed 001)
+    headline: force_err_rms_post
+    failure_value: 200.0                # N: the task's force_limit (a failure scores it, errors are capped at it)
+    train_scenario: randomised
+    in_distribution: [randomised]
+    control: control
+    # each changes parra_vega_force's error against control (20 paired episodes, 1.25 mN there):
+    # 2 ms delay x4200, payload jump x36, push x96, wall tilt x17
+    held_out: [fault_delay_2ms, fault_payload_jump, fault_push, fault_surface_tilt]
+  CircleConstraint:
+    priors: [su_stepanenko, parra_vega_force]   # the paper's controller (seed 003) and the better baseline
+    headline: force_err_rms_post
+    failure_value: 150.0                # N: the task's force_limit
+    train_scenario: randomised
+    in_distribution: [randomised]
+    control: control
+    # su_stepanenko (2.93 N in control): force bias x1.15, payload jump x6.5, friction 0.6 x3.4, strong push
+    # x4.7 (the 2 ms delay changes it by 0.008 %: replaced by the bias)
+    held_out: [fault_force_bias, fault_payload_jump, fault_friction_0.6, fault_push_strong]
+  FineMotion:
+    priors: [parra_vega_fine]           # the task's paper controller (seed 000)
+    headline: task_err_rms_post
+    failure_value: 0.5                  # m: the task's max_tracking_error
+    train_scenario: randomised
+    in_distribution: [randomised]
+    control: control
+    # parra_vega_fine (9.35 mm in control): payload jump x1.35, heavy payload x1.75, strong push x1.14,
+    # impulse x1.15 (the delay, bias, friction, the 5 N m push and encoder noise change nothing; a
+    # mirror tilt of 0.005 rad makes every episode collide)
+    held_out: [fault_payload_jump, fault_payload_heavy, fault_push_strong, fault_impulse]
+baselines: {controllers: all, gain_sets: [paper, default, tuned]}
+tuning: {trials: 24, batch: 4, budget_share: 0.25, episodes: 8, seed: 7000, reports: 2, startup_trials: 6,
+         sampler_seed: 0}
+evaluation: {seeds: [0, 1, 2, 3, 4], episodes: 4}
+curves: {seed: 900, episodes: 10}
+bootstrap_reps: 2000
