@@ -9,15 +9,19 @@ sensor model (:mod:`constrained_envs.physics_loop`) and the observation
 
 from __future__ import annotations
 
+import copy
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from gymnasium import spaces
+from gymnasium import logger, spaces
+from gymnasium.utils import EzPickle
 
 from constrained_envs.controllers import resolve_prior
 from constrained_envs.env_options import (
     DEFAULT_CONTROL_HZ,
+    DEFAULT_RENDER_HEIGHT,
+    DEFAULT_RENDER_WIDTH,
     DEFAULT_SIM_HZ,
     RENDER_MODES,
     RenderModes,
@@ -39,10 +43,13 @@ from constrained_envs.observation import (
     step_info,
 )
 from constrained_envs.physics_loop import PhysicsLoop, StepStats
+from constrained_envs.picture import desired_path, scene_of
 from constrained_envs.reference_window import ReferenceWindow
 from constrained_envs.scenarios import Scenario
 from constrained_envs.scenarios.session import ScenarioSession
 from constrained_envs.sim import ArmSimulation
+from constrained_envs.sim.drawing import Scene, draw_scene
+from constrained_envs.sim.render import gui_unavailable_reason
 from constrained_envs.tasks import RewardInputs, Task, make_task
 from constrained_envs.trace import SENSED_COLUMNS, TRACE_COLUMNS, TRACE_VIEWS, Trace, column_slice
 
@@ -50,7 +57,7 @@ TERMINATIONS = ("collision", "force_limit", "unstable", "workspace")
 _TAU = column_slice(TRACE_COLUMNS, TRACE_VIEWS["tau"])  # the applied torque of a trace row
 
 
-class ConstrainedArmEnv(gym.Env):
+class ConstrainedArmEnv(gym.Env, EzPickle):
     """Planar two-link arm under joint-torque control in constrained motion (PyBullet).
 
     ## Description
@@ -143,7 +150,9 @@ class ConstrainedArmEnv(gym.Env):
     (1000, integer in [100, 100000]), ``control_hz`` (100; must divide
     ``sim_hz``), ``prior`` (controller name or instance), ``residual_scale``
     (fraction of the torque limit in [0, 1], default 0.2 with a prior),
-    ``render_mode`` (``"rgb_array"`` or ``"human"``), ``record_trace`` (a bool:
+    ``render_mode`` (``"rgb_array"``, ``"human"``, or ``"rgb_array_list"``
+    through ``gym.make``), ``render_width`` and ``render_height`` (pixels of an
+    ``rgb_array`` frame, 640 × 480), ``record_trace`` (a bool:
     keep the physics-rate trace in the last ``info["trace"]``), and any task
     field of ``configs/tasks/<task>.yaml`` (``duration``, ``model_error``,
     ``arm``, ``contact``, ``reward``, ``dense_reward``, …). Every argument is validated
@@ -204,6 +213,18 @@ class ConstrainedArmEnv(gym.Env):
     a zero payload mass. A single scenario (or a list of one) behaves exactly as
     a single scenario, with no extra draw.
 
+    Rendering: a frame (:meth:`render_frame`, any size, in any render mode)
+    shows the arm at its true state, the episode's surface, the desired path,
+    the contact point, the sensed force beside the desired one and a caption
+    (time, forces, tool error). One frame per env step, so
+    ``metadata["render_fps"]`` is ``control_hz`` and Gymnasium's
+    ``RecordVideo`` plays in real time. ``"human"`` opens PyBullet's window; on
+    a machine without a display it warns and runs off-screen instead (PyBullet
+    would end the process). Pickling re-creates the env from its constructor
+    arguments (Gymnasium's ``EzPickle``: reset it after unpickling, in any
+    process); ``copy.deepcopy`` gives an env in the same state on its own
+    PyBullet client that steps identically.
+
     ## Version History
     * v0: initial release; ``scenario`` perturbations (the default changes nothing); the
       episode length is the task's duration alone (no registered ``TimeLimit``). Before any
@@ -211,7 +232,8 @@ class ConstrainedArmEnv(gym.Env):
       (the project has not been released, so the IDs stay at v0).
     """
 
-    metadata = {"render_modes": RenderModes(RENDER_MODES), "render_fps": 25}
+    #: ``render_fps`` is the instance's ``control_hz`` (one frame per env step: real time).
+    metadata = {"render_modes": RenderModes(RENDER_MODES), "render_fps": DEFAULT_CONTROL_HZ}
 
     def __init__(
         self,
@@ -222,19 +244,29 @@ class ConstrainedArmEnv(gym.Env):
         prior: str | Controller | None = None,
         residual_scale: float | None = None,
         render_mode: str | None = None,
+        render_width: int = DEFAULT_RENDER_WIDTH,
+        render_height: int = DEFAULT_RENDER_HEIGHT,
         record_trace: bool = False,
         scenario: str | dict | Scenario | list | tuple | None = None,
         **task_overrides: Any,
     ) -> None:
+        EzPickle.__init__(self, task, sim_hz=sim_hz, control_hz=control_hz, prior=prior,
+                          residual_scale=residual_scale, render_mode=render_mode, render_width=render_width,
+                          render_height=render_height, record_trace=record_trace, scenario=scenario,
+                          **task_overrides)
         self.task = task if isinstance(task, Task) else make_task(task, **task_overrides)
         if isinstance(task, Task) and task_overrides:
             raise ValueError(f"task overrides {sorted(task_overrides)} need a task name, not a Task object")
         options = check_options(sim_hz=sim_hz, control_hz=control_hz, residual_scale=residual_scale,
-                                render_mode=render_mode, record_trace=record_trace)
+                                render_mode=render_mode, render_width=render_width, render_height=render_height,
+                                record_trace=record_trace)
         self.sim_hz, self.control_hz = options.sim_hz, options.control_hz
         self.substeps = self.sim_hz // self.control_hz
         self.dt = 1.0 / self.sim_hz
         self.render_mode = options.render_mode
+        self.render_size = (options.render_width, options.render_height)
+        self.metadata = {**type(self).metadata, "render_fps": self.control_hz}
+        gui = self.render_mode == "human" and self._gui_opens()
         self.record_trace = options.record_trace
         self.prior = resolve_prior(prior, self.task.name)
         self.residual_scale = resolved_residual_scale(options.residual_scale, self.prior is not None)
@@ -248,7 +280,7 @@ class ConstrainedArmEnv(gym.Env):
         self._scenarios = ScenarioSession(scenario, self.task, sim_hz=self.sim_hz, dt=self.dt, n_phys=n_phys)
         self.sim = ArmSimulation(self.task.arm, self.task.surface, dt=self.dt,
                                  tool_radius=self.task.config.tool_radius, contact=self._scenarios.contact,
-                                 gui=render_mode == "human", payload_position=self._scenarios.payload_position)
+                                 gui=gui, payload_position=self._scenarios.payload_position)
         self.reference = ReferenceWindow(self.task, n_phys + 1, self.dt)
         self._trace = Trace(n_phys + 1)
         sensed = Trace(n_phys + 1, SENSED_COLUMNS) if self._scenarios.any_in_loop and self.record_trace else None
@@ -268,6 +300,17 @@ class ConstrainedArmEnv(gym.Env):
         self._closed = False
         self._steps, self._return, self._force_error_integral = 0, 0.0, 0.0
         self._done = True  # until reset()
+        self._picture: tuple[np.ndarray, float] | None = None  # desired path and force scale, on first render
+
+    @staticmethod
+    def _gui_opens() -> bool:
+        """Whether PyBullet's GUI can open; without a display ``render_mode="human"`` falls back to an
+        off-screen client (with a warning) instead of letting PyBullet end the process."""
+        reason = gui_unavailable_reason()
+        if reason is not None:
+            logger.warn(f"ConstrainedArmEnv: render_mode='human' needs a display, {reason}: running without "
+                        "the PyBullet window (render() returns None; use render_mode='rgb_array' for frames)")
+        return reason is None
 
     # --- what wrappers and controllers may read ---------------------------------------------
     @property
@@ -357,10 +400,41 @@ class ConstrainedArmEnv(gym.Env):
         return obs, reward, terminated, truncated, info
 
     def render(self):
+        """``rgb_array``: the frame of :meth:`render_frame` at ``render_width × render_height``; ``human``:
+        PyBullet's window draws itself (``None``)."""
         if self.render_mode == "rgb_array":
-            k = min(self._loop.k, self.reference.rows - 1)
-            return self.sim.render(markers={"target": self.reference.at(k).x})
+            return self.render_frame(*self.render_size)
         return None
+
+    def scene(self, title: str | None = None) -> Scene:
+        """What a frame shows now (:mod:`constrained_envs.picture`); ``title`` opens its caption."""
+        loop = self._loop
+        if loop.true_measurement is None:
+            raise RuntimeError("call reset() before rendering")
+        if self._picture is None:
+            self._picture = desired_path(self.task)
+        path, force_scale = self._picture
+        ref = self.reference.at(min(loop.k, self.reference.rows - 1))
+        return scene_of(self.task, self._scenarios.episode.surface, loop.true_measurement, loop.measurement, ref,
+                        path, force_scale, title)
+
+    def render_frame(self, width: int = DEFAULT_RENDER_WIDTH, height: int = DEFAULT_RENDER_HEIGHT,
+                     title: str | None = None) -> np.ndarray:
+        """RGB image (``height``, ``width``, 3) uint8 of the current state, in any render mode: the arm,
+        surface, desired path, contact point, sensed and desired force arrows and a caption
+        (:func:`constrained_envs.sim.drawing.draw_scene`)."""
+        return draw_scene(self.scene(title), width, height)
+
+    def __deepcopy__(self, memo: dict) -> ConstrainedArmEnv:
+        """An env in the same state on a new PyBullet client: the same episode, sensor and scenario
+        state, prior state and random streams, so it steps identically (bit for bit on one machine)."""
+        if self._closed:
+            raise ValueError("cannot copy a closed ConstrainedArmEnv")
+        clone = type(self).__new__(type(self))
+        memo[id(self)] = clone
+        for name, value in self.__dict__.items():
+            setattr(clone, name, copy.deepcopy(value, memo))
+        return clone
 
     def close(self) -> None:
         if not self._closed:

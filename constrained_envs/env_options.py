@@ -2,7 +2,7 @@
 
 :class:`~constrained_envs.env.ConstrainedArmEnv` takes ``sim_hz``,
 ``control_hz``, ``prior``, ``residual_scale``, ``render_mode``,
-``record_trace`` and ``scenario`` besides the task fields (validated by the
+``render_width``, ``render_height``, ``record_trace`` and ``scenario`` besides the task fields (validated by the
 task's schema, :mod:`constrained_envs.tasks.base`). The numbers and flags are
 validated here (:class:`EnvOptions`); ``prior`` by the controller registry and
 ``scenario`` by :mod:`constrained_envs.scenarios`. An episode's tables hold one
@@ -26,30 +26,35 @@ DEFAULT_CONTROL_HZ = 100
 #: Residual authority with a prior (fraction of the torque limit) when none is given.
 DEFAULT_RESIDUAL_SCALE = 0.2
 RENDER_MODES = ("rgb_array", "human")
+#: Default size (pixels) of a rendered frame.
+DEFAULT_RENDER_WIDTH, DEFAULT_RENDER_HEIGHT = 640, 480
 #: Longest episode in physics steps (an hour at 1 kHz; the trace grows to one row of ~100 bytes per step).
 MAX_PHYSICS_STEPS = 3_600_000
 
 
-class RenderModes(tuple):
+class RenderModes(list):
     """The render modes, whose membership test rejects a non-string: ``gym.make`` calls string
     methods on a ``render_mode`` it does not find here, so a ``True`` or a list would otherwise
-    end in gymnasium's ``AttributeError`` instead of the env's ``ValueError`` naming the argument."""
+    end in gymnasium's ``AttributeError`` instead of the env's ``ValueError`` naming the argument.
+    A list, because Gymnasium's ``RenderCollection`` (``render_mode="rgb_array_list"``) appends to it."""
 
     def __contains__(self, mode: object) -> bool:
         if mode is not None and not isinstance(mode, str):
             raise ValueError(f"ConstrainedArmEnv.render_mode must be one of {list(self)} or None, got {mode!r}")
-        return tuple.__contains__(self, mode)
+        return list.__contains__(self, mode)
 
 
 class EnvOptions(StrictModel):
     """``sim_hz`` and ``control_hz`` (Hz, integers; ``control_hz`` divides ``sim_hz``),
     ``residual_scale`` (fraction of the torque limit, ``None`` = none given),
-    ``render_mode`` and ``record_trace``."""
+    ``render_mode``, ``render_width`` and ``render_height`` (pixels of a frame) and ``record_trace``."""
 
     sim_hz: integer(100, 100_000, unit="Hz")
     control_hz: integer(1, 100_000, unit="Hz")
     residual_scale: real(0.0, 1.0, nullable=True)
     render_mode: choice(None, *RENDER_MODES)
+    render_width: integer(16, 8192, unit="px")
+    render_height: integer(16, 8192, unit="px")
     record_trace: Bool
 
     @model_validator(mode="after")
@@ -114,7 +119,8 @@ def episode_steps(duration: float, sim_hz: int, control_hz: int) -> int:
 
 
 #: The env's own keyword arguments (every other ``gym.make`` keyword is a task field).
-ENV_ARGUMENTS = ("sim_hz", "control_hz", "prior", "residual_scale", "render_mode", "record_trace", "scenario")
+ENV_ARGUMENTS = ("sim_hz", "control_hz", "prior", "residual_scale", "render_mode", "render_width", "render_height",
+                 "record_trace", "scenario")
 
 
 def check_env_kwargs(task: str, kwargs: Mapping[str, Any]) -> None:
@@ -139,13 +145,13 @@ def check_env_kwargs(task: str, kwargs: Mapping[str, Any]) -> None:
     given = {k: kwargs[k] if k in kwargs else signature[k].default for k in ENV_ARGUMENTS}
     spec = make_task(task, **{k: v for k, v in kwargs.items() if k not in ENV_ARGUMENTS})
     options = check_options(**{k: given[k] for k in ("sim_hz", "control_hz", "residual_scale", "render_mode",
-                                                      "record_trace")})
+                                                      "render_width", "render_height", "record_trace")})
     prior = resolve_prior(given["prior"], spec.name)
     resolved_residual_scale(options.residual_scale, prior is not None)
     episode_steps(spec.config.duration, options.sim_hz, options.control_hz)
     load_scenarios(given["scenario"])
 
 
-__all__ = ["DEFAULT_CONTROL_HZ", "DEFAULT_RESIDUAL_SCALE", "DEFAULT_SIM_HZ", "ENV_ARGUMENTS", "MAX_PHYSICS_STEPS",
-           "RENDER_MODES", "EnvOptions", "RenderModes", "check_action", "check_env_kwargs", "check_options",
-           "episode_steps", "resolved_residual_scale"]
+__all__ = ["DEFAULT_CONTROL_HZ", "DEFAULT_RENDER_HEIGHT", "DEFAULT_RENDER_WIDTH", "DEFAULT_RESIDUAL_SCALE",
+           "DEFAULT_SIM_HZ", "ENV_ARGUMENTS", "MAX_PHYSICS_STEPS", "RENDER_MODES", "EnvOptions", "RenderModes",
+           "check_action", "check_env_kwargs", "check_options", "episode_steps", "resolved_residual_scale"]

@@ -235,6 +235,10 @@ class Scenario:
             raise ValueError(f"scenario {self.name!r}: give model_error.base as model_error_base, not in params")
         object.__setattr__(self, "params", MappingProxyType(checked))
 
+    def __reduce__(self):
+        # params is a read-only mappingproxy, which pickle and deepcopy cannot copy: rebuild from a dict
+        return type(self), (self.name, self.description, dict(self.params), self.model_error_base)
+
     @classmethod
     def from_dict(cls, name: str, body: Mapping[str, Any], description: str = "") -> Scenario:
         """A scenario from nested sections (``{"sensor": {"force_noise": 0.5}}``); ``include`` must be resolved."""

@@ -200,7 +200,11 @@ class ArmSimulation:
         m_eff = 1.0
         if c.damping is None and c.effective_mass is None:
             m_eff = self.normal_effective_mass(q)
-        d = c.resolved_damping(m_eff)
+        self._apply_damping(c.resolved_damping(m_eff))
+
+    def _apply_damping(self, d: float) -> None:
+        """Give the tool-surface pair the compliant contact's stiffness and damping ``d`` (N s/m)."""
+        c = self.contact
         if d == self._applied_damping:
             return
         self._applied_damping = d
@@ -347,6 +351,33 @@ class ArmSimulation:
         return self._camera.render(width, height, markers)
 
     # --------------------------------------------------------------- lifetime
+    def __deepcopy__(self, memo: dict) -> ArmSimulation:
+        """A new simulation (its own DIRECT client, also when this one has the GUI) in this one's state.
+
+        Built from the same model, surface, contact, tool and payload, with the
+        payload mass and the compliant contact's damping as applied here, the
+        joint state and the last readings: both step identically from here
+        (bit for bit on one machine; ``tests/test_env_copy.py``).
+        """
+        if self.closed:
+            raise ValueError("cannot copy a closed ArmSimulation")
+        clone = ArmSimulation(self.params, self.surface, dt=self.dt, tool_radius=self.tool_radius,
+                              contact=self.contact, tool_mass=self.tool_mass,
+                              payload_position=self.payload_position)
+        memo[id(self)] = clone
+        if self.payload_position is not None:
+            clone.set_payload_mass(self.payload_mass)
+        q1, q2, dq1, dq2 = self._readings[:4]
+        clone.reset((q1, q2), (dq1, dq2))
+        if self._applied_damping is not None:
+            clone._apply_damping(self._applied_damping)
+        clone._readings = self._readings
+        return clone
+
+    def __reduce__(self):
+        raise TypeError("an ArmSimulation holds a PyBullet client and cannot be pickled: pickle the env, "
+                        "which is re-created from its constructor arguments")
+
     @property
     def client_id(self) -> int:
         """The PyBullet physics client id of this simulation."""

@@ -1,8 +1,12 @@
-"""Camera on the motion plane and visual-only markers (``ER_TINY_RENDERER``, works headless)."""
+"""Camera on the motion plane and visual-only markers (``ER_TINY_RENDERER``, works headless), and
+whether PyBullet's GUI can open here (:func:`gui_unavailable_reason`)."""
 
 from __future__ import annotations
 
 import math
+import os
+import socket
+import sys
 
 import numpy as np
 import pybullet
@@ -70,3 +74,34 @@ class PlaneCamera:
         return np.ascontiguousarray(
             np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[:, :, :3]
         )
+
+
+def gui_unavailable_reason() -> str | None:
+    """Why PyBullet's GUI cannot open on this machine, or ``None`` when it can.
+
+    On macOS and Windows the GUI is assumed to open. Elsewhere (X11) the X
+    server that ``DISPLAY`` names must accept a connection: without one
+    ``pybullet.connect(pybullet.GUI)`` ends the whole Python process (or hangs),
+    so callers check first.
+    """
+    if sys.platform in ("darwin", "win32"):
+        return None
+    display = os.environ.get("DISPLAY", "")
+    if not display:
+        return "DISPLAY is not set (no X server)"
+    host, _, screen = display.rpartition(":")
+    try:
+        number = int(screen.split(".")[0])
+    except ValueError:
+        return f"DISPLAY={display!r} is not an X display name"
+    try:
+        if host in ("", "unix"):
+            with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as sock:
+                sock.settimeout(1.0)
+                sock.connect(f"/tmp/.X11-unix/X{number}")
+        else:
+            with socket.create_connection((host, 6000 + number), timeout=1.0):
+                pass
+    except OSError as exc:
+        return f"cannot connect to the X server of DISPLAY={display!r} ({exc})"
+    return None
