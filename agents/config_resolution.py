@@ -21,7 +21,6 @@ deterministic single-episode evaluation (:meth:`RunConfig.eval_env_kwargs`).
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -36,40 +35,11 @@ from agents.factory import (
 )
 from agents.residual import PPO_LOG_STD, SAC_LOG_STD_BIAS
 from agents.run_config import HarnessKeys, RunConfig, env_name
+from agents.run_options import CHECKPOINT_FREQ_CAP, EVAL_FREQ_CAP, RunOptions
 from agents.sb3_introspection import constructor_defaults, library_versions, rollout_size, round_up
 from agents.zoo_config import apply_overrides, default_config_path, read_entry, split_entry
 from constrained_envs.env_options import check_env_kwargs
 from constrained_envs.schema import validate
-
-#: Evaluations and checkpoints happen at least this often (env steps) unless a frequency is given.
-EVAL_FREQ_CAP, CHECKPOINT_FREQ_CAP = 5000, 10000
-
-
-@dataclass(frozen=True)
-class RunOptions:
-    """What a run sets beside its zoo entry; each default below is the harness's only one.
-
-    ``config``: the zoo file (``None``: the packaged ``configs/agents/<algo>.yaml``); ``overrides``:
-    ``key=value`` strings (``--set``); ``n_timesteps``, ``n_envs``: ``None`` takes the entry's;
-    ``eval_freq``, ``checkpoint_freq`` (env steps): ``None`` takes ``min(EVAL_FREQ_CAP, total)`` and
-    ``min(CHECKPOINT_FREQ_CAP, total)``; ``scenario`` (names) sets ``env_kwargs.scenario`` (one name as a
-    string, several as a list), ``eval_scenario`` the config's ``eval_scenario``; giving one and the
-    entry's own value is a ``ValueError``. ``torch_threads``: ``torch.set_num_threads`` (SPEC §7: one
-    process per core); ``vec_env``: the VecEnv class for ``n_envs > 1``.
-    """
-
-    config: str | Path | None = None
-    overrides: Sequence[str] = ()
-    seed: int = 0
-    n_timesteps: int | None = None
-    n_envs: int | None = None
-    eval_freq: int | None = None
-    n_eval_episodes: int = 1
-    checkpoint_freq: int | None = None
-    torch_threads: int = 1
-    vec_env: str = "dummy"
-    scenario: Sequence[str] | None = None
-    eval_scenario: Sequence[str] | None = None
 
 
 def check_scenario_value(what: str, value: Any) -> None:

@@ -28,6 +28,7 @@ from constrained_envs.config_files import packaged_path, read_mapping
 from constrained_envs.interfaces import ControllerContext, Measurement, Reference
 from constrained_envs.model.params import THETA_NAMES
 from constrained_envs.schema import StrictModel, validate
+from constrained_envs.tasks import TASK_NAMES
 
 #: Keys of the parameter estimates θ̂ in every controller's :meth:`~BaseController.signals`.
 THETA_HAT_KEYS = tuple(f"{name}_hat" for name in THETA_NAMES)
@@ -91,7 +92,11 @@ def load_gains(name: str, task: str | None, gain_set: str | None = None) -> dict
 def make_controller(
     name: str, task: str | None = None, gain_set: str | None = None, **overrides: Any
 ) -> BaseController:
-    """Build controller ``name`` with the gains of ``task`` from its YAML file, then overrides."""
+    """Build controller ``name`` with the gains of ``task`` from its YAML file, then overrides.
+
+    An unknown ``task`` is a ``ValueError`` naming the known ones (``None``: the file's ``default`` entry)."""
+    if task is not None and task not in TASK_NAMES:
+        raise ValueError(f"unknown task {task!r}; known: {list(TASK_NAMES)}")
     cls = controller_class(name)
     gains = load_gains(name, task, gain_set)
     gains.update(overrides)

@@ -58,7 +58,8 @@ def test_evaluate_runs_from_another_directory_and_writes_under_it(tmp_path):
     proc = _run("constrained-evaluate", "--policies", "pd", "--tasks", "PayloadTracking", "--no-progress",
                 "--no-plots", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
-    assert (tmp_path / "results" / "eval" / "episodes.csv").read_text().count("\n") == 2  # header + 1 episode
+    assert (tmp_path / "runs" / "eval" / "episodes.csv").read_text().count("\n") == 2  # header + 1 episode
+    assert not (tmp_path / "results").exists()  # the default output is under runs/, never results/
 
 
 def _run_dir_with_config(tmp_path: Path, text: str) -> Path:
@@ -78,11 +79,13 @@ def _run_dir_with_config(tmp_path: Path, text: str) -> Path:
     ("YAML python tag", "constrained-evaluate", ["--policies", "RUN", "--tasks", "WallPolish"],
      "could not determine a constructor for the tag"),
     ("unknown scenario", "constrained-compare", ["--scenario", "windy", "--skip-training"], "unknown scenario"),
-    ("bad workers", "constrained-compare", ["--workers", "0", "--skip-training"], "--workers must be >= 1"),
-    ("bad workers", "constrained-reproduce", ["--workers", "0"], "--workers must be >= 1"),
+    ("bad workers", "constrained-compare", ["--workers", "0", "--skip-training"],
+     "argument --workers: must be an integer >= 1, got 0"),
+    ("bad workers", "constrained-reproduce", ["--workers", "0"], "argument --workers: must be an integer >= 1, got 0"),
     ("CSV path is a directory", "constrained-bench", ["--quick", "--out", "OUT"], "is a directory"),
     ("unknown study", "constrained-study", ["no_such_study"], "unknown study 'no_such_study'"),
-    ("bad study CPUs", "constrained-study", ["tiny", "--num-cpus", "0"], "--num-cpus must be >= 1"),
+    ("bad study CPUs", "constrained-study", ["tiny", "--num-cpus", "0"],
+     "argument --num-cpus: must be an integer >= 1"),
 ])
 def test_bad_input_exits_2_with_one_error_line(case, name, args, match, tmp_path):
     marker = tmp_path / "pwned"

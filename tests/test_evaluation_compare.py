@@ -8,27 +8,28 @@ import sys
 from pathlib import Path
 
 from agents.cli import compare
+from agents.experiments.compare import plan, training, verdicts
 from agents.results import CSV_COLUMNS
 
 
 # --- constrained-compare (planning only: the sweep itself is the main job) -----------------------------------------
 def test_compare_plans_every_baseline_and_resumes_training(tmp_path):
-    budget = compare.BUDGETS["smoke"]
-    jobs, _ = compare.baseline_jobs(budget, tmp_path)
+    budget = plan.BUDGETS["smoke"]
+    jobs, _ = plan.baseline_jobs(budget, tmp_path)
     from baselines import controller_names
 
     labels = {j.spec.label for j in jobs}
     assert set(controller_names()) <= labels
     assert all(label.split("@")[0] in controller_names() for label in labels)
-    algo, task, seed, run_dir = compare.training_runs(budget, tmp_path)[0]
-    cmd = compare.train_command(algo, task, seed, run_dir, 100)
+    algo, task, seed, run_dir = plan.training_runs(budget, tmp_path)[0]
+    cmd = training.train_command(algo, task, seed, run_dir, 100)
     assert cmd[:3] == [sys.executable, "-m", "agents.cli.train"]  # the installed package, not a repository path
     assert "--timesteps" in cmd and "--resume" not in cmd
     (run_dir / "checkpoints").mkdir(parents=True)
     (run_dir / "checkpoints" / "rl_model_50_steps.zip").write_bytes(b"")
-    assert "--resume" in compare.train_command(algo, task, seed, run_dir, 100)
+    assert "--resume" in training.train_command(algo, task, seed, run_dir, 100)
     (run_dir / "model.zip").write_bytes(b"")
-    assert compare.train_command(algo, task, seed, run_dir, 100) is None
+    assert training.train_command(algo, task, seed, run_dir, 100) is None
 
 
 def _write_run_config(run_dir: Path, algo: str, task: str) -> None:
@@ -43,8 +44,8 @@ def _write_run_config(run_dir: Path, algo: str, task: str) -> None:
 def test_compare_agent_verdicts_against_prior_and_best_baseline(tmp_path):
     import pandas as pd
 
-    budget = compare.BUDGETS["smoke"]
-    runs = [r for r in compare.training_runs(budget, tmp_path) if r[0] == "residual_sac" and r[1] == "WallPolish"]
+    budget = plan.BUDGETS["smoke"]
+    runs = [r for r in plan.training_runs(budget, tmp_path) if r[0] == "residual_sac" and r[1] == "WallPolish"]
     algo, task, _, run_dir = runs[0]
     run_dir.mkdir(parents=True)
     _write_run_config(run_dir, algo, task)
@@ -59,13 +60,13 @@ def test_compare_agent_verdicts_against_prior_and_best_baseline(tmp_path):
                         "task_err_rms_post": e, "force_err_rms": f, "force_err_rms_post": fp,
                         "termination": "time_limit"} for p, k, e, f, fp in rows])
     df.reindex(columns=list(CSV_COLUMNS)).to_csv(tmp_path / "episodes.csv", index=False)
-    (line,) = compare.agent_verdicts(tmp_path, budget, "nominal")
+    (line,) = verdicts.agent_verdicts(tmp_path, budget, "nominal")
     assert line.startswith(f"`{label}` on WallPolish")
     assert "prior `parra_vega_force` 1, -50%" in line  # force_err_rms: 0.5 vs the prior's 1.0
     assert "fails within the budget (force_err_rms_post" in line  # 0.004 N > 0.002 N of the best baseline
     df.loc[df["policy"] == label, "force_err_rms_post"] = 0.001
     df.reindex(columns=list(CSV_COLUMNS)).to_csv(tmp_path / "episodes.csv", index=False)
-    (line,) = compare.agent_verdicts(tmp_path, budget, "nominal")
+    (line,) = verdicts.agent_verdicts(tmp_path, budget, "nominal")
     assert "matches or beats the best baseline on force_err_rms_post" in line
 
 
@@ -73,11 +74,11 @@ def test_compare_agent_without_the_primary_error_fails_without_crashing(tmp_path
     """An agent whose episodes all end before the post-transient window has no primary error: it fails."""
     import pandas as pd
 
-    budget = compare.BUDGETS["smoke"]
+    budget = plan.BUDGETS["smoke"]
     nan = float("nan")
     rows = []  # policy, kind, task, task err post (m), force err, force err post (N), termination
     for task, force in (("WallPolish", 1.0), ("FineMotion", nan)):
-        algo, _, _, run_dir = next(r for r in compare.training_runs(budget, tmp_path) if r[:2] == ("sac", task))
+        algo, _, _, run_dir = next(r for r in plan.training_runs(budget, tmp_path) if r[:2] == ("sac", task))
         run_dir.mkdir(parents=True)
         _write_run_config(run_dir, algo, task)
         rows += [("pd", "baseline", task, 0.001, force, force, "time_limit"),
@@ -86,7 +87,7 @@ def test_compare_agent_without_the_primary_error_fails_without_crashing(tmp_path
                    "task_err_rms_post": e, "force_err_rms": f, "force_err_rms_post": fp, "termination": end}
                   for p, k, t, e, f, fp, end in rows]).reindex(columns=list(CSV_COLUMNS)).to_csv(
         tmp_path / "episodes.csv", index=False)
-    wall, fine = compare.agent_verdicts(tmp_path, budget, "nominal")
+    wall, fine = verdicts.agent_verdicts(tmp_path, budget, "nominal")
     assert "force_err_rms 20 N (best baseline `pd` 1)" in wall  # shown, but not the primary error
     assert wall.endswith("terminations collision: 1; fails within the budget (no force_err_rms_post: every episode "
                          "ended before the post-transient window)")

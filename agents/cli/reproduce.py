@@ -1,4 +1,4 @@
-"""Reproduce the papers' experiments (SPEC §4) in the ideal simulation (RK4 and Euler) and PyBullet.
+"""Reproduce the papers' experiments in the ideal simulation (RK4 and Euler) and PyBullet.
 
     constrained-reproduce [--out DIR] [--only NAME ...] [--workers 2] [--update-committed]
 
@@ -18,10 +18,7 @@ import argparse
 import time
 from pathlib import Path
 
-from agents.cli.errors import exits_on_bad_input
-from agents.experiments.committed_check import report_reproduction, update_committed
-from agents.experiments.reproduction.runner import reproduce
-from agents.experiments.reproduction.runs import experiment_runs
+from agents.cli.errors import Parser, at_least, check_not_committed, exits_on_bad_input
 
 #: The committed reproduction (relative to the current directory) and its report files (traces are not committed).
 COMMITTED = Path("results") / "reproduce"
@@ -30,22 +27,27 @@ REPORT_FILES = ("REPORT.md", "metrics.csv", "*.png")
 
 @exits_on_bad_input
 def main(argv: list[str] | None = None) -> int:
+    from agents.experiments.reproduction.runs import experiment_runs
+
     names = list(experiment_runs())
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = Parser(prog="constrained-reproduce", description=__doc__,
+                formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", type=Path, help="output directory (default: a fresh runs/reproduce/<UTC time>)")
     ap.add_argument("--committed", type=Path, default=COMMITTED,
                     help=f"committed results to check against and to update (default {COMMITTED})")
     ap.add_argument("--update-committed", action="store_true", help="copy the report files over --committed")
     ap.add_argument("--only", nargs="+", choices=sorted(names), metavar="NAME",
                     help=f"experiments (default: all): {', '.join(names)}")
-    ap.add_argument("--workers", type=int, default=2, help="worker processes (default: 2)")
+    ap.add_argument("--workers", type=at_least(1), default=2, help="worker processes (default: 2)")
     args = ap.parse_args(argv)
-    if args.workers < 1:
-        raise ValueError(f"--workers must be >= 1, got {args.workers}")
+    from agents.experiments.committed_check import report_reproduction, update_committed
+    from agents.experiments.reproduction.runner import reproduce
+
     out = args.out if args.out is not None else Path("runs") / "reproduce" / time.strftime("%Y%m%d-%H%M%S",
                                                                                              time.gmtime())
     if out.resolve() == args.committed.resolve():
         raise ValueError(f"--out {out} is the committed folder: work elsewhere and use --update-committed")
+    check_not_committed(out, "--out")
     if out.exists() and not out.is_dir():
         raise ValueError(f"--out {out} exists and is not a directory")
     out.mkdir(parents=True, exist_ok=True)

@@ -27,7 +27,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from agents.cli.errors import exits_on_bad_input
+from agents.cli.errors import Parser, at_least, check_not_committed, exits_on_bad_input
 
 #: The report files of a study folder (what is committed besides the rows' own files).
 REPORT_FILES = ("summary.md", "cost.md", "study.yaml", "episodes.csv", "curves.csv", "trials.csv", "sessions.csv",
@@ -38,8 +38,8 @@ TIMING_COLUMNS = ("wall_clock_s", "cpu_s")
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="constrained-study", description=__doc__.split("\n\n")[0],
-                                formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
+    p = Parser(prog="constrained-study", description=__doc__.split("\n\n")[0],
+               formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__)
     p.add_argument("study", help="a study name of configs/studies/ (fair, tiny) or a YAML path")
     p.add_argument("--out", type=Path, help="working folder (default runs/study/<study name>)")
     p.add_argument("--committed", type=Path, help="committed study folder to check against and to update "
@@ -47,7 +47,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--update-committed", action="store_true",
                    help="keep the rows in --committed (continue the committed study there)")
     p.add_argument("--address", help="address of an existing Ray cluster (default: an embedded local Ray)")
-    p.add_argument("--num-cpus", type=int, help="CPUs of the embedded local Ray (default: all cores)")
+    p.add_argument("--num-cpus", type=at_least(1), help="CPUs of the embedded local Ray (default: all cores)")
     p.add_argument("--no-progress", action="store_true", help="no live display")
     p.add_argument("--report-only", action="store_true", help="only re-make the report from the stored rows")
     return p
@@ -56,8 +56,6 @@ def build_parser() -> argparse.ArgumentParser:
 @exits_on_bad_input
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    if args.num_cpus is not None and args.num_cpus < 1:
-        raise ValueError(f"--num-cpus must be >= 1, got {args.num_cpus}")
     from agents.experiments.study.config import load_study
     from agents.experiments.study.stores import StudyFolders
 
@@ -67,6 +65,7 @@ def main(argv: list[str] | None = None) -> int:
     if out == committed:
         raise ValueError(f"--out {out} is the committed folder: run directories do not belong there; use "
                          "--update-committed to keep the rows there")
+    check_not_committed(out, "--out")  # run directories never go into results/ or docs/
     folders = StudyFolders(rows=committed if args.update_committed else out, work=out)
     failed = 0
     if not args.report_only:

@@ -32,12 +32,14 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import Any
 
-from agents.cli.errors import EXIT_BAD_INPUT, exits_on_bad_input, one_line
-from agents.config_resolution import CHECKPOINT_FREQ_CAP, EVAL_FREQ_CAP, RunOptions, resolve_config
-from agents.factory import ALGOS, algo_class
-from agents.run_dir import MODEL_FILE, default_run_dir, load_config
-from agents.training import TrainingFailed, TrainResult, train
+from agents.cli.errors import EXIT_BAD_INPUT, Parser, at_least, check_not_committed, exits_on_bad_input, one_line
+from agents.run_options import CHECKPOINT_FREQ_CAP, EVAL_FREQ_CAP, RunOptions
+
+#: The algorithms of :data:`agents.factory.ALGOS` (named here so that ``--help`` imports no torch;
+#: tests/test_train.py checks that they agree).
+ALGO_NAMES = ("sac", "ppo", "residual_sac", "residual_ppo")
 
 #: The run options' defaults (shown in --help; an option not given keeps its default).
 DEFAULTS = RunOptions()
@@ -49,12 +51,13 @@ OPTION_FIELDS = {"config": "config", "overrides": "overrides", "seed": "seed", "
 
 
 def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
-    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawTextHelpFormatter)
-    p.add_argument("--algo", required=True, help=f"one of {sorted(ALGOS)}")
+    p = Parser(prog="constrained-train", description=__doc__.split("\n\n")[0],
+               formatter_class=argparse.RawTextHelpFormatter)
+    p.add_argument("--algo", required=True, help=f"one of {sorted(ALGO_NAMES)}")
     p.add_argument("--env", required=True, help="env ID, e.g. constrained_envs/WallPolish-v0")
     p.add_argument("--config", help="zoo-format hyperparameter YAML (default configs/agents/<algo>.yaml)")
-    p.add_argument("--timesteps", type=int, help="total env steps (overrides n_timesteps)")
-    p.add_argument("--seed", type=int, help=f"random seed (default {DEFAULTS.seed})")
+    p.add_argument("--timesteps", type=at_least(1), help="total env steps (overrides n_timesteps)")
+    p.add_argument("--seed", type=at_least(0), help=f"random seed (default {DEFAULTS.seed})")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override a config key; YAML value, dotted keys nest (repeatable):\n"
                         "  --set policy_kwargs.net_arch=[64,64] --set env_kwargs.residual_scale=0.1")
@@ -63,21 +66,24 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
                         "(sets env_kwargs.scenario; a suite expands to its members)")
     p.add_argument("--eval-scenario", nargs="+", metavar="NAME",
                    help="scenario(s) of the training evaluation env (default: nominal)")
-    p.add_argument("--run-dir", type=Path, help="run directory (default runs/<algo>/<EnvName>_<seed>)")
+    p.add_argument("--run-dir", type=Path, help="run directory (default runs/<algo>/<EnvName>_<seed>, relative to\n"
+                                                "the current directory)")
     p.add_argument("--runs-root", type=Path, default=Path("runs"), help="root of the default run directory")
     p.add_argument("--resume", action="store_true", help="continue from the newest intact checkpoint to the same total")
     p.add_argument("--overwrite", action="store_true", help="delete an existing run directory first")
-    p.add_argument("--n-envs", type=int, help="parallel envs (overrides n_envs)")
+    p.add_argument("--n-envs", type=at_least(1), help="parallel envs (overrides n_envs)")
     p.add_argument("--vec-env", choices=("dummy", "subproc"),
                    help=f"VecEnv class for n_envs > 1 (default {DEFAULTS.vec_env})")
-    p.add_argument("--eval-freq", type=int, help=f"evaluate every N env steps (default min({EVAL_FREQ_CAP}, total))")
-    p.add_argument("--eval-episodes", type=int, help=f"episodes per evaluation (default {DEFAULTS.n_eval_episodes}: "
-                                                     "env and deterministic policy are deterministic)")
-    p.add_argument("--checkpoint-freq", type=int,
+    p.add_argument("--eval-freq", type=at_least(1),
+                   help=f"evaluate every N env steps (default min({EVAL_FREQ_CAP}, total))")
+    p.add_argument("--eval-episodes", type=at_least(1),
+                   help=f"episodes per evaluation (default {DEFAULTS.n_eval_episodes}: env and deterministic policy "
+                        "are deterministic)")
+    p.add_argument("--checkpoint-freq", type=at_least(1),
                    help=f"checkpoint every N env steps (default min({CHECKPOINT_FREQ_CAP}, total))")
-    p.add_argument("--torch-threads", type=int,
-                   help=f"torch.set_num_threads (default {DEFAULTS.torch_threads}, SPEC §7)")
-    p.add_argument("--verbose", type=int, default=0, help="SB3 verbosity (1 prints the training tables)")
+    p.add_argument("--torch-threads", type=at_least(1),
+                   help=f"torch.set_num_threads (default {DEFAULTS.torch_threads}: one process per core)")
+    p.add_argument("--verbose", type=at_least(0), default=0, help="SB3 verbosity (1 prints the training tables)")
     p.add_argument("--no-progress-bar", action="store_true", help="disable the tqdm/rich progress bar")
     return p.parse_args(argv)
 
@@ -85,6 +91,12 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
 @exits_on_bad_input
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
+    for flag, path in (("--run-dir", args.run_dir), ("--runs-root", args.runs_root)):
+        if path is not None:
+            check_not_committed(path, flag)
+    from agents.run_dir import MODEL_FILE
+    from agents.training import TrainingFailed
+
     command = [sys.executable, *sys.argv] if argv is None else ["scripts/train.py", *argv]
     try:
         result = _resume(args, command) if args.resume else _train_new(args, command)
@@ -103,7 +115,11 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-def _train_new(args: argparse.Namespace, command: list[str]) -> TrainResult:
+def _train_new(args: argparse.Namespace, command: list[str]) -> Any:
+    from agents.config_resolution import resolve_config
+    from agents.run_dir import default_run_dir
+    from agents.training import train
+
     given = {field: getattr(args, dest) for dest, field in OPTION_FIELDS.items() if getattr(args, dest) is not None}
     config = resolve_config(args.algo, args.env, RunOptions(**given))
     run_dir = args.run_dir or default_run_dir(config.algo, config.env_id, config.seed, args.runs_root)
@@ -111,7 +127,11 @@ def _train_new(args: argparse.Namespace, command: list[str]) -> TrainResult:
                  progress_bar=not args.no_progress_bar)
 
 
-def _resume(args: argparse.Namespace, command: list[str]) -> TrainResult:
+def _resume(args: argparse.Namespace, command: list[str]) -> Any:
+    from agents.factory import algo_class
+    from agents.run_dir import default_run_dir, load_config
+    from agents.training import train
+
     if args.overrides or args.config or args.timesteps is not None or args.n_envs is not None or args.overwrite \
             or args.scenario or args.eval_scenario:
         raise ValueError("--resume uses the run's config.yaml: --config, --set, --timesteps, --n-envs, --scenario, "

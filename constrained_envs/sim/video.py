@@ -20,6 +20,7 @@ with the base install.
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -131,7 +132,8 @@ class _Run:
 
 def write_video(frames: Iterable[np.ndarray], path: str | Path, fps: float = DEFAULT_FPS) -> Path:
     """Write RGB frames (uint8, all of one size; any iterable, streamed into an MP4) to ``path``
-    (``.mp4`` or ``.gif``) at ``fps``; the directory is created. Returns the path."""
+    (``.mp4`` or ``.gif``) at ``fps``; the directory is created. The file appears whole or not at all
+    (written beside it, then renamed). Returns the path."""
     path = check_video_path(path)
     if not (math.isfinite(fps) and fps > 0):
         raise ValueError(f"fps must be a finite number > 0, got {fps}")
@@ -141,13 +143,23 @@ def write_video(frames: Iterable[np.ndarray], path: str | Path, fps: float = DEF
         raise ModuleNotFoundError("writing videos needs imageio and imageio-ffmpeg: "
                                   'pip install "constrained-envs[video]"', name=exc.name) from exc
     path.parent.mkdir(parents=True, exist_ok=True)
+    partial = path.with_name(f".{path.stem}.{os.getpid()}.partial{path.suffix}")  # ffmpeg reads the suffix
+    try:
+        count = _write_frames(imageio, frames, partial, fps)
+        if not count:
+            raise ValueError("no frames to write")
+        os.replace(partial, path)
+    finally:
+        partial.unlink(missing_ok=True)
+    return path
+
+
+def _write_frames(imageio: Any, frames: Iterable[np.ndarray], path: Path, fps: float) -> int:
     if path.suffix.lower() == ".gif":
         frames = list(frames)
-        if not frames:
-            raise ValueError("no frames to write")
-        # Pillow takes frame durations in ms (GIF stores 10 ms units); loop=0 loops forever
-        imageio.mimsave(path, frames, format="GIF", duration=1000.0 / fps, loop=0)
-        return path
+        if frames:  # Pillow takes frame durations in ms (GIF stores 10 ms units); loop=0 loops forever
+            imageio.mimsave(path, frames, format="GIF", duration=1000.0 / fps, loop=0)
+        return len(frames)
     count = 0
     with imageio.get_writer(path, format="FFMPEG", mode="I", fps=fps, codec="libx264", pixelformat="yuv420p",
                             macro_block_size=1, ffmpeg_log_level="error") as writer:
@@ -157,10 +169,7 @@ def write_video(frames: Iterable[np.ndarray], path: str | Path, fps: float = DEF
                 frame = np.pad(frame, ((0, h % 2), (0, w % 2), (0, 0)), mode="edge")
             writer.append_data(frame)
             count += 1
-    if not count:
-        path.unlink(missing_ok=True)
-        raise ValueError("no frames to write")
-    return path
+    return count
 
 
 __all__ = ["DEFAULT_FPS", "VIDEO_SUFFIXES", "Player", "VideoReport", "check_video_path", "frame_steps",

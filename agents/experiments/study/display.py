@@ -6,8 +6,11 @@ is the remaining env steps of every unfinished trial at its algorithm's
 measured seconds per env step (from this session's running and finished
 trials; an algorithm not yet measured counts at the slowest measured rate, and
 the status line names it, since that ETA is then an overestimate), divided by
-the CPUs. Rendered with ``rich`` (a live table on a terminal, one
-line per change otherwise); ``enabled=False`` prints nothing.
+the CPUs; a running trial's own ETA is its remaining env steps at its own
+measured rate. Rendered with ``rich`` (a live table on a terminal, one
+line per change otherwise); ``enabled=False`` prints nothing. The board is a
+Ray actor handle or any object with ``snapshot()`` (the main job polls its
+training subprocesses' progress files: :mod:`agents.experiments.compare.training`).
 """
 
 from __future__ import annotations
@@ -112,6 +115,29 @@ class Display:
                 unmeasured.add(t.algo)
         return remaining / self.cpus, sorted(unmeasured)
 
+    def trial_eta(self, label: str, running: dict[str, dict[str, float]]) -> float | None:
+        """Seconds until running trial ``label`` is trained, at its own rate this session (``None``
+        before it has reported a step)."""
+        s = running.get(label, {})
+        trained = s.get("steps", 0.0) - s.get("start_steps", 0.0)
+        if trained <= 0 or label not in self.trials:
+            return None
+        rate = (s["t"] - s["t0"]) / trained
+        return max(self.trials[label].timesteps - s["steps"], 0.0) * rate
+
+    def run_progress(self, label: str, running: dict[str, dict[str, float]]) -> None:
+        """A running trial reported steps: without a live table, one line with its ETA and the total."""
+        if not self.enabled or self._live is not None or label not in self.trials:
+            return
+        own, (total, _) = self.trial_eta(label, running), self.eta(running)
+        steps = int(running.get(label, {}).get("steps", 0))
+        text = f"  {label}: {steps}/{self.trials[label].timesteps} env steps"
+        if own is not None:
+            text += f", ETA {own / 60:.1f} min"
+        if total is not None:
+            text += f"; all trials ETA ≈ {total / 60:.0f} min"
+        self._console.print(text)
+
     def _unfinished(self) -> dict[str, Trial]:
         return {k: t for k, t in self.trials.items() if k not in self.done and k not in self.failed}
 
@@ -129,6 +155,8 @@ class Display:
     def _snapshot(self) -> dict[str, dict[str, float]]:
         if self.board is None:
             return {}
+        if not hasattr(self.board.snapshot, "remote"):  # a plain board in this process
+            return self.board.snapshot()
         import ray
 
         return ray.get(self.board.snapshot.remote())
@@ -151,9 +179,12 @@ class Display:
         table.add_column("status")
         table.add_column("trial")
         table.add_column("steps", justify="right")
+        table.add_column("ETA", justify="right")
         for label, s in sorted(running.items()):
             if label not in self.done and label not in self.failed and label in self.trials:
-                table.add_row("running", label, f"{int(s.get('steps', 0))}/{self.trials[label].timesteps}")
+                eta = self.trial_eta(label, running)
+                table.add_row("running", label, f"{int(s.get('steps', 0))}/{self.trials[label].timesteps}",
+                              "n/a" if eta is None else f"{eta / 60:.1f} min")
         table.caption = self.status_line(running)
         return table
 
