@@ -35,8 +35,8 @@ def test_a_plain_board_drives_the_display_with_each_runs_and_the_total_eta(tmp_p
     times = iter([0.0, 10.0])
     monkeypatch.setattr(training.time, "time", lambda: next(times))
     board = training.RunBoard()
-    sac = Trial("sac", "WallPolish", None, 0, 1000, 0)
-    ppo = Trial("ppo", "WallPolish", None, 0, 4000, 0)
+    sac = Trial(family="sac", algo="sac", task="WallPolish", prior=None, seed=0, timesteps=1000, curve_interval=0)
+    ppo = Trial(family="ppo", algo="ppo", task="WallPolish", prior=None, seed=0, timesteps=4000, curve_interval=0)
     board.started(sac.label, tmp_path)  # t0 = 0, no steps yet
     display = Display([sac, ppo], enabled=True, board=board, cpus=2)
     _report(tmp_path, [250])

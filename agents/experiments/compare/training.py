@@ -98,7 +98,8 @@ class RunBoard:
 def _trials(budget: Budget, out: Path) -> list:
     from agents.experiments.study.trials import Trial
 
-    return [(Trial(algo, task, None, seed, budget.timesteps[algo], 0), run_dir)
+    return [(Trial(family=algo, algo=algo, task=task, prior=None, seed=seed, timesteps=budget.timesteps[algo],
+                   curve_interval=0), run_dir)
             for algo, task, seed, run_dir in training_runs(budget, out)]
 
 
