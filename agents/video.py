@@ -97,4 +97,23 @@ def record_videos(specs: Sequence[PolicySpec], task: str, seed: int, episode: in
     return reports
 
 
-__all__ = ["players_for", "record_videos", "video_name"]
+#: The controller each task's picture shows: the paper's controller of the task.
+TASK_PRIORS = {"WallPolish": "parra_vega_force", "CircleConstraint": "su_stepanenko", "FineMotion": "parra_vega_fine",
+               "FreeMotion": "parra_vega_free", "PayloadTracking": "slotine_li"}
+
+
+def task_gifs(out_dir: str | Path, *, fps: float = 10.0, width: int = 320, height: int = 240) -> list[VideoReport]:
+    """One looping GIF per task (``<Task>.gif``): its prior on the nominal task, episode 0 of seed 0 (the
+    pictures of the documentation site and the README)."""
+    from agents.specs import parse_policy, task_names
+
+    reports = []
+    for task in task_names():
+        with ExitStack() as stack:
+            (player,) = players_for([parse_policy(TASK_PRIORS[task])], task, "nominal", stack)
+            reports.append(record_episodes([player], Path(out_dir) / f"{task}.gif", seed=episode_seed(0, 0),
+                                           fps=fps, width=width, height=height))
+    return reports
+
+
+__all__ = ["TASK_PRIORS", "players_for", "record_videos", "task_gifs", "video_name"]
