@@ -45,7 +45,8 @@ def ray_head():
     """A Ray head on free ports (its own temp dir), started with --block; yields its GCS address."""
     port = _free_port()
     temp = tempfile.mkdtemp(prefix="rayt", dir="/tmp")  # short: Ray's socket paths must fit 107 bytes
-    cmd = [str(BIN / "ray"), "start", "--head", f"--port={port}", "--num-cpus=2", "--include-dashboard=false",
+    cmd = [str(BIN / "ray"), "start", "--head", "--node-ip-address=127.0.0.1", f"--port={port}", "--num-cpus=2",
+           "--include-dashboard=false",
            f"--ray-client-server-port={_free_port()}", f"--temp-dir={temp}", "--block", "--disable-usage-stats"]
     head = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     address = f"127.0.0.1:{port}"
@@ -79,6 +80,7 @@ def test_the_tiny_study_runs_through_address_with_a_relative_out(ray_head, tmp_p
     env = {**os.environ, "RAY_ADDRESS": ""}
     proc = subprocess.run([str(BIN / "constrained-study"), "tiny", "--address", ray_head, "--no-progress"],
                           cwd=cwd, capture_output=True, text=True, timeout=1500, env=env)
+    assert "trial(s) trained, 0 failed" in proc.stdout, proc.stdout[-2000:] + proc.stderr[-4000:]
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-4000:]
     out = cwd / "runs" / "study" / "tiny"
     assert (out / "summary.md").is_file() and (out / "episodes.csv").is_file()
