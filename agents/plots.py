@@ -17,7 +17,9 @@
   policy's nominal value (grey: not run or no nominal value), annotated with
   the mean.
 
-A policy keeps its colour in every figure.
+A policy keeps its colour in every figure. Each PNG has its data beside it
+(``<name>.csv``, :func:`agents.figure_data.save_figure`): the reproduction
+check compares figures through it.
 """
 
 from __future__ import annotations
@@ -27,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from agents.figure_data import save_figure
 from agents.results import EPISODES_CSV, list_traces, load_trace, read_episodes
 from agents.summary import aggregate, headline_metric, mean_ci, scenario_order
 
@@ -135,7 +138,7 @@ def plot_timeseries(out: Path, task: str, traces: dict[str, dict[str, Any]], col
     axes[0, 0].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
     fig.tight_layout()
     path = out / f"timeseries_{task}.png"
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path, dpi=110)
     plt.close(fig)
     return path
 
@@ -178,7 +181,7 @@ def plot_bars(out: Path, df: Any, metric: tuple[str, str, float, bool], colors: 
     fig.suptitle(f"{col} per policy (mean, 95 % CI){note}", fontsize=10)
     fig.tight_layout()
     path = out / f"bars_{col}.png"
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path, dpi=110)
     plt.close(fig)
     return path
 
@@ -221,7 +224,7 @@ def plot_degradation(out: Path, df: Any, scenarios: list[str]) -> Path:
         fig.colorbar(im, ax=ax, fraction=0.03, pad=0.01).set_label("log10(value / nominal)", fontsize=7)
     fig.tight_layout()
     path = out / "degradation.png"
-    fig.savefig(path, dpi=90)
+    save_figure(fig, path, dpi=90)
     plt.close(fig)
     return path
 

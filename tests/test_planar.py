@@ -1,8 +1,10 @@
 """The plain-float hot-path math (constrained_envs.model.planar) against the numpy model it serves.
 
 The numpy single-point functions are built from the plain-float ones, so they
-must agree bit for bit; the batch functions and the constraint methods use
-other operation orders and agree to round-off.
+must agree bit for bit; the batch functions evaluate sin/cos with numpy's
+vectorised kernels (not libm: their last bit depends on the CPU's SIMD level)
+and the constraint methods use other operation orders, so they agree to
+round-off (a few ulp), never asserted bit for bit.
 """
 
 from __future__ import annotations
@@ -56,8 +58,9 @@ def test_numpy_kinematics_is_the_plain_float_one_bit_for_bit():
         assert tuple(jacobian(ARM, q).ravel()) == tuple(J)
         assert tuple(jacobian_dot(ARM, q, dq).ravel()) == tool_kinematics(ARM.l1, ARM.l2, *q, *dq)[6:]
         p, dp, _ = forward_kinematics_batch(ARM, q[None], dq[None], np.zeros((1, 2)))
-        assert tool_motion(ARM.l1, ARM.l2, *q, *dq) == (*p[0], *dp[0])  # the env's tool velocity
-        assert tuple(tool_positions(ARM, q[None])[0]) == (x, z)  # the metrics' batch form
+        # numpy's sin/cos against libm's: equal to a few ulp (values are O(1 m), O(1 m/s))
+        np.testing.assert_allclose(tool_motion(ARM.l1, ARM.l2, *q, *dq), [*p[0], *dp[0]], rtol=0, atol=1e-15)
+        np.testing.assert_allclose(tool_positions(ARM, q[None])[0], (x, z), rtol=0, atol=1e-15)  # metrics' batch form
         np.testing.assert_allclose(dp[0], jacobian(ARM, q) @ dq, rtol=0, atol=1e-14)
 
 

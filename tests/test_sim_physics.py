@@ -55,7 +55,8 @@ def test_split_link2_is_exact():
         split_link2(WALL_POLISH, 7.0)
     with pytest.raises(ValueError, match="I2"):
         split_link2(WALL_POLISH, 3.0)  # would need more inertia than I2 about the COM
-    assert split_link2(POINT_MASS, 0.1).inertia == 0.0  # point mass at l2: any split is exact
+    # point mass at l2: any split leaves no inertia about the COM (0 up to round-off, clamped at 0 below)
+    assert split_link2(POINT_MASS, 0.1).inertia == pytest.approx(0.0, abs=1e-12)
     assert "<collision>" in arm_urdf(WALL_POLISH) and arm_urdf(WALL_POLISH).count("<collision>") == 1
 
 

@@ -1,13 +1,17 @@
 """Reproduce the papers' experiments in the ideal simulation (RK4 and Euler) and PyBullet.
 
-    constrained-reproduce [--out DIR] [--only NAME ...] [--workers 2] [--update-committed]
+    constrained-reproduce [--out DIR] [--only NAME ...] [--workers 2] [--check] [--update-committed]
 
 Writes ``traces/*.npz``, ``metrics.csv``, one PNG per experiment,
 ``REPORT.md`` and ``timing.md`` under ``--out`` (default a fresh
 ``runs/reproduce/<UTC time>``; see :mod:`agents.experiments.reproduction`),
-then says, file by file, whether the committed ``results/reproduce/``
-(``--committed``) is reproduced (``<out>/reproduction.md``; run time aside).
-Only ``--update-committed`` writes into the committed folder. Paths are
+then says, file by file and column by column, whether the committed
+``results/reproduce/`` (``--committed``) is reproduced: identical, within
+the tolerance declared for each metric (:mod:`agents.experiments.tolerances`,
+figures through the data they draw), or differs (``<out>/reproduction.md``;
+run time aside). ``--check`` exits with status 1 when anything differs
+beyond tolerance (or nothing is committed to compare with). Only
+``--update-committed`` writes into the committed folder. Paths are
 relative to the current directory. Bad input exits with status 2 and one
 line ``error: ...``.
 """
@@ -39,7 +43,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--only", nargs="+", choices=sorted(names), metavar="NAME",
                     help=f"experiments (default: all): {', '.join(names)}")
     ap.add_argument("--workers", type=at_least(1), default=2, help="worker processes (default: 2)")
+    ap.add_argument("--check", action="store_true",
+                    help="exit with status 1 when the run does not reproduce --committed within tolerance")
     args = ap.parse_args(argv)
+    if args.check and args.only is not None:
+        raise ValueError("--check needs a complete run (no --only)")
     from agents.experiments.committed_check import report_reproduction, update_committed
     from agents.experiments.reproduction.runner import reproduce
 
@@ -56,10 +64,13 @@ def main(argv: list[str] | None = None) -> int:
         print(f"[{v.overall:>10}] {v.claim.statement}")
     print(f"done in {done.seconds:.1f} s -> {out}")
     if args.only is None:  # only a complete run is comparable with (and may replace) the committed one
-        report_reproduction(out, args.committed, REPORT_FILES, ignore_columns=("wall_s",))
+        check = report_reproduction(out, args.committed, REPORT_FILES, ignore_columns=("wall_s",))
         if args.update_committed:
             copied = update_committed(out, args.committed, REPORT_FILES + ("timing.md",))
             print(f"updated {len(copied)} file(s) in {args.committed}")
+        if args.check and (check is None or not check.passed):
+            print("check failed: the run does not reproduce the committed results within tolerance")
+            return 1
     elif args.update_committed:
         raise ValueError("--update-committed needs a complete run (no --only)")
     return 0

@@ -5,7 +5,8 @@ One PNG per experiment (a 2 × 3 grid): position error, force against desired
 (or τ1), the ideal-RK4, ideal-Euler and PyBullet runs overlaid (solid / dotted
 / dashed; the ideal-RK4 run with a one-step-late force dash-dot-dotted). Input:
 the :class:`~agents.experiments.reproduction.simulation.RunResult` s of
-:func:`~agents.experiments.reproduction.simulation.execute`.
+:func:`~agents.experiments.reproduction.simulation.execute`. Each PNG has its
+data beside it (``<experiment>.csv``, :func:`agents.figure_data.save_figure`).
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from agents.experiments.reproduction.simulation import RunResult
+from agents.figure_data import save_figure
 from constrained_envs.model.params import THETA_NAMES
 
 #: Line style per simulation (``RunResult.run.simulation``).
@@ -95,7 +97,7 @@ def _experiment_figure(plt: Any, exp: str, rs: list[RunResult], out: Path) -> Pa
                  "ideal RK4 + late force (dash-dot-dot)")
     fig.tight_layout()
     path = out / f"{exp}.png"
-    fig.savefig(path, dpi=90)
+    save_figure(fig, path, dpi=90)
     plt.close(fig)
     return path
 
