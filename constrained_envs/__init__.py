@@ -8,24 +8,17 @@ Importing the package registers one ID per task::
 
 ``ENV_IDS`` lists them. The env ends an episode itself after the task's
 duration (``env.unwrapped.max_steps`` env steps), so the IDs register no
-``max_episode_steps`` and registering builds no task.
+``max_episode_steps`` and registering builds no task. Importing the package
+imports neither gymnasium nor pybullet (:mod:`constrained_envs.registration`
+registers the IDs when gymnasium is imported), so ``constrained_envs.model``
+and the controllers need numpy alone; pybullet loads when an env or a
+simulation is made.
 """
 
 from __future__ import annotations
 
-import gymnasium as gym
+from constrained_envs.registration import ENV_IDS, register_on_import
 
-from constrained_envs.tasks import TASK_NAMES
-
-ENV_IDS = tuple(f"constrained_envs/{name}-v0" for name in TASK_NAMES)
-
-
-def _register_all() -> None:
-    for name, env_id in zip(TASK_NAMES, ENV_IDS):
-        if env_id not in gym.registry:
-            gym.register(id=env_id, entry_point="constrained_envs.env:ConstrainedArmEnv", kwargs={"task": name})
-
-
-_register_all()
+register_on_import()
 
 __all__ = ["ENV_IDS"]

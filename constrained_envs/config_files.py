@@ -9,39 +9,44 @@ file stem. A user's file is read by path.
 Every failure is a ``ValueError`` naming the file: a missing or unreadable
 file, YAML syntax, a tag PyYAML's safe loader does not construct (``!!python/...``),
 a key given twice in one mapping. Nothing here turns a missing file into an
-empty configuration.
+empty configuration. PyYAML is imported when a file is first read (the model
+and the controllers import with numpy alone).
 """
 
 from __future__ import annotations
 
+from functools import cache
 from importlib import resources
 from importlib.resources.abc import Traversable
 from pathlib import Path
 from typing import Any
-
-import yaml
 
 #: The package holding the repository's ``configs/`` folder.
 PACKAGE = "constrained_envs.configs"
 SUFFIXES = (".yaml", ".yml")
 
 
-class _UniqueKeyLoader(yaml.SafeLoader):
+@cache
+def _unique_key_loader() -> type:
     """PyYAML's safe loader, rejecting a key given twice in one mapping (merge keys ``<<`` may be overridden)."""
+    import yaml
 
-    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict:
-        seen = set()
-        for key_node, _ in node.value:
-            if key_node.tag == "tag:yaml.org,2002:merge":
-                continue
-            key = self.construct_object(key_node, deep=True)
-            if not isinstance(key, (str, int, float, bool)) and key is not None:
-                continue  # an unhashable key: the base class reports it
-            if key in seen:
-                raise yaml.constructor.ConstructorError("while constructing a mapping", node.start_mark,
-                                                        f"found duplicate key {key!r}", key_node.start_mark)
-            seen.add(key)
-        return super().construct_mapping(node, deep=deep)
+    class UniqueKeyLoader(yaml.SafeLoader):
+        def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict:
+            seen = set()
+            for key_node, _ in node.value:
+                if key_node.tag == "tag:yaml.org,2002:merge":
+                    continue
+                key = self.construct_object(key_node, deep=True)
+                if not isinstance(key, (str, int, float, bool)) and key is not None:
+                    continue  # an unhashable key: the base class reports it
+                if key in seen:
+                    raise yaml.constructor.ConstructorError("while constructing a mapping", node.start_mark,
+                                                            f"found duplicate key {key!r}", key_node.start_mark)
+                seen.add(key)
+            return super().construct_mapping(node, deep=deep)
+
+    return UniqueKeyLoader
 
 
 def packaged_dir(folder: str) -> Traversable:
@@ -87,13 +92,15 @@ def read_yaml(path: str | Path | Traversable, label: str | None = None) -> Any:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise ValueError(f"config file {name} cannot be read: {exc}") from None
+    import yaml
+
     try:
-        return yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 -- a SafeLoader subclass
+        return yaml.load(text, Loader=_unique_key_loader())  # noqa: S506 -- a SafeLoader subclass
     except yaml.YAMLError as exc:
         raise ValueError(f"config file {name} is not valid YAML: {_describe(exc)}") from None
 
 
-def _describe(exc: yaml.YAMLError) -> str:
+def _describe(exc: Any) -> str:
     """One line: where (line, column) and what PyYAML found."""
     mark = getattr(exc, "problem_mark", None)
     problem = getattr(exc, "problem", None) or str(exc)

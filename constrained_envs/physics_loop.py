@@ -19,7 +19,7 @@ is the hot path.
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
@@ -29,8 +29,10 @@ from constrained_envs.model.planar import tool_point
 from constrained_envs.reference_window import ReferenceWindow
 from constrained_envs.scenarios.session import EpisodeScenario
 from constrained_envs.sensing import Sensor, normal_force_of
-from constrained_envs.sim import ArmSimulation
 from constrained_envs.trace import SENSED_VIEWS, Trace
+
+if TYPE_CHECKING:  # the loop is handed a simulation; importing this module loads no simulator
+    from constrained_envs.sim.arm_sim import ArmSimulation
 
 _isfinite = math.isfinite
 _measurement = Measurement._make  # a Measurement from the first eight columns of a trace row

@@ -66,3 +66,54 @@ def test_baselines_does_not_import_agents():
 @pytest.mark.parametrize("package", ["constrained_envs", "baselines"])
 def test_only_the_sim_package_imports_pybullet(package):
     assert _offenders(package, ("pybullet", "pybullet_data", "pybullet_utils"), "constrained_envs/sim") == {}
+
+
+# --- transitive imports: what importing a module loads, in a fresh interpreter -------------------
+HEAVY = ("pybullet", "gymnasium", "pydantic", "yaml")
+#: Modules that load a simulator or gymnasium when imported (everything else must not).
+SIMULATOR_MODULES = {"constrained_envs.env", "constrained_envs.sim.arm_sim", "constrained_envs.sim.render",
+                     "constrained_envs.sim.scene"}
+#: Modules that import with numpy alone: the model, the plain-float math, the interfaces, the sensor model.
+NUMPY_ONLY = {"constrained_envs", "constrained_envs.registration", "constrained_envs.interfaces",
+              "constrained_envs.model", "constrained_envs.model.constraints", "constrained_envs.model.dynamics",
+              "constrained_envs.model.kinematics", "constrained_envs.model.params", "constrained_envs.model.planar",
+              "constrained_envs.sensing", "constrained_envs.observation", "constrained_envs.trace",
+              "constrained_envs.config_files", "constrained_envs.controllers", "constrained_envs.sim",
+              "constrained_envs.sim.contact", "constrained_envs.sim.urdf"}
+
+
+def _module_names(package: str) -> list[str]:
+    names = []
+    for path in _modules(package):
+        parts = path.relative_to(REPO).with_suffix("").parts
+        names.append(".".join(parts[:-1] if parts[-1] == "__init__" else parts))
+    return names
+
+
+def _loaded_by(modules: list[str]) -> dict[str, list[str]]:
+    """For each module, the HEAVY packages that importing it (alone, in a fresh interpreter) loads."""
+    import json
+    import subprocess
+    import sys
+
+    code = ("import importlib, json, subprocess, sys\n"
+            f"mods, heavy = {modules!r}, {HEAVY!r}\n"
+            "out = {}\n"
+            "for m in mods:\n"
+            "    r = subprocess.run([sys.executable, '-c', f'import sys, {m}; import json; '\n"
+            "                        f'print(json.dumps([h for h in {heavy!r} if h in sys.modules]))'],\n"
+            "                       capture_output=True, text=True, check=True)\n"
+            "    out[m] = json.loads(r.stdout.strip().splitlines()[-1])\n"
+            "print(json.dumps(out))\n")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=REPO)
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def test_transitive_imports_load_a_simulator_or_gymnasium_only_where_one_is_made():
+    modules = _module_names("constrained_envs") + _module_names("baselines")
+    loaded = _loaded_by(modules)
+    heavy_sim = {m for m, found in loaded.items() if {"pybullet", "gymnasium"} & set(found)}
+    assert heavy_sim == SIMULATOR_MODULES
+    assert {m for m, found in loaded.items() if not found} >= NUMPY_ONLY
+    # the controllers: no simulator, no gymnasium, no YAML at import (pydantic: their gain schemas, for now)
+    assert all(set(loaded[m]) <= {"pydantic"} for m in modules if m.startswith("baselines"))

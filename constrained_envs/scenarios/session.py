@@ -14,7 +14,7 @@ surface, limits and start, bit for bit.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -23,7 +23,10 @@ from constrained_envs.model.params import ArmParams
 from constrained_envs.scenarios import load_scenarios
 from constrained_envs.scenarios.runtime import EpisodePlan, base_contact, check_start, needs_loop, plan_episode
 from constrained_envs.scenarios.spec import Scenario
-from constrained_envs.sim import ArmSimulation, ContactModel
+from constrained_envs.sim.contact import ContactModel
+
+if TYPE_CHECKING:  # a session is handed the simulation; importing this module loads no simulator
+    from constrained_envs.sim.arm_sim import ArmSimulation
 
 
 @dataclass(frozen=True)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from constrained_envs.registration import TASK_NAMES
 from constrained_envs.tasks.base import ReferenceTable, Task
 from constrained_envs.tasks.circle_constraint import CircleConstraintTask
 from constrained_envs.tasks.config import TaskConfig
@@ -17,7 +18,8 @@ TASKS: dict[str, type[Task]] = {
     cls.name: cls
     for cls in (WallPolishTask, CircleConstraintTask, FineMotionTask, FreeMotionTask, PayloadTrackingTask)
 }
-TASK_NAMES = tuple(TASKS)
+if tuple(TASKS) != TASK_NAMES:  # the IDs are registered from constrained_envs.registration's list
+    raise RuntimeError(f"constrained_envs.registration.TASK_NAMES {TASK_NAMES} != the task classes {tuple(TASKS)}")
 
 
 def make_task(name: str, **overrides: Any) -> Task:

@@ -1,0 +1,207 @@
+"""Mutation testing of the core (mutmut): ``python scripts/mutation.py MODULE [MODULE ...]``.
+
+Each MODULE (a file or folder of :data:`MODULE_TESTS`, e.g.
+``constrained_envs/sensing.py``) is mutated by mutmut and every mutant is run
+against the tests declared for it in :data:`MODULE_TESTS` (only those that
+execute the mutated function, which mutmut finds by tracing a clean run).
+The run works in ``runs/mutation/<module>/`` (mutmut's ``mutants/`` copy),
+never in the source tree, and writes ``results/mutation/<module>.md``: the
+counts, the score over non-equivalent mutants, each surviving mutant's diff
+and every mutant judged equivalent (:data:`EQUIVALENT`) with why. Mutants of
+:data:`EXCLUDED` functions are not run (code being replaced elsewhere).
+``results/mutation/summary.md`` gathers the per-module lines.
+
+    nice -n 10 .venv/bin/python scripts/mutation.py constrained_envs/sensing.py --max-children 2
+
+It is CPU-heavy (each mutant re-runs its tests): run it niced. The wall time
+of each module is in its report.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+#: The tests run against the mutants of each module (the module's own tests: targeted, so that a run
+#: takes minutes, not hours). A module not listed here is an error.
+MODULE_TESTS: dict[str, tuple[str, ...]] = {
+    "constrained_envs/model": ("tests/test_model.py", "tests/test_planar.py", "tests/test_model_properties.py",
+                               "tests/test_tasks_reference.py"),
+    "constrained_envs/sensing.py": ("tests/test_sensing.py", "tests/test_scenarios_effects.py",
+                                    "tests/test_physics_loop.py"),
+    "constrained_envs/physics_loop.py": ("tests/test_physics_loop.py", "tests/test_hardening_env.py",
+                                         "tests/test_env.py"),
+    "constrained_envs/observation.py": ("tests/test_observation.py", "tests/test_env.py"),
+    "constrained_envs/metrics.py": ("tests/test_metrics.py", "tests/test_env.py", "tests/test_hardening_env.py"),
+    "constrained_envs/tasks": ("tests/test_tasks_reference.py", "tests/test_env.py", "tests/test_start_scenario.py",
+                               "tests/test_config_schema.py", "tests/test_hardening_env.py"),
+    "agents/experiments/reproduction/rules.py": ("tests/test_reproduce.py",),
+    # for the lead, once the n-DoF controllers and the new statistics land:
+    "baselines": ("tests/test_baselines_free_interface.py", "tests/test_baselines_free_tracking.py",
+                  "tests/test_baselines_constrained_contracts.py", "tests/test_baselines_constrained_ideal_sim.py",
+                  "tests/test_initial_theta.py"),
+    "agents/experiments/study/statistics.py": ("tests/test_study.py",),
+}
+
+#: Functions whose mutants are not run, with why (mutant names contain the function name).
+EXCLUDED: dict[str, dict[str, str]] = {
+    "constrained_envs/tasks": {"reward_terms": "the reward code is being replaced (issue 20 item 3: later)"},
+}
+
+#: Equivalent mutants (the behaviour cannot change), by mutant name, with why. Kept here beside the
+#: command so that the report names each one; a name that no longer exists is an error.
+EQUIVALENT: dict[str, str] = {}
+
+STATUS = {1: "killed", 3: "killed", 0: "survived", 5: "no tests", 33: "no tests", 34: "skipped", 36: "timeout",
+          24: "timeout", -24: "timeout", 152: "timeout", 255: "timeout", 37: "caught by type check",
+          -11: "segfault", -9: "segfault", None: "not checked"}
+
+
+def module_key(path: str) -> str:
+    """The :data:`MODULE_TESTS` key of ``path`` (a file or folder of the repository)."""
+    key = path.rstrip("/")
+    if key not in MODULE_TESTS:
+        raise SystemExit(f"error: unknown module {path!r}; known: {', '.join(MODULE_TESTS)}")
+    return key
+
+
+def slug(key: str) -> str:
+    return key.replace("/", ".").removesuffix(".py")
+
+
+def _config_toml(key: str) -> str:
+    """The ``[tool.mutmut]`` section of the work folder's pyproject.toml."""
+    top = key.split("/")[0]
+    only = f"{key}/*" if not key.endswith(".py") else key
+    tests = json.dumps(list(MODULE_TESTS[key]))
+    return (f'[tool.mutmut]\nsource_paths = ["{top}"]\nonly_mutate = ["{only}"]\n'
+            f"pytest_add_cli_args_test_selection = {tests}\n"
+            'pytest_add_cli_args = ["-p", "no:cacheprovider", "-q", "-x"]\n'
+            f'also_copy = ["configs", "results"]\n'
+            "[tool.pytest.ini_options]\n"
+            'markers = ["slow: long-running tests (run with -m slow)"]\n'
+            "addopts = \"-m 'not slow'\"\n")
+
+
+def prepare(key: str, work: Path) -> None:
+    """A fresh work folder: links to the sources and tests, and a pyproject.toml with the mutmut config."""
+    if work.exists():
+        shutil.rmtree(work)
+    work.mkdir(parents=True)
+    for name in ("constrained_envs", "baselines", "agents", "tests", "configs", "results"):
+        (work / name).symlink_to(ROOT / name)
+    (work / "pyproject.toml").write_text(_config_toml(key))
+
+
+def mutant_results(work: Path) -> dict[str, int | None]:
+    """mutant name -> exit code, from mutmut's ``.meta`` files."""
+    out: dict[str, int | None] = {}
+    for meta in (work / "mutants").rglob("*.meta"):
+        out.update(json.loads(meta.read_text())["exit_code_by_key"])
+    return out
+
+
+def excluded(key: str, name: str) -> str | None:
+    for func, why in EXCLUDED.get(key, {}).items():
+        if re.search(rf"(^|[.ǁ_]){re.escape(func)}__mutmut_\d+$", name):
+            return why
+    return None
+
+
+def mutmut(work: Path, *args: str) -> subprocess.CompletedProcess:
+    exe = Path(sys.executable).with_name("mutmut")
+    return subprocess.run([str(exe), *args], cwd=work, capture_output=True, text=True)
+
+
+def run_module(key: str, max_children: int) -> dict:
+    """Mutate one module, run its mutants, return the counts and the surviving mutants' diffs."""
+    work = ROOT / "runs" / "mutation" / slug(key)
+    prepare(key, work)
+    t0 = time.perf_counter()
+    generated = mutmut(work, "run", "--max-children", str(max_children), "no-such-mutant-*")
+    names = mutant_results(work)
+    if not names:
+        raise SystemExit(f"error: mutmut generated no mutants for {key}:\n{generated.stdout}\n{generated.stderr}")
+    chosen = sorted(n for n in names if excluded(key, n) is None)
+    proc = mutmut(work, "run", "--max-children", str(max_children), *chosen)
+    (work / "mutmut.log").write_text(proc.stdout + proc.stderr)
+    results = mutant_results(work)
+    seconds = time.perf_counter() - t0
+    status = {n: ("excluded" if excluded(key, n) else STATUS.get(results[n], "suspicious")) for n in results}
+    unknown = [n for n in EQUIVALENT if n.startswith(slug(key).replace(".", ".")) and n not in status]
+    if unknown:
+        raise SystemExit(f"error: EQUIVALENT names mutants that no longer exist: {unknown}")
+    diffs = {n: mutmut(work, "show", n).stdout for n, s in status.items() if s not in ("killed", "excluded")}
+    return {"key": key, "status": status, "diffs": diffs, "seconds": seconds, "log_tail": proc.stdout[-2000:]}
+
+
+def report(res: dict) -> tuple[str, str]:
+    """(Markdown report of one module, its summary line)."""
+    st = res["status"]
+    counts: dict[str, int] = {}
+    for s in st.values():
+        counts[s] = counts.get(s, 0) + 1
+    equivalent = [n for n in st if n in EQUIVALENT]
+    judged = [n for n, s in st.items() if s != "excluded" and n not in equivalent]
+    killed = [n for n in judged if st[n] in ("killed", "timeout", "caught by type check")]
+    score = len(killed) / len(judged) if judged else float("nan")
+    line = (f"| `{res['key']}` | {len(st)} | {len(killed)} | {len(judged) - len(killed)} | {len(equivalent)} | "
+            f"{counts.get('excluded', 0)} | {score:.1%} | {res['seconds'] / 60:.1f} |")
+    out = [f"# Mutation testing of `{res['key']}`", "",
+           f"`python scripts/mutation.py {res['key']}` (mutmut; tests: "
+           + ", ".join(f"`{t}`" for t in MODULE_TESTS[res["key"]]) + ")", "",
+           f"- mutants: {len(st)}; " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())),
+           f"- equivalent (named below with why): {len(equivalent)}",
+           f"- score over non-equivalent, non-excluded mutants: **{score:.1%}** ({len(killed)} of {len(judged)})",
+           f"- wall time: {res['seconds'] / 60:.1f} min", ""]
+    if equivalent:
+        out += ["## Equivalent mutants", ""] + [f"- `{n}`: {EQUIVALENT[n]}" for n in sorted(equivalent)] + [""]
+    survivors = [n for n in sorted(res["diffs"]) if n not in equivalent]
+    if survivors:
+        out += ["## Surviving mutants", ""]
+        for n in survivors:
+            out += [f"### `{n}` ({st[n]})", "", "```diff", res["diffs"][n].strip(), "```", ""]
+    excl = EXCLUDED.get(res["key"], {})
+    if excl:
+        out += ["## Excluded", ""] + [f"- `{f}`: {why}" for f, why in excl.items()] + [""]
+    return "\n".join(out), line
+
+
+def main(argv: list[str]) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("modules", nargs="+", help=f"modules to mutate: {', '.join(MODULE_TESTS)}")
+    ap.add_argument("--max-children", type=int, default=2, help="parallel mutant runs (default 2)")
+    ap.add_argument("--out", type=Path, default=ROOT / "results" / "mutation", help="report folder")
+    args = ap.parse_args(argv)
+    keys = [module_key(m) for m in args.modules]
+    args.out.mkdir(parents=True, exist_ok=True)
+    summary = args.out / "summary.md"
+    lines = summary.read_text().splitlines() if summary.is_file() else []
+    header = ["# Mutation testing: summary", "",
+              "`python scripts/mutation.py MODULE ...` writes one report per module here; score = killed / "
+              "(mutants - equivalent - excluded).", "",
+              "| module | mutants | killed | survived | equivalent | excluded | score | minutes |",
+              "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    rows = {ln.split("|")[1].strip(): ln for ln in lines if ln.startswith("| `")}
+    for key in keys:
+        res = run_module(key, args.max_children)
+        text, line = report(res)
+        (args.out / f"{slug(key)}.md").write_text(text + "\n")
+        rows[f"`{key}`"] = line
+        print(line, flush=True)
+        summary.write_text("\n".join(header + [rows[k] for k in sorted(rows)]) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    os.environ.setdefault("PYTHONHASHSEED", "0")
+    raise SystemExit(main(sys.argv[1:]))
