@@ -201,8 +201,8 @@ def test_every_config_entry_resolves(algo, env_id):
 
     entry = yaml.safe_load((CONFIG_DIR / f"{algo}.yaml").read_text())[env_id]
     prior = (entry.get("env_kwargs") or {}).get("prior")
-    if prior is not None and prior not in baselines.controller_names():
-        pytest.skip(f"prior {prior!r} is not registered in baselines yet")
+    if prior is not None:  # a YAML naming an unknown prior is a broken config, not a test to skip
+        assert prior in baselines.controller_names(), f"{algo}.yaml {env_id}: unknown prior {prior!r}"
     cfg = resolve_config(algo, env_id)
     assert cfg.n_timesteps >= entry["n_timesteps"] and cfg.hyperparameters["gamma"] == 0.99
     assert "n_timesteps" not in cfg.hyperparameters and "env_kwargs" not in cfg.hyperparameters

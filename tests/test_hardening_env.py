@@ -2,9 +2,11 @@
 the first force sample of parra_vega_force, the trace's memory, action types."""
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
 from baselines import make_controller
 from constrained_envs.env import OBS_DIM, ConstrainedArmEnv
@@ -208,7 +210,7 @@ def test_parra_vega_force_first_force_sample_is_not_integrated():
 
     The first-step contact force is then the hard-contact constraint force of that
     torque on the true arm at rest, ``f_n = J_φ H⁻¹ (τ − G) / (J_φ H⁻¹ J_φᵀ)``
-    (``dq = 0``: no ``C dq``, ``B0 dq`` or ``dJ_φ dq`` terms): 28.8 N, where f_d = 20 N
+    (``dq = 0``: no ``C dq``, ``B0 dq`` or ``dJ_φ dq`` terms): 28.8 N measured, where f_d = 20 N
     and the feed-through ``−β J_φ⁺ᵀ Δλ = +β J_φ⁺ᵀ f_d`` of ``ddq_r`` (through Ĥ) adds
     the rest. Integrating the reset reading gave ΔF(t0) = −0.02 N s, sat(S_qF) = −2/3,
     ``λ_c = f_d + 0.04 + 6.7`` N and 38.5 N.
@@ -231,7 +233,11 @@ def test_parra_vega_force_first_force_sample_is_not_integrated():
     expected = float(Hinv_J @ (tau - gravity_torque(arm, q))) / float(J @ Hinv_J)
     assert np.all(info0["dq"] == 0.0) and info0["normal_force"] == 0.0  # at rest, sensor reads 0
     assert info["contact_normal_force"] == pytest.approx(expected, rel=1e-3)
-    assert info["contact_normal_force"] == pytest.approx(28.8, abs=0.1)
+    # λ_c = f_d(t0) with f_d(t0) = force_mean + force_amplitude sin 0 of the task's YAML (read directly), and the
+    # feed-through −β J_φ⁺ᵀ Δλ of ddq_r pushes beyond it (measured: 28.8 N)
+    wall = yaml.safe_load((Path(__file__).resolve().parents[1] / "configs/tasks/WallPolish.yaml").read_text())
+    assert info0["f_d"] == pytest.approx(wall["force_mean"] + wall["force_amplitude"] * math.sin(0.0), abs=1e-12)
+    assert wall["force_mean"] < info["contact_normal_force"] < 2 * wall["force_mean"]
     # The signals are those of the call at t1 (for the next step): ΔF(t1) = Δλ_1 dt alone.
     assert info["prior_signals"]["S_qF"] == pytest.approx(env.dt * (info["normal_force"] - info["f_d"]), rel=1e-12)
 
