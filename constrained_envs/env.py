@@ -51,9 +51,9 @@ from constrained_envs.sim import ArmSimulation
 from constrained_envs.sim.drawing import Scene, draw_scene
 from constrained_envs.sim.render import gui_unavailable_reason
 from constrained_envs.tasks import RewardInputs, Task, make_task
+from constrained_envs.terminations import TERMINATIONS
 from constrained_envs.trace import SENSED_COLUMNS, TRACE_COLUMNS, TRACE_VIEWS, Trace, column_slice
 
-TERMINATIONS = ("collision", "force_limit", "unstable", "workspace")
 _TAU = column_slice(TRACE_COLUMNS, TRACE_VIEWS["tau"])  # the applied torque of a trace row
 
 

@@ -63,17 +63,21 @@ def test_converge_halves_every_error_or_lowers_the_sum(err_end, expected):
 
 
 def test_converges_by_judges_at_its_time_then_the_final_values():
-    rule = rules.ConvergesBy(time=3.0, fraction=0.05, force_scale=20.0)  # bounds: 0.05·0.2 = 0.01 m, 1 N
-    base = {"dz0": 0.2, "dz_final": 0.02, "df_final": 2.0}
-    assert rule.verdict({**base, "dz_3s": 0.01, "df_3s": 1.0}) == REP  # on both bounds
-    assert rule.verdict({**base, "dz_3s": 0.0101, "df_3s": 1.0}) == NOT
-    assert rule.verdict({**base, "dz_3s": 0.01, "df_3s": 1.01}) == NOT
-    assert rule.verdict({**base, "dz_3s": 0.2, "df_3s": 1.0}) == NOT  # 0.2 > 0.01 (not 0.05 / 0.2 = 0.25)
-    final_in = {"dz0": 0.2, "dz_final": 0.01, "df_final": 1.0}
+    # bounds (exact in binary): 0.25 · |Δz(0)| = 0.25 · 0.5 = 0.125 m, 0.25 · 8 N = 2 N
+    rule = rules.ConvergesBy(time=3.0, fraction=0.25, force_scale=8.0)
+    base = {"dz0": 0.5, "dz_final": 0.5, "df_final": 5.0}
+    assert rule.verdict({**base, "dz_3s": 0.125, "df_3s": 2.0}) == REP  # on both bounds
+    assert rule.verdict({**base, "dz_3s": 0.1251, "df_3s": 2.0}) == NOT
+    assert rule.verdict({**base, "dz_3s": 0.125, "df_3s": 2.001}) == NOT
+    assert rule.verdict({**base, "dz_3s": 1.5, "df_3s": 2.0}) == NOT  # 1.5 > 0.125 (not 0.25 / 0.5 = 0.5 either)
+    assert rule.verdict({**base, "dz_3s": 0.4, "df_3s": 2.0}) == NOT  # 0.4 > 0.125, < 0.25 / 0.5
+    assert rule.verdict({**base, "dz_3s": 0.1}) == NOT  # no force error at t: not converged at t
+    final_in = {"dz0": 0.5, "dz_final": 0.125, "df_final": 2.0}
     assert rule.verdict({**final_in, "dz_3s": 0.5, "df_3s": 5.0}) == PART
     assert rule.verdict(final_in) == PART  # the run ended before 3 s: judged on its final values alone
-    assert rule.verdict({"dz0": 0.2, "dz_final": 0.0101, "df_final": 1.0}) == NOT
-    assert rule.verdict({"dz0": 0.2, "dz_final": 0.01, "df_final": 1.01}) == NOT
+    assert rule.verdict({**final_in, "dz_3s": 0.1}) == PART
+    assert rule.verdict({"dz0": 0.5, "dz_final": 0.1251, "df_final": 2.0}) == NOT
+    assert rule.verdict({"dz0": 0.5, "dz_final": 0.125, "df_final": 2.001}) == NOT
     assert rule.verdict(None) == NOT
 
 

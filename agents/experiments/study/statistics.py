@@ -47,7 +47,7 @@ from dataclasses import dataclass
 import numpy as np
 
 #: Terminations that end an episode early (the episode scores the task's failure value).
-EARLY = ("collision", "force_limit", "unstable", "workspace")
+from constrained_envs.terminations import TERMINATIONS as EARLY  # the one list the env ends episodes with
 
 
 @dataclass(frozen=True)
