@@ -131,11 +131,10 @@ def evaluate_episode(
 
 def derived_trace(task: Any, trace: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     """The env trace plus reference and errors for plots: ``x, x_d, q_d, task_err, f_d``."""
-    from constrained_envs.model.kinematics import forward_kinematics_batch
+    from constrained_envs.model.kinematics import tool_positions
 
-    q = trace["q"]
     ref = task.reference_table(trace["t"])
-    x, _, _ = forward_kinematics_batch(task.arm, q, np.zeros_like(q), np.zeros_like(q))
+    x = tool_positions(task.arm, trace["q"])
     out = {k: np.asarray(v) for k, v in trace.items()}
     out.update({"x": x, "x_d": ref.x, "q_d": ref.q, "task_err": np.linalg.norm(x - ref.x, axis=1),
                 "f_d": np.asarray(ref.f_d, dtype=float)})

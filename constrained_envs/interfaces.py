@@ -71,8 +71,7 @@ class Reference(NamedTuple):
     Joint space ``q, dq, ddq`` (rad, rad/s, rad/s²: fields ``q1, q2, dq1,
     dq2, ddq1, ddq2``); task space ``x, dx, ddx`` of the tool centre (m, m/s,
     m/s²: fields ``x1, x2, …``, the motion-plane x and z components); desired
-    normal force ``f_d`` (N) and its integral from the episode start
-    ``f_d_integral`` (N s). ``q``, ``dq``, ``ddq``, ``x``, ``dx`` and ``ddx``
+    normal force ``f_d`` (N). ``q``, ``dq``, ``ddq``, ``x``, ``dx`` and ``ddx``
     give the pairs as new arrays (2,); :meth:`from_arrays` builds one from arrays.
     """
 
@@ -90,13 +89,12 @@ class Reference(NamedTuple):
     ddx1: float
     ddx2: float
     f_d: float
-    f_d_integral: float
 
     @classmethod
-    def from_arrays(cls, t: float, q, dq, ddq, x, dx, ddx, f_d: float, f_d_integral: float) -> Reference:
+    def from_arrays(cls, t: float, q, dq, ddq, x, dx, ddx, f_d: float) -> Reference:
         """A reference from the pairs ``q, dq, ddq, x, dx, ddx`` (arrays or sequences)."""
         pairs = (q, dq, ddq, x, dx, ddx)
-        return cls(float(t), *(float(v[i]) for v in pairs for i in (0, 1)), float(f_d), float(f_d_integral))
+        return cls(float(t), *(float(v[i]) for v in pairs for i in (0, 1)), float(f_d))
 
     q = _pair("q1", "q2", "Joint angles (rad), a new array (2,).")
     dq = _pair("dq1", "dq2", "Joint velocities (rad/s), a new array (2,).")

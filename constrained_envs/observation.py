@@ -110,7 +110,7 @@ def step_info(true: Measurement, kin: Kinematics, ref: Reference, surface: Const
         "time": true.t, "q": q, "dq": dq, "tool_position": p, "tool_velocity": dp,
         "force": force, "normal_force": true.normal_force,
         "q_d": q_d, "dq_d": dq_d, "ddq_d": ddq_d, "x_d": x_d, "dx_d": dx_d, "ddx_d": ddx_d,
-        "f_d": r.f_d, "f_d_integral": r.f_d_integral,
+        "f_d": r.f_d,
         "phi": kin.phi,
         "clearance": -surface.value_at(kin.x, kin.z) if surface is not None else None,
         "torque": torque,

@@ -1,8 +1,8 @@
 """The task's reference at every physics step of an episode, computed in windows.
 
 An episode of ``duration`` s at ``sim_hz`` needs ``duration · sim_hz + 1``
-reference rows of 15 floats (120 B each: a 3,600 s episode at 1 kHz would hold
-432 MB). :class:`ReferenceWindow` computes them on demand,
+reference rows of 14 floats (112 B each: a 3,600 s episode at 1 kHz would hold
+403 MB). :class:`ReferenceWindow` computes them on demand,
 ``REFERENCE_WINDOW_ROWS`` rows at a time, and keeps only the current window, so
 its memory does not grow with the duration. Row ``k`` is the reference at time
 ``k · dt``; every task's reference is a closed-form function of ``t`` evaluated

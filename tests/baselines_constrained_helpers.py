@@ -57,8 +57,7 @@ def wall_setup(error: dict | None = ERR25):
     def ref(t: float) -> Reference:
         x, dx, ddx = np.array([1.2, -0.35 + 0.25 * t]), np.array([0.0, 0.25]), np.zeros(2)
         q, dq, ddq = joint_reference(arm, x, dx, ddx, elbow=1)
-        return Reference.from_arrays(t, q, dq, ddq, x, dx, ddx, 20.0 + 5.0 * math.sin(t),
-                         20.0 * t + 5.0 * (1.0 - math.cos(t)))
+        return Reference.from_arrays(t, q, dq, ddq, x, dx, ddx, 20.0 + 5.0 * math.sin(t))
 
     q0 = inverse_kinematics(arm, np.array([1.2, -0.55]), elbow=1)
     return arm, ctx, ref, q0, np.zeros(2)
@@ -77,8 +76,7 @@ def circle_setup():
         ddq = np.array([amp * w * w * math.cos(w * t), 0.0])
         J = jacobian(arm, q)
         x = tool_position(arm, q)
-        return Reference.from_arrays(t, q, dq, ddq, x, J @ dq, J @ ddq + jacobian_dot(arm, q, dq) @ dq,
-                         f_d, f_d * t)
+        return Reference.from_arrays(t, q, dq, ddq, x, J @ dq, J @ ddq + jacobian_dot(arm, q, dq) @ dq, f_d)
 
     return arm, circle, ctx, ref, np.array([-math.pi / 2, math.radians(80.0)]), np.zeros(2)
 
@@ -94,7 +92,7 @@ def fine_setup(error: dict | None = ERR10):
     def ref(t: float) -> Reference:
         x, dx, ddx = np.array([xw, FINE_Z0 + 0.16 * t]), np.array([0.0, 0.16]), np.zeros(2)
         q, dq, ddq = joint_reference(arm, x, dx, ddx, elbow=1)
-        return Reference.from_arrays(t, q, dq, ddq, x, dx, ddx, 0.0, 0.0)
+        return Reference.from_arrays(t, q, dq, ddq, x, dx, ddx, 0.0)
 
     q0 = inverse_kinematics(arm, np.array([xw, FINE_Z0 - 0.1]), elbow=1)
     return arm, ctx, ref, q0, np.zeros(2)

@@ -113,7 +113,7 @@ def reference(model: ArmParams, traj: JointTraj, t: float) -> Reference:
     J = jacobian(model, q)
     return Reference.from_arrays(
         t=t, q=q, dq=dq, ddq=ddq, x=tool_position(model, q), dx=J @ dq,
-        ddx=J @ ddq + jacobian_dot(model, q, dq) @ dq, f_d=0.0, f_d_integral=0.0,
+        ddx=J @ ddq + jacobian_dot(model, q, dq) @ dq, f_d=0.0,
     )
 
 

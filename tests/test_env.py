@@ -104,7 +104,7 @@ def test_observation_layout_and_info_fields():
     # starts 0.2 m below the reference on the wall: task error (0, -0.2) / 0.1 m
     np.testing.assert_allclose(obs[6:8], [0.0, -2.0], atol=1e-3)
     for key in ("time", "q", "dq", "tool_position", "tool_velocity", "force", "normal_force", "q_d", "dq_d",
-                "ddq_d", "x_d", "dx_d", "f_d", "f_d_integral", "phi", "clearance", "torque"):
+                "ddq_d", "x_d", "dx_d", "f_d", "phi", "clearance", "torque"):
         assert key in info
     obs, r, term, trunc, info = env.step(np.zeros(2))
     assert set(info["reward_terms"]) >= {"position", "force", "effort", "termination"}

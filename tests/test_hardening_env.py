@@ -305,7 +305,7 @@ def test_reference_windows_equal_one_table(task, monkeypatch):
     assert ref.rows == len(full.t)
     for k in (0, 1, 96, 97, 98, 500, 97 * 7, len(full.t) - 1, 3):
         a, b = ref.at(k), full.at(k)
-        for field in ("t", "q", "dq", "ddq", "x", "dx", "ddx", "f_d", "f_d_integral"):
+        for field in ("t", "q", "dq", "ddq", "x", "dx", "ddx", "f_d"):
             np.testing.assert_array_equal(getattr(a, field), getattr(b, field))
     with pytest.raises(IndexError):
         ref.at(len(full.t))

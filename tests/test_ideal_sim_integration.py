@@ -53,7 +53,7 @@ class HeldTorque:
 
 def _no_reference(t: float) -> Reference:
     z = np.zeros(2)
-    return Reference.from_arrays(t, z, z, z, z, z, z, 0.0, 0.0)
+    return Reference.from_arrays(t, z, z, z, z, z, z, 0.0)
 
 
 def _state_at_end(arm, surface, ctrl, q0, dt, integrator, bilateral) -> np.ndarray:

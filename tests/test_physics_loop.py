@@ -35,9 +35,9 @@ def test_measurement_and_reference_are_plain_float_records():
     assert all(type(v) is float for v in r)
     for name in ("q", "dq", "ddq", "x", "dx", "ddx"):
         np.testing.assert_array_equal(getattr(r, name), getattr(table, name)[1])
-    assert (r.t, r.f_d, r.f_d_integral) == (0.5, table.f_d[1], table.f_d_integral[1])
+    assert (r.t, r.f_d) == (0.5, table.f_d[1])
     assert Reference._make(table.packed()[1].tolist()) == r
-    assert Reference.from_arrays(r.t, r.q, r.dq, r.ddq, r.x, r.dx, r.ddx, r.f_d, r.f_d_integral) == r
+    assert Reference.from_arrays(r.t, r.q, r.dq, r.ddq, r.x, r.dx, r.ddx, r.f_d) == r
 
 
 def test_step_stats_are_the_sums_of_the_step_s_trace_rows():

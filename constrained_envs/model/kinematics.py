@@ -5,7 +5,8 @@ Frame: the motion plane with joint 1 at the origin, first axis ``x``
 the x-axis, ``q2`` relative to link 1, both in rad, counter-clockwise positive.
 Positions in m, velocities in m/s. The single-point functions are the
 plain-float ones of :mod:`~constrained_envs.model.planar` as arrays; the
-``*_batch`` functions vectorise the same formulas over rows.
+batch functions (``*_batch``, :func:`tool_positions`) are the same functions
+evaluated on columns of rows with numpy's sine and cosine.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ import math
 import numpy as np
 
 from constrained_envs.model.params import ArmParams
-from constrained_envs.model.planar import tool_kinematics, tool_point
+from constrained_envs.model.planar import tool_kinematics, tool_motion, tool_point
 
 
 def tool_position(params: ArmParams, q: np.ndarray) -> np.ndarray:
@@ -100,47 +101,32 @@ def joint_reference_batch(
         raise ValueError(f"task-space point {p[k]} is at a kinematic singularity (sin q2 = {s2[k]:.2g})")
     q1 = np.arctan2(z, x) - np.arctan2(l2 * s2, l1 + l2 * np.cos(q2))
     q = np.stack([q1, q2], axis=1)
-    s1, c1 = np.sin(q1), np.cos(q1)
-    s12, c12 = np.sin(q1 + q2), np.cos(q1 + q2)
-    J = np.empty((len(q1), 2, 2))
-    J[:, 0, 0] = -l1 * s1 - l2 * s12
-    J[:, 0, 1] = -l2 * s12
-    J[:, 1, 0] = l1 * c1 + l2 * c12
-    J[:, 1, 1] = l2 * c12
+    zero = np.zeros_like(q1)
+    J = _rows_2x2(tool_kinematics(l1, l2, q1, q2, zero, zero, np.sin, np.cos)[2:6])
     dq = np.linalg.solve(J, dp[..., None])[..., 0]
-    w1, w12 = dq[:, 0], dq[:, 0] + dq[:, 1]
-    dJ = np.empty_like(J)
-    dJ[:, 0, 0] = -l1 * c1 * w1 - l2 * c12 * w12
-    dJ[:, 0, 1] = -l2 * c12 * w12
-    dJ[:, 1, 0] = -l1 * s1 * w1 - l2 * s12 * w12
-    dJ[:, 1, 1] = -l2 * s12 * w12
+    dJ = _rows_2x2(tool_kinematics(l1, l2, q1, q2, dq[:, 0], dq[:, 1], np.sin, np.cos)[6:10])
     ddq = np.linalg.solve(J, (ddp - np.einsum("nij,nj->ni", dJ, dq))[..., None])[..., 0]
     return q, dq, ddq
 
 
+def _rows_2x2(entries: tuple[np.ndarray, ...]) -> np.ndarray:
+    """N×2×2 matrices from the four row-major entry columns ``(a11, a12, a21, a22)``."""
+    return np.stack(entries, axis=1).reshape(-1, 2, 2)
+
+
 def tool_positions(params: ArmParams, q: np.ndarray) -> np.ndarray:
     """Tool-centre positions (N×2, m) for rows of joint angles ``q`` (N×2)."""
-    q1, q12 = q[:, 0], q[:, 0] + q[:, 1]
-    return np.stack([params.l1 * np.cos(q1) + params.l2 * np.cos(q12),
-                     params.l1 * np.sin(q1) + params.l2 * np.sin(q12)], axis=1)
+    return np.stack(tool_point(params.l1, params.l2, q[:, 0], q[:, 1], np.sin, np.cos), axis=1)
 
 
 def forward_kinematics_batch(
     params: ArmParams, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Tool position, velocity and acceleration (N×2 each) for rows of joint motion."""
-    q1, q12 = q[:, 0], q[:, 0] + q[:, 1]
-    w1, w12 = dq[:, 0], dq[:, 0] + dq[:, 1]
-    a1, a12 = ddq[:, 0], ddq[:, 0] + ddq[:, 1]
-    l1, l2 = params.l1, params.l2
-    c1, s1, c12, s12 = np.cos(q1), np.sin(q1), np.cos(q12), np.sin(q12)
-    p = np.stack([l1 * c1 + l2 * c12, l1 * s1 + l2 * s12], axis=1)
-    dp = np.stack([-l1 * s1 * w1 - l2 * s12 * w12, l1 * c1 * w1 + l2 * c12 * w12], axis=1)
-    ddp = np.stack(
-        [
-            -l1 * (c1 * w1**2 + s1 * a1) - l2 * (c12 * w12**2 + s12 * a12),
-            l1 * (-s1 * w1**2 + c1 * a1) + l2 * (-s12 * w12**2 + c12 * a12),
-        ],
-        axis=1,
-    )
-    return p, dp, ddp
+    """Tool position, velocity and acceleration (N×2 each) for rows of joint motion:
+    ``p``, ``dp = J_x dq`` (as the env's tool velocity) and ``ddp = J_x ddq + dJ_x dq``."""
+    l1, l2, q1, q2, w1, w2 = params.l1, params.l2, q[:, 0], q[:, 1], dq[:, 0], dq[:, 1]
+    x, z, dx, dz = tool_motion(l1, l2, q1, q2, w1, w2, np.sin, np.cos)
+    _, _, j11, j12, j21, j22, d11, d12, d21, d22 = tool_kinematics(l1, l2, q1, q2, w1, w2, np.sin, np.cos)
+    a1, a2 = ddq[:, 0], ddq[:, 1]
+    ddp = np.stack([j11 * a1 + j12 * a2 + d11 * w1 + d12 * w2, j21 * a1 + j22 * a2 + d21 * w1 + d22 * w2], axis=1)
+    return np.stack([x, z], axis=1), np.stack([dx, dz], axis=1), ddp

@@ -11,6 +11,12 @@ is built from these functions or checked against them
 Frame and units as in :mod:`~constrained_envs.model.kinematics`: the motion
 plane ``(x, z)`` with joint 1 at the origin, angles in rad, lengths in m.
 ``l1, l2`` are the link lengths.
+
+The kinematics functions take the sine and cosine as keyword arguments
+(``math``'s by default): given numpy's (``sin=np.sin, cos=np.cos``) and
+arrays of angles and rates, the same code computes the rows of a batch, so
+the kinematics is written once (:mod:`~constrained_envs.model.kinematics`'s
+batch functions are these).
 """
 
 from __future__ import annotations
@@ -22,25 +28,27 @@ from typing import Any
 _sin, _cos = math.sin, math.cos
 
 
-def tool_point(l1: float, l2: float, q1: float, q2: float) -> tuple[float, float]:
+def tool_point(l1: float, l2: float, q1: Any, q2: Any, sin: Any = _sin, cos: Any = _cos) -> tuple[Any, Any]:
     """Tool-centre position ``p = (x, z)`` (m), SPEC §1."""
     q12 = q1 + q2
-    return l1 * _cos(q1) + l2 * _cos(q12), l1 * _sin(q1) + l2 * _sin(q12)
+    return l1 * cos(q1) + l2 * cos(q12), l1 * sin(q1) + l2 * sin(q12)
 
 
-def tool_motion(l1: float, l2: float, q1: float, q2: float, w1: float, w2: float) -> tuple[float, float, float, float]:
+def tool_motion(l1: float, l2: float, q1: Any, q2: Any, w1: Any, w2: Any, sin: Any = _sin, cos: Any = _cos
+                ) -> tuple[Any, Any, Any, Any]:
     """Tool-centre position and velocity ``(x, z, dx, dz)`` (m, m/s) at joint velocities ``w`` (rad/s)."""
-    c1, s1, c12, s12 = _cos(q1), _sin(q1), _cos(q1 + q2), _sin(q1 + q2)
+    c1, s1, c12, s12 = cos(q1), sin(q1), cos(q1 + q2), sin(q1 + q2)
     w12 = w1 + w2
     return (l1 * c1 + l2 * c12, l1 * s1 + l2 * s12,
             -l1 * s1 * w1 - l2 * s12 * w12, l1 * c1 * w1 + l2 * c12 * w12)
 
 
-def tool_kinematics(l1: float, l2: float, q1: float, q2: float, dq1: float, dq2: float) -> tuple[float, ...]:
+def tool_kinematics(l1: float, l2: float, q1: Any, q2: Any, dq1: Any, dq2: Any, sin: Any = _sin,
+                    cos: Any = _cos) -> tuple[Any, ...]:
     """``(x, z, j11, j12, j21, j22, d11, d12, d21, d22)``: the tool position (m), the Jacobian
     ``J_x = ∂p/∂q`` (m/rad, row-major) and its time derivative ``dJ_x/dt`` along ``dq``."""
-    s1, c1 = _sin(q1), _cos(q1)
-    s12, c12 = _sin(q1 + q2), _cos(q1 + q2)
+    s1, c1 = sin(q1), cos(q1)
+    s12, c12 = sin(q1 + q2), cos(q1 + q2)
     w12 = dq1 + dq2
     return (l1 * c1 + l2 * c12, l1 * s1 + l2 * s12,
             -l1 * s1 - l2 * s12, -l2 * s12, l1 * c1 + l2 * c12, l2 * c12,

@@ -245,14 +245,8 @@ class ArmSimulation:
         self._set_contact_damping(np.array((q1, q2)))
         # Contacts are empty until the next step otherwise (SPEC §6).
         pybullet.performCollisionDetection(**kw)
-        self._readings = (q1, q2, dq1, dq2, *self._tool_force(q1 + q2, 0.0, 0.0), 0.0)
-
-    def _tool_force(self, q12: float, rx: float, rz: float) -> tuple[float, float]:
-        """Force (N, plane ``(x, z)``) on the tool from the sensor's reaction ``(rx, rz)`` (tool frame)
-        at link 2's angle ``q12`` (rad): rotated to the plane (tool frame → world: x_t = (c, 0, s),
-        z_t = (−s, 0, c), a rotation about −y), negated and corrected by the tool weight."""
-        c, s = _cos(q12), _sin(q12)
-        return -(c * rx - s * rz), -(s * rx + c * rz) + self._tool_weight
+        # no sensor reaction before the first step: the tool force is the tool weight alone (see advance)
+        self._readings = (q1, q2, dq1, dq2, 0.0, self._tool_weight, 0.0)
 
     def step(self, tau) -> None:
         """Advance one physics step of ``dt`` under the joint torques ``tau`` (N m): :meth:`advance`.
@@ -284,9 +278,11 @@ class ArmSimulation:
         if self._surface_id >= 0:
             for c in _get_contact_points(body, self._surface_id, physicsClientId=cid):
                 fn += c[_NORMAL_FORCE]
+        # the force on the tool (N, plane (x, z)) from the sensor's reaction (rx, rz) in the tool frame at
+        # link 2's angle q1 + q2: rotated to the plane (tool frame → world: x_t = (c, 0, s), z_t = (−s, 0, c),
+        # a rotation about −y), negated and corrected by the tool weight
         rx, rz = reaction[0], reaction[2]
         c, s = _cos(q1 + q2), _sin(q1 + q2)
-        # _tool_force, inlined (the hot path)
         r = self._readings = (q1, q2, w1, w2, -(c * rx - s * rz), -(s * rx + c * rz) + self._tool_weight, fn)
         return r
 

@@ -43,7 +43,6 @@ class ReferenceTable:
     dx: np.ndarray
     ddx: np.ndarray
     f_d: np.ndarray
-    f_d_integral: np.ndarray
 
     def __post_init__(self) -> None:
         for value in vars(self).values():  # shared by every consumer: make it immutable
@@ -52,8 +51,7 @@ class ReferenceTable:
     def at(self, k: int) -> Reference:
         """The :class:`Reference` at row ``k``."""
         return Reference(float(self.t[k]), *self.q[k].tolist(), *self.dq[k].tolist(), *self.ddq[k].tolist(),
-                         *self.x[k].tolist(), *self.dx[k].tolist(), *self.ddx[k].tolist(), float(self.f_d[k]),
-                         float(self.f_d_integral[k]))
+                         *self.x[k].tolist(), *self.dx[k].tolist(), *self.ddx[k].tolist(), float(self.f_d[k]))
 
     def packed(self) -> np.ndarray:
         """The table as one array whose row ``k`` holds the fields of :class:`Reference` in order
@@ -64,7 +62,7 @@ class ReferenceTable:
     @classmethod
     def from_packed(cls, rows: np.ndarray) -> ReferenceTable:
         """The table of :meth:`packed` rows (its fields are views of ``rows``)."""
-        return cls(rows[:, 0], *(rows[:, i:i + 2] for i in range(1, 13, 2)), rows[:, 13], rows[:, 14])
+        return cls(rows[:, 0], *(rows[:, i:i + 2] for i in range(1, 13, 2)), rows[:, 13])
 
 
 class Task(ABC):
@@ -234,19 +232,19 @@ class Task(ABC):
 
     def task_space_table(
         self, t: np.ndarray, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray,
-        f_d: np.ndarray, f_d_integral: np.ndarray,
+        f_d: np.ndarray,
     ) -> ReferenceTable:
         """Complete a joint-space reference with its task-space image."""
         x, dx, ddx = forward_kinematics_batch(self.arm, q, dq, ddq)
-        return ReferenceTable(t, q, dq, ddq, x, dx, ddx, f_d, f_d_integral)
+        return ReferenceTable(t, q, dq, ddq, x, dx, ddx, f_d)
 
     def joint_space_table(
         self, t: np.ndarray, x: np.ndarray, dx: np.ndarray, ddx: np.ndarray,
-        f_d: np.ndarray, f_d_integral: np.ndarray, elbow: int = 1,
+        f_d: np.ndarray, elbow: int = 1,
     ) -> ReferenceTable:
         """Complete a task-space reference with its joint-space image (IK)."""
         q, dq, ddq = joint_reference_batch(self.arm, x, dx, ddx, elbow)
-        return ReferenceTable(t, q, dq, ddq, x, dx, ddx, f_d, f_d_integral)
+        return ReferenceTable(t, q, dq, ddq, x, dx, ddx, f_d)
 
 
 def smooth_step_profile(t: np.ndarray, T: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

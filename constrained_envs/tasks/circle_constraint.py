@@ -66,7 +66,7 @@ class CircleConstraintTask(Task):
         dq = np.stack([amp * w * np.sin(w * t), np.zeros_like(t)], axis=1)
         ddq = np.stack([amp * w * w * np.cos(w * t), np.zeros_like(t)], axis=1)
         f = np.full_like(t, c.desired_force)
-        return self.task_space_table(t, q, dq, ddq, f, c.desired_force * t)
+        return self.task_space_table(t, q, dq, ddq, f)
 
     def initial_state(self) -> tuple[np.ndarray, np.ndarray]:
         c, a = self.config, self.arm

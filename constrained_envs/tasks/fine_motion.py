@@ -70,7 +70,7 @@ class FineMotionTask(Task):
                       c.path_start_z + c.path_speed * t], axis=1)
         dx = np.tile([0.0, c.path_speed], (len(t), 1))
         zero = np.zeros_like(t)
-        return self.joint_space_table(t, x, dx, np.zeros_like(x), zero, zero, c.elbow)
+        return self.joint_space_table(t, x, dx, np.zeros_like(x), zero, c.elbow)
 
     def initial_state(self) -> tuple[np.ndarray, np.ndarray]:
         c = self.config

@@ -52,7 +52,7 @@ class FreeMotionTask(Task):
         dq = amp * w * np.cos(arg)
         ddq = -amp * w * w * np.sin(arg)
         zero = np.zeros_like(t)
-        return self.task_space_table(t, q, dq, ddq, zero, zero)
+        return self.task_space_table(t, q, dq, ddq, zero)
 
     def initial_state(self) -> tuple[np.ndarray, np.ndarray]:
         return np.asarray(self.config.initial_q, dtype=float), np.zeros(2)

@@ -77,7 +77,7 @@ class PayloadTrackingTask(Task):
             a, b = np.asarray(c.line_start, dtype=float), np.asarray(c.line_goal, dtype=float)
             s, ds, dds = smooth_step_profile(t, c.move_time)
             x = a + np.outer(s, b - a)
-            return self.joint_space_table(t, x, np.outer(ds, b - a), np.outer(dds, b - a), zero, zero)
+            return self.joint_space_table(t, x, np.outer(ds, b - a), np.outer(dds, b - a), zero)
         q0, q1 = np.radians(c.q_start_deg), np.radians(c.q_goal_deg)
         if c.reference == "point_to_point":
             s, ds, dds = smooth_step_profile(t, c.move_time)
@@ -88,7 +88,7 @@ class PayloadTrackingTask(Task):
             q = q1 + (amp * np.sin(arg)).sum(-1)
             dq = (amp * w * np.cos(arg)).sum(-1)
             ddq = -(amp * w * w * np.sin(arg)).sum(-1)
-        return self.task_space_table(t, q, dq, ddq, zero, zero)
+        return self.task_space_table(t, q, dq, ddq, zero)
 
     def initial_state(self) -> tuple[np.ndarray, np.ndarray]:
         ref = self.reference(0.0)

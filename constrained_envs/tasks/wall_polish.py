@@ -59,20 +59,16 @@ class WallPolishTask(Task):
         return PlaneConstraint(dependent_joint=c.dependent_joint, offset=0.0,
                                normal=(1.0, 0.0), distance=c.wall_x)
 
-    def desired_force(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """``f_d(t)`` (N) and its integral from 0 (N s)."""
+    def desired_force(self, t: np.ndarray) -> np.ndarray:
+        """``f_d(t) = force_mean + force_amplitude sin(force_frequency t)`` (N), seed 001 §6."""
         c = self.config
-        w = c.force_frequency
-        f = c.force_mean + c.force_amplitude * np.sin(w * t)
-        integral = c.force_mean * t + (c.force_amplitude * (1.0 - np.cos(w * t)) / w if w else 0.0)
-        return f, integral
+        return c.force_mean + c.force_amplitude * np.sin(c.force_frequency * t)
 
     def reference_table(self, t: np.ndarray) -> ReferenceTable:
         c = self.config
         x = np.stack([np.full_like(t, c.wall_x), c.path_start_z + c.path_speed * t], axis=1)
         dx = np.tile([0.0, c.path_speed], (len(t), 1))
-        f, fi = self.desired_force(t)
-        return self.joint_space_table(t, x, dx, np.zeros_like(x), f, fi, c.elbow)
+        return self.joint_space_table(t, x, dx, np.zeros_like(x), self.desired_force(t), c.elbow)
 
     def initial_state(self) -> tuple[np.ndarray, np.ndarray]:
         c = self.config

@@ -18,7 +18,7 @@ import numpy as np
 
 from agents.experiments.reproduction.runs import Run
 from baselines.base import THETA_HAT_KEYS
-from constrained_envs.model.kinematics import forward_kinematics_batch
+from constrained_envs.model.kinematics import tool_positions
 from constrained_envs.tasks import Task
 
 #: Times (s) at which WallPolish errors are reported; the convergence claim is judged at the last.
@@ -35,12 +35,6 @@ DERIVED_CHOICES = (
     "`θ̂(0)` in the tables is the task's estimated model (parra_vega_free: its first recorded estimate, "
     "started at zero). Identification: the best guess is the mean of the final θ̂ over the runs.",
 )
-
-
-def tool_positions(task: Task, q: np.ndarray) -> np.ndarray:
-    """Tool-centre positions (n, 2) in the motion plane (m) of the joint angles ``q`` (n, 2)."""
-    x, _, _ = forward_kinematics_batch(task.arm, q, np.zeros_like(q), np.zeros_like(q))
-    return x
 
 
 def theta_hat(signals: dict[str, np.ndarray]) -> np.ndarray | None:
@@ -112,7 +106,7 @@ def derive(run: Run, task: Task, trace: dict[str, np.ndarray], signals: dict[str
     """Numbers the claims need, computed from the full-rate trace (every physics step)."""
     t, q = trace["t"], trace["q"]
     ref = task.reference_table(t)
-    x = tool_positions(task, q)
+    x = tool_positions(task.arm, q)
     dq_err = q - ref.q
     jerr = np.linalg.norm(dq_err, axis=1)
     d: dict[str, Any] = {
@@ -137,5 +131,4 @@ def derive(run: Run, task: Task, trace: dict[str, np.ndarray], signals: dict[str
     return d
 
 
-__all__ = ["DERIVED_CHOICES", "FIT_WINDOW", "FREE_ERROR_AT", "SQ_AFTER", "WALL_TIMES", "derive", "theta_hat",
-           "tool_positions"]
+__all__ = ["DERIVED_CHOICES", "FIT_WINDOW", "FREE_ERROR_AT", "SQ_AFTER", "WALL_TIMES", "derive", "theta_hat"]

@@ -19,13 +19,14 @@ from typing import Any
 
 import numpy as np
 
-from agents.experiments.reproduction.derived import derive, theta_hat, tool_positions
+from agents.experiments.reproduction.derived import derive, theta_hat
 from agents.experiments.reproduction.runs import BILATERAL_TASKS, IDEAL_INTEGRATORS, SIMS, Run
 from baselines import make_controller
 from baselines.ideal_sim import DelayedForce, simulate_ideal
 from constrained_envs.env import ConstrainedArmEnv
 from constrained_envs.env_options import DEFAULT_SIM_HZ
 from constrained_envs.metrics import METRIC_COLUMNS, episode_metrics
+from constrained_envs.model.kinematics import tool_positions
 from constrained_envs.tasks import Task, make_task
 
 #: Physics step (s) of every simulation: the env's default ``sim_hz`` (1 kHz, the papers' sampling).
@@ -165,7 +166,7 @@ def simulate(run: Run) -> tuple[Task, dict[str, np.ndarray], dict[str, np.ndarra
 def _plot_trace(task: Task, trace: dict[str, np.ndarray], signals: dict[str, np.ndarray], ref: Any,
                 decimate: int) -> dict[str, Any]:
     """Every ``decimate``-th row of what the figures draw."""
-    x = tool_positions(task, trace["q"])
+    x = tool_positions(task.arm, trace["q"])
     s = slice(None, None, decimate)
     th = theta_hat(signals)
     return {
