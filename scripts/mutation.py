@@ -39,7 +39,7 @@ MODULE_TESTS: dict[str, tuple[str, ...]] = {
     "constrained_envs/sensing.py": ("tests/test_scenarios_effects.py", "tests/test_physics_loop.py"),
     "constrained_envs/physics_loop.py": ("tests/test_physics_loop.py", "tests/test_hardening_env.py",
                                          "tests/test_env.py"),
-    "constrained_envs/observation.py": ("tests/test_env.py",),
+    "constrained_envs/observation.py": ("tests/test_observation.py", "tests/test_env.py"),
     "constrained_envs/metrics.py": ("tests/test_env.py", "tests/test_hardening_env.py"),
     "constrained_envs/tasks": ("tests/test_tasks_reference.py", "tests/test_env.py", "tests/test_start_scenario.py",
                                "tests/test_config_schema.py", "tests/test_hardening_env.py"),
