@@ -118,9 +118,12 @@ def episode_steps(duration: float, sim_hz: int, control_hz: int) -> int:
     return steps
 
 
-#: The env's own keyword arguments (every other ``gym.make`` keyword is a task field).
-ENV_ARGUMENTS = ("sim_hz", "control_hz", "prior", "residual_scale", "render_mode", "render_width", "render_height",
-                 "record_trace", "scenario")
+#: The env's own keyword arguments and their defaults (:class:`~constrained_envs.env.ConstrainedArmEnv`'s
+#: signature uses these; tests/test_config_schema.py checks that they agree). Every other keyword is a task field.
+ENV_DEFAULTS: dict[str, Any] = {"sim_hz": DEFAULT_SIM_HZ, "control_hz": DEFAULT_CONTROL_HZ, "prior": None,
+                                "residual_scale": None, "render_mode": None, "render_width": DEFAULT_RENDER_WIDTH,
+                                "render_height": DEFAULT_RENDER_HEIGHT, "record_trace": False, "scenario": None}
+ENV_ARGUMENTS = tuple(ENV_DEFAULTS)
 
 
 def check_env_kwargs(task: str, kwargs: Mapping[str, Any]) -> None:
@@ -132,17 +135,13 @@ def check_env_kwargs(task: str, kwargs: Mapping[str, Any]) -> None:
     built env (delays against the episode, payload position, start ranges) run
     when it is built. ``ValueError`` naming the field.
     """
-    import inspect
-
-    from constrained_envs import env as env_module
     from constrained_envs.controllers import resolve_prior
     from constrained_envs.scenarios import load_scenarios
     from constrained_envs.tasks import make_task
 
     if not isinstance(kwargs, Mapping):
         raise ValueError(f"env kwargs must be a mapping, got {kwargs!r:.80}")
-    signature = inspect.signature(env_module.ConstrainedArmEnv).parameters
-    given = {k: kwargs[k] if k in kwargs else signature[k].default for k in ENV_ARGUMENTS}
+    given = {k: kwargs[k] if k in kwargs else default for k, default in ENV_DEFAULTS.items()}
     spec = make_task(task, **{k: v for k, v in kwargs.items() if k not in ENV_ARGUMENTS})
     options = check_options(**{k: given[k] for k in ("sim_hz", "control_hz", "residual_scale", "render_mode",
                                                       "render_width", "render_height", "record_trace")})
@@ -153,5 +152,6 @@ def check_env_kwargs(task: str, kwargs: Mapping[str, Any]) -> None:
 
 
 __all__ = ["DEFAULT_CONTROL_HZ", "DEFAULT_RENDER_HEIGHT", "DEFAULT_RENDER_WIDTH", "DEFAULT_RESIDUAL_SCALE",
-           "DEFAULT_SIM_HZ", "ENV_ARGUMENTS", "MAX_PHYSICS_STEPS", "RENDER_MODES", "EnvOptions", "RenderModes",
-           "check_action", "check_env_kwargs", "check_options", "episode_steps", "resolved_residual_scale"]
+           "DEFAULT_SIM_HZ", "ENV_ARGUMENTS", "ENV_DEFAULTS", "MAX_PHYSICS_STEPS", "RENDER_MODES", "EnvOptions",
+           "RenderModes", "check_action", "check_env_kwargs", "check_options", "episode_steps",
+           "resolved_residual_scale"]

@@ -90,6 +90,17 @@ def test_cross_field_checks_name_their_fields():
         make_task("WallPolish", arm={"lc2": 0.0, "I2": 0.0})
 
 
+def test_the_env_signature_defaults_are_env_options_defaults():
+    import inspect
+
+    from constrained_envs.env import ConstrainedArmEnv
+    from constrained_envs.env_options import ENV_DEFAULTS
+
+    params = inspect.signature(ConstrainedArmEnv).parameters
+    assert {k: params[k].default for k in ENV_DEFAULTS} == ENV_DEFAULTS
+    assert set(params) == {"task", "task_overrides", *ENV_DEFAULTS}
+
+
 def test_env_kwargs_are_checked_without_building_the_env():
     check_env_kwargs("WallPolish", {"duration": 4.0, "prior": "pd", "scenario": "stress"})
     with pytest.raises(ValueError, match=r"WallPolish.duration"):
