@@ -10,7 +10,7 @@ the tool force passes a first-order low-pass, a pure delay
 and velocities get encoder and velocity noise; the normal force is
 recomputed with the controllers' (nominal) surface at the sensed angles.
 :class:`DelayLine` is also the ideal simulation's sampled force sensor
-(:class:`baselines.ideal_sim.DelayedForce`). Units: N, rad, rad/s, s.
+(:class:`constrained_envs.ideal_plant.DelayedForce`). Units: N, rad, rad/s, s.
 """
 
 from __future__ import annotations

@@ -31,8 +31,8 @@ from baselines_constrained_helpers import (
 from spec_arm import SPEC_ARM
 
 from baselines.base import load_gains, make_controller
-from baselines.ideal_sim import DelayedForce, simulate_ideal
 from baselines.su_stepanenko import SuStepanenko
+from constrained_envs.ideal_plant import DelayedForce, simulate_ideal
 from constrained_envs.interfaces import ControllerContext, Measurement, Reference
 from constrained_envs.model import ArmParams, gravity_torque
 

@@ -1,4 +1,4 @@
-"""Integration of the ideal-constraint simulation (baselines/ideal_sim.py): RK4 and Euler.
+"""Integration of the ideal-constraint simulation (constrained_envs/ideal_plant.py): RK4 and Euler.
 
 The controller is sampled once per period ``dt`` and its torque held (ZOH), so
 against the continuous closed loop any integrator is first order in ``dt``
@@ -19,7 +19,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from baselines import make_controller
-from baselines.ideal_sim import simulate_ideal
+from constrained_envs.ideal_plant import simulate_ideal
 from constrained_envs.interfaces import ControllerContext, Measurement, Reference
 from constrained_envs.model.dynamics import forward_dynamics, gravity_torque, inverse_dynamics, mass_matrix
 from constrained_envs.model.kinematics import inverse_kinematics

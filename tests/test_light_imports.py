@@ -49,7 +49,7 @@ def test_controllers_run_in_the_ideal_simulation_without_pybullet_or_gymnasium()
         import sys
         import baselines
         from baselines import make_controller
-        from baselines.ideal_sim import simulate_ideal
+        from constrained_envs.ideal_plant import simulate_ideal
         from constrained_envs.tasks import make_task
         task = make_task("FreeMotion", duration=0.05)
         ctrl = make_controller("slotine_li", task="FreeMotion")

@@ -17,8 +17,15 @@ from constrained_envs.env import ConstrainedArmEnv
 from constrained_envs.interfaces import Measurement, Reference
 from constrained_envs.model.constraints import PlaneConstraint
 from constrained_envs.model.planar import tool_motion
-from constrained_envs.observation import OBS_DIM, OBS_SLICES, PRIOR_SLICE, Kinematics, kinematics, observation, \
-    step_info
+from constrained_envs.observation import (
+    OBS_DIM,
+    OBS_SLICES,
+    PRIOR_SLICE,
+    Kinematics,
+    kinematics,
+    observation,
+    step_info,
+)
 
 L1, L2 = 1.0, 0.8
 M = Measurement(0.25, 0.3, 1.1, 0.7, -0.4, -3.0, 4.0, 3.5)  # t, q1, q2, dq1, dq2, fx, fz, f_n

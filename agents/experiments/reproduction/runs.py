@@ -4,7 +4,7 @@ Every paper experiment is a list of :class:`Run` s: one controller with its
 paper gains (``gain_set="paper"`` where the YAML file has labelled sets), the
 task's parameter errors and durations, simulated three ways (:data:`SIMS`):
 
-* ``ideal_rk4``: :func:`baselines.ideal_sim.simulate_ideal` (the papers' DAE;
+* ``ideal_rk4``: :func:`constrained_envs.ideal_plant.simulate_ideal` (the papers' DAE;
   bilateral for :data:`BILATERAL_TASKS`, free motion otherwise), the
   controller sampled at ``sim_hz`` with its torque held and the plant
   integrated by RK4 over each period: the continuous-time system the papers'

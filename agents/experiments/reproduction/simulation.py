@@ -22,9 +22,9 @@ import numpy as np
 from agents.experiments.reproduction.derived import derive, theta_hat
 from agents.experiments.reproduction.runs import BILATERAL_TASKS, IDEAL_INTEGRATORS, SIMS, Run
 from baselines import make_controller
-from baselines.ideal_sim import DelayedForce, simulate_ideal
 from constrained_envs.env import ConstrainedArmEnv
 from constrained_envs.env_options import DEFAULT_SIM_HZ
+from constrained_envs.ideal_plant import DelayedForce, simulate_ideal
 from constrained_envs.metrics import METRIC_COLUMNS, episode_metrics
 from constrained_envs.model.kinematics import tool_positions
 from constrained_envs.tasks import Task, make_task

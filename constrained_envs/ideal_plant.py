@@ -1,4 +1,8 @@
-"""The papers' *ideal-constraint* simulation on the numpy arm model (seeds 000–003).
+"""The plant of the papers' *ideal-constraint* simulation: the numpy arm model as a DAE (seeds 000–003).
+
+A model of the plant, not a controller: any :class:`~constrained_envs.interfaces.Controller`
+runs on it (``constrained-reproduce`` compares it with PyBullet). It was
+``baselines/ideal_sim.py``; the API is unchanged.
 
 The constrained arm is the DAE of SPEC §1–§2,
 
@@ -254,24 +258,70 @@ def _advance(arm: ArmParams, surface: Constraint | None, a: float, q: np.ndarray
     return q, dq
 
 
-def simulate_ideal(
-    arm: ArmParams,
-    surface: Constraint | None,
-    controller: Controller,
-    context: ControllerContext,
-    reference: Callable[[float], Reference],
-    q0: np.ndarray,
-    dq0: np.ndarray,
-    duration: float,
-    dt: float = 1e-3,
-    bilateral: bool = True,
-    tool_radius: float = 0.0,
-    *,
-    integrator: str = INTEGRATORS[0],
-    substeps: int = 1,
-    baumgarte: float = 100.0,
-    divergence_limit: float = 1e6,
-) -> dict[str, Any]:
+def _check(surface: Constraint | None, context: ControllerContext, dt: float, bilateral: bool, integrator: str,
+           substeps: int) -> None:
+    if bilateral and surface is None:
+        raise ValueError("bilateral=True needs a surface")
+    if abs(float(context.dt) - dt) > 1e-12:
+        raise ValueError(f"context.dt = {context.dt} must equal the simulation dt = {dt}")
+    if integrator not in INTEGRATORS:
+        raise ValueError(f"integrator must be one of {list(INTEGRATORS)}, got {integrator!r}")
+    if isinstance(substeps, bool) or not isinstance(substeps, int) or substeps < 1:
+        raise ValueError(f"substeps must be an integer >= 1, got {substeps!r}")
+
+
+class _ForceLoop:
+    """What the controller measures at each sample: the solved force of the algebraic loop (bilateral), else
+    none; keeps the previous force and the loop's slope ``du/df`` between samples (module doc)."""
+
+    def __init__(self, controller: Controller, context: ControllerContext, bilateral: bool) -> None:
+        self.controller, self.bilateral = controller, bilateral
+        self.memo = _shared_memo(controller, context) if bilateral else {}
+        self.f_prev = 0.0
+        self.slope: np.ndarray | None = None
+
+    def measurement(self, t: float, q: np.ndarray, dq: np.ndarray, normal: np.ndarray, ref: Reference,
+                    plant: _Plant) -> Measurement:
+        if not self.bilateral:
+            return Measurement.from_arrays(t, q, dq, np.zeros(2), 0.0)
+        f_seen, self.slope = _solve_force(self.controller, self.memo, t, q, dq, normal, ref, plant.JHinv,
+                                          plant.m_inv, plant.bias, plant.rhs, self.f_prev, self.slope)
+        return Measurement.from_arrays(t, q, dq, -normal * f_seen, f_seen)
+
+
+def _diverged(u: np.ndarray, dq: np.ndarray, f: float, limit: float) -> bool:
+    """True when the torque, the velocity or the force is not finite or beyond ``limit``."""
+    return not (np.all(np.isfinite(u)) and np.all(np.isfinite(dq)) and math.isfinite(f)
+                and abs(f) < limit and np.max(np.abs(u)) < limit and np.max(np.abs(dq)) < limit)
+
+
+def _record(out: dict[str, np.ndarray], k: int, **values: Any) -> None:
+    for key, value in values.items():
+        out[key][k] = value
+
+
+def _empty_trace(n: int) -> dict[str, np.ndarray]:
+    return {key: np.full((n, 2) if key in ("q", "dq", "ddq", "tau", "x", "q_d", "x_d") else n, np.nan)
+            for key in TRACE_KEYS}
+
+
+def _finish(out: dict[str, np.ndarray], steps: int, sig_rows: list[dict[str, float]], first_touch: float,
+            diverged: bool) -> dict[str, Any]:
+    """The first ``steps`` rows, the controller's signals per row (NaN where a key is missing) and the scalars."""
+    trace: dict[str, Any] = {key: val[:steps] for key, val in out.items()}
+    keys = sorted({key for row in sig_rows for key in row})
+    trace["signals"] = {key: np.array([row.get(key, math.nan) for row in sig_rows]) for key in keys}
+    trace["first_touch_time"] = np.array(first_touch)
+    trace["diverged"] = np.array(diverged)
+    trace["steps"] = np.array(steps)
+    return trace
+
+
+def simulate_ideal(arm: ArmParams, surface: Constraint | None, controller: Controller, context: ControllerContext,
+                   reference: Callable[[float], Reference], q0: np.ndarray, dq0: np.ndarray, duration: float,
+                   dt: float = 1e-3, bilateral: bool = True, tool_radius: float = 0.0, *,
+                   integrator: str = INTEGRATORS[0], substeps: int = 1, baumgarte: float = 100.0,
+                   divergence_limit: float = 1e6) -> dict[str, Any]:
     """Roll out ``controller`` on the ideal constrained (or free) arm.
 
     ``arm`` is the TRUE arm; ``surface`` the real surface (its growth offset
@@ -284,39 +334,23 @@ def simulate_ideal(
     (``diverged`` true) when a state, torque or force exceeds
     ``divergence_limit`` or is not finite.
 
-    Returns arrays with one row per control period k (state at ``t_k``, torque
-    held over ``[t_k, t_k + dt)``): ``t``, ``q``, ``dq``, ``ddq`` and ``f_n``
-    (N, the physical constraint force) at ``t_k``, ``tau``,
-    ``force_mismatch`` (N, physical minus measured), ``phi`` (m, real surface),
-    ``clearance`` (m), ``x`` (tool centre, m), ``q_d``, ``x_d``, ``f_d``; the
-    controller's signals per step under ``signals`` (dict of arrays, NaN where
-    a key is missing); scalars ``first_touch_time`` (s, NaN if never),
-    ``diverged`` and ``steps``.
+    Returns arrays with one row per control period k (state at ``t_k``, torque held over
+    ``[t_k, t_k + dt)``): ``t``, ``q``, ``dq``, ``ddq``, ``f_n`` (N, the physical constraint
+    force), ``tau``, ``force_mismatch`` (N, physical minus measured), ``phi`` (m, real surface),
+    ``clearance`` (m), ``x`` (tool centre, m), ``q_d``, ``x_d``, ``f_d``; the controller's signals
+    under ``signals`` (NaN where a key is missing); ``first_touch_time`` (s, NaN if never),
+    ``diverged``, ``steps``.
     """
-    if bilateral and surface is None:
-        raise ValueError("bilateral=True needs a surface")
-    if abs(float(context.dt) - dt) > 1e-12:
-        raise ValueError(f"context.dt = {context.dt} must equal the simulation dt = {dt}")
-    if integrator not in INTEGRATORS:
-        raise ValueError(f"integrator must be one of {list(INTEGRATORS)}, got {integrator!r}")
-    if isinstance(substeps, bool) or not isinstance(substeps, int) or substeps < 1:
-        raise ValueError(f"substeps must be an integer >= 1, got {substeps!r}")
+    _check(surface, context, dt, bilateral, integrator, substeps)
     n = int(round(duration / dt))
-    q = np.array(q0, dtype=float)
-    dq = np.array(dq0, dtype=float)
+    q, dq = np.array(q0, dtype=float), np.array(dq0, dtype=float)
     a = float(baumgarte)
     dyn_surface = surface if bilateral else None  # the plant's constraint (None: free motion)
-    zeros2 = np.zeros(2)
-    out = {key: np.full((n, 2) if key in ("q", "dq", "ddq", "tau", "x", "q_d", "x_d")
-                        else n, np.nan) for key in TRACE_KEYS}
+    out = _empty_trace(n)
     sig_rows: list[dict[str, float]] = []
     controller.reset(context)
-    memo = _shared_memo(controller, context) if bilateral else {}
-    f_prev = 0.0
-    slope: np.ndarray | None = None
-    first_touch = math.nan
-    diverged = False
-    steps = n
+    loop = _ForceLoop(controller, context, bilateral)
+    first_touch, diverged, steps = math.nan, False, n
     with np.errstate(all="ignore"):
         for k in range(n):
             t = float(context.t0) + k * dt
@@ -324,40 +358,21 @@ def simulate_ideal(
             plant = _plant(arm, dyn_surface, a, q, dq)
             p = tool_position(arm, q)
             phi = surface.surface_value(p) if surface is not None else math.nan
-            normal = surface.gradient(p) if surface is not None else zeros2
-            if bilateral:
-                f_seen, slope = _solve_force(
-                    controller, memo, t, q, dq, normal, ref, plant.JHinv, plant.m_inv,
-                    plant.bias, plant.rhs, f_prev, slope,
-                )
-                meas = Measurement.from_arrays(t, q, dq, -normal * f_seen, f_seen)
-            else:
-                f_seen = 0.0
-                meas = Measurement.from_arrays(t, q, dq, zeros2, 0.0)
+            meas = loop.measurement(t, q, dq, surface.gradient(p) if surface is not None else None, ref, plant)
             u = np.asarray(controller.torque(meas, ref), dtype=float)
             ddq, f = _acceleration(plant, u)  # f: the force consistent with u
-            out["force_mismatch"][k] = f - f_seen
             clearance = -phi - tool_radius
             if clearance <= 0.0 and math.isnan(first_touch) and not bilateral:
                 first_touch = t
-            out["t"][k] = t
-            out["q"][k], out["dq"][k], out["ddq"][k], out["tau"][k] = q, dq, ddq, u
-            out["f_n"][k], out["phi"][k], out["clearance"][k] = f, phi, clearance
-            out["x"][k], out["q_d"][k], out["x_d"][k], out["f_d"][k] = p, ref.q, ref.x, ref.f_d
+            _record(out, k, t=t, q=q, dq=dq, ddq=ddq, tau=u, f_n=f, phi=phi, clearance=clearance, x=p, q_d=ref.q,
+                    x_d=ref.x, f_d=ref.f_d, force_mismatch=f - meas.normal_force)
             sig_rows.append(controller.signals())
-            f_prev = f
+            loop.f_prev = f
             q, dq = _advance(arm, dyn_surface, a, q, dq, ddq, u, dt, integrator, substeps)
-            lim = divergence_limit
-            if not (np.all(np.isfinite(u)) and np.all(np.isfinite(dq)) and math.isfinite(f)
-                    and abs(f) < lim and np.max(np.abs(u)) < lim and np.max(np.abs(dq)) < lim):
+            if _diverged(u, dq, f, divergence_limit):
                 diverged, steps = True, k + 1
                 break
-    trace: dict[str, Any] = {key: val[:steps] for key, val in out.items()}
-    keys = sorted({key for row in sig_rows for key in row})
-    trace["signals"] = {
-        key: np.array([row.get(key, math.nan) for row in sig_rows]) for key in keys
-    }
-    trace["first_touch_time"] = np.array(first_touch)
-    trace["diverged"] = np.array(diverged)
-    trace["steps"] = np.array(steps)
-    return trace
+    return _finish(out, steps, sig_rows, first_touch, diverged)
+
+
+__all__ = ["INTEGRATORS", "TRACE_KEYS", "DelayedForce", "simulate_ideal"]
