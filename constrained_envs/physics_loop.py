@@ -145,26 +145,43 @@ class PhysicsLoop:
         contact with a surface not to touch (summed ``normalForce`` > 0) or the
         tool's clearance is ≤ 0.
         """
-        advance, prior, dt = self.sim.advance, self.prior, self.dt
         lim0, lim1 = self.limit
         L0, L1 = self.episode.torque_limit
-        u0, u1 = self.scale * lim0 * a0, self.scale * lim1 * a1
-        t0, t1 = min(max(u0, -L0), L0), min(max(u1, -L1), L1)
-        saturated = float(t0 != u0 or t1 != u1)
-        effort_step = (t0 / lim0) ** 2 + (t1 / lim1) ** 2  # Σ (τ/limit)², recomputed when a prior acts
+        u0, u1 = self.scale * lim0 * a0, self.scale * lim1 * a1  # the action's torque (N m)
+        t0, t1 = min(max(u0, -L0), L0), min(max(u1, -L1), L1)  # the action alone, clipped to the limit
+        # (τ, saturated, Σ (τ/limit)²) of the action alone
+        applied = (t0, t1, float(t0 != u0 or t1 != u1), (t0 / lim0) ** 2 + (t1 / lim1) ** 2)
+        k0, n = self.k, self.substeps
+        dist = self._disturbance[k0:k0 + n].tolist() if self._disturbance is not None else None
+        if self.sensor is not None:
+            self.sensor.load(k0, n)
+        rows: list[tuple[float, ...]] = []
+        finite, s, sums = self._physics_steps(u0, u1, applied, dist, rows)
+        self.trace.extend(rows)
+        if rows:
+            self.true_measurement = m = _measurement(rows[-1][:8])
+            self.measurement = m if s is None else s
+        self.k = k = k0 + len(rows)
+        contact, fx_sum, fz_sum, fn_sum, sx_sum, sz_sum, sn_sum, w_hi, w_lo, collisions, effort = sums
+        if self.sensor is None:
+            sx_sum, sz_sum, sn_sum = fx_sum, fz_sum, fn_sum
+        return StepStats(k - k0, finite, contact, fx_sum, fz_sum, fn_sum, sx_sum, sz_sum, sn_sum, max(w_hi, -w_lo),
+                         collisions, effort)
+
+    def _physics_steps(self, u0: float, u1: float, applied: tuple, dist: list | None, rows: list
+                       ) -> tuple[bool, Measurement | None, tuple]:
+        """The physics steps of :meth:`run` (action torque ``u``, N m; ``applied`` without a prior) into ``rows``:
+        (all finite, the last sensed measurement or None, the sums of :class:`StepStats`)."""
+        advance, prior, dt = self.sim.advance, self.prior, self.dt
+        (lim0, lim1), (L0, L1) = self.limit, self.episode.torque_limit
+        t0, t1, saturated, effort_step = applied  # recomputed at each step when a prior acts
         avoid, l1, l2, normal_force, sensor = self._avoid, self.l1, self.l2, self._normal_force, self.sensor
         k = k0 = self.k
-        n = self.substeps
-        dist = self._disturbance[k0:k0 + n].tolist() if self._disturbance is not None else None
         jump, jump_mass = self._jump
-        if sensor is not None:
-            sensor.load(k0, n)
-        rows: list[tuple[float, ...]] = []
         add_row = rows.append
         contact = fx_sum = fz_sum = fn_sum = effort = w_hi = w_lo = sx_sum = sz_sum = sn_sum = 0.0
-        collisions, finite = 0, True
-        s = None
-        for _ in range(n):
+        collisions, finite, s = 0, True, None
+        for _ in range(self.substeps):
             if prior is not None:
                 p0, p1 = self.prior_torque if k == self._prior_k else self.torque_of_prior()
                 c0, c1 = p0 + u0, p1 + u1
@@ -211,16 +228,7 @@ class PhysicsLoop:
             if prior is not None:  # the next physics step's prior sees this reading
                 self.k = k
                 self.measurement = _measurement(row[:8]) if s is None else s
-        self.trace.extend(rows)
-        if rows:
-            self.true_measurement = m = _measurement(rows[-1][:8])
-            self.measurement = m if s is None else s
-        self.k = k
-        if sensor is None:
-            sx_sum, sz_sum, sn_sum = fx_sum, fz_sum, fn_sum
-        return StepStats(k - k0, finite, contact, fx_sum, fz_sum, fn_sum, sx_sum, sz_sum, sn_sum, max(w_hi, -w_lo),
-                         collisions, effort)
-
+        return finite, s, (contact, fx_sum, fz_sum, fn_sum, sx_sum, sz_sum, sn_sum, w_hi, w_lo, collisions, effort)
 
     def scenario_trace(self) -> dict[str, np.ndarray]:
         """Extra trace arrays of an episode whose scenario acts in the loop (else none): the sensed

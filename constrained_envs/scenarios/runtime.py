@@ -149,6 +149,62 @@ def check_start(scenario: Scenario, task: Any) -> None:
                              if isinstance(value, tuple) else f"scenario {scenario.name!r}: {exc}") from None
 
 
+def _model_error(scenario: Scenario, values: dict[str, Any], task: Any) -> dict[str, float]:
+    """The episode's model error (replacing or extending the task's); ``values`` get its resolved entries."""
+    own = {k.split(".", 1)[1]: v for k, v in values.items() if k.startswith("model_error.")}
+    model_error = dict(own) if scenario.model_error_base == "none" else {**task.config.model_error, **own}
+    for name in ERROR_FIELDS:
+        values.pop(f"model_error.{name}", None)
+    values.update({f"model_error.{k}": float(v) for k, v in sorted(model_error.items())})
+    return model_error
+
+
+def _contact(scenario: Scenario, values: dict[str, Any], contact: ContactModel) -> ContactModel | None:
+    """The scenario's contact (the built ``contact`` with the scenario's fields), None without a contact section."""
+    if not scenario.has("contact"):
+        return None
+    fields = {k.split(".", 1)[1]: v for k, v in values.items() if k.startswith("contact.")}
+    return ContactModel(**{"friction": contact.friction, "stiffness": contact.stiffness,
+                           "damping": contact.damping if "stiffness" not in fields else None,
+                           "effective_mass": contact.effective_mass, **fields})
+
+
+def _payload(scenario: Scenario, values: dict[str, Any], duration: float, dt: float
+             ) -> tuple[float | None, int, float]:
+    """(payload mass at the start or None, the physics step of its jump or −1, the mass after the jump)."""
+    if not scenario.has("payload"):
+        return None, -1, 0.0
+    if "payload.jump_mass" not in values:
+        return float(values.get("payload.mass", 0.0)), -1, 0.0
+    jump_step, t = _start_step(values, "payload.jump_", duration, dt)
+    values["payload.jump_time"] = t
+    return float(values.get("payload.mass", 0.0)), jump_step, float(values["payload.jump_mass"])
+
+
+def _disturbance_table(scenario: Scenario, values: dict[str, Any], duration: float, dt: float, n_phys: int
+                       ) -> np.ndarray | None:
+    """Joint torques (N m) per physics step (``n_phys + 1`` rows) of the step, impulse and sinusoid sections."""
+    if not scenario.has("disturbance"):
+        return None
+    table = np.zeros((n_phys + 1, 2))
+    t = np.arange(n_phys + 1) * dt
+    for kind in ("step", "impulse", "sinusoid"):
+        if not scenario.has(f"disturbance.{kind}"):
+            continue
+        prefix = f"disturbance.{kind}."
+        k0, t0 = _start_step(values, prefix, duration, dt)
+        values[prefix + "time"] = t0
+        amp = np.array((values.get(prefix + "torque1", 0.0), values.get(prefix + "torque2", 0.0)))
+        if kind == "sinusoid":
+            w, ph = 2 * math.pi * values.get(prefix + "frequency", 0.0), values.get(prefix + "phase", 0.0)
+            table[k0:] += amp * np.sin(w * (t[k0:, None] - t0) + ph)
+            continue
+        dur = values.get(prefix + "duration", IMPULSE_DURATION if kind == "impulse" else None)
+        k1 = n_phys + 1 if dur is None else k0 + max(1, int(round(dur / dt)))
+        table[k0:k1] += amp
+    return table
+
+
 def plan_episode(scenario: Scenario, values: dict[str, Any], *, task: Any, dt: float, n_phys: int,
                  contact: ContactModel, rng: np.random.Generator) -> EpisodePlan:
     """Resolve one draw ``values`` of ``scenario`` for ``task`` (physics step ``dt`` s, ``n_phys``
@@ -156,55 +212,16 @@ def plan_episode(scenario: Scenario, values: dict[str, Any], *, task: Any, dt: f
     built contact (the kind of contact is fixed)."""
     values = dict(values)
     duration = task.config.duration
-    # Model error: replace or extend the task's.
-    own = {k.split(".", 1)[1]: v for k, v in values.items() if k.startswith("model_error.")}
-    model_error = dict(own) if scenario.model_error_base == "none" else {**task.config.model_error, **own}
-    for name in ERROR_FIELDS:
-        values.pop(f"model_error.{name}", None)
-    values.update({f"model_error.{k}": float(v) for k, v in sorted(model_error.items())})
-    # Contact.
-    new_contact = None
-    if scenario.has("contact"):
-        fields = {k.split(".", 1)[1]: v for k, v in values.items() if k.startswith("contact.")}
-        kw = {"friction": contact.friction, "stiffness": contact.stiffness,
-              "damping": contact.damping if "stiffness" not in fields else None,
-              "effective_mass": contact.effective_mass, **fields}
-        new_contact = ContactModel(**kw)
-    # Surface.
+    model_error = _model_error(scenario, values, task)
+    new_contact = _contact(scenario, values, contact)
     if scenario.has("surface"):
         surface = true_surface(task.surface, values, tool_position(task.arm, task.initial_state()[0]))
     else:
         surface = task.surface
-    # Payload.
-    payload_mass, jump_step, jump_mass = None, -1, 0.0
-    if scenario.has("payload"):
-        payload_mass = float(values.get("payload.mass", 0.0))
-        if "payload.jump_mass" in values:
-            jump_step, t = _start_step(values, "payload.jump_", duration, dt)
-            jump_mass = float(values["payload.jump_mass"])
-            values["payload.jump_time"] = t
-    # Disturbance table.
-    disturbance = None
-    if scenario.has("disturbance"):
-        table = np.zeros((n_phys + 1, 2))
-        t = np.arange(n_phys + 1) * dt
-        for kind in ("step", "impulse", "sinusoid"):
-            if not scenario.has(f"disturbance.{kind}"):
-                continue
-            prefix = f"disturbance.{kind}."
-            k0, t0 = _start_step(values, prefix, duration, dt)
-            values[prefix + "time"] = t0
-            amp = np.array((values.get(prefix + "torque1", 0.0), values.get(prefix + "torque2", 0.0)))
-            if kind == "sinusoid":
-                w, ph = 2 * math.pi * values.get(prefix + "frequency", 0.0), values.get(prefix + "phase", 0.0)
-                table[k0:] += amp * np.sin(w * (t[k0:, None] - t0) + ph)
-                continue
-            dur = values.get(prefix + "duration", IMPULSE_DURATION if kind == "impulse" else None)
-            k1 = n_phys + 1 if dur is None else k0 + max(1, int(round(dur / dt)))
-            table[k0:k1] += amp
-        disturbance = table
-    # Sensors: the whole episode's noise, drawn after the ranges.
-    def noise(key: str) -> list | None:
+    payload_mass, jump_step, jump_mass = _payload(scenario, values, duration, dt)
+    disturbance = _disturbance_table(scenario, values, duration, dt, n_phys)
+
+    def noise(key: str) -> list | None:  # the whole episode's sensor noise, drawn after the ranges
         std = values.get(key, 0.0)
         return rng.normal(0.0, std, (n_phys + 1, 2)) if std > 0 else None
 

@@ -111,6 +111,50 @@ def _rod_visual(length: float, rgba: str, material: str) -> str:
     )
 
 
+def _joint(name: str, kind: str, parent: str, child: str, x: float | None) -> str:
+    """A joint ``x`` m along the parent's x-axis (``None``: at its origin); a ``continuous`` one turns
+    about −y (counter-clockwise in the motion plane ``(x, z)``)."""
+    axis = '    <axis xyz="0 -1 0"/>\n' if kind == "continuous" else ""
+    return (f'  <joint name="{name}" type="{kind}">\n'
+            f'    <parent link="{parent}"/>\n'
+            f'    <child link="{child}"/>\n'
+            f'    <origin xyz="{"0" if x is None else _f(x)} 0 0" rpy="0 0 0"/>\n'
+            + axis + "  </joint>\n")
+
+
+def _base_link() -> str:
+    return (
+        '  <link name="base">\n'
+        + _inertial(0.0, 0.0, 0.0)
+        + "    <visual>\n"
+        '      <origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/>\n'
+        f'      <geometry><cylinder radius="{_f(1.6 * LINK_VISUAL_RADIUS)}" length="0.08"/>'
+        "</geometry>\n"
+        '      <material name="base_grey"><color rgba="0.3 0.3 0.3 1"/></material>\n'
+        "    </visual>\n"
+        "  </link>\n"
+    )
+
+
+def _tool_link(radius: float, mass: float) -> str:
+    """The tool: a sphere of ``radius`` (m) that collides, with a point mass ``mass`` (kg)."""
+    r = _f(radius)
+    return (
+        '  <link name="tool">\n'
+        + _inertial(mass, 0.0, 0.0)
+        + "    <visual>\n"
+        '      <origin xyz="0 0 0" rpy="0 0 0"/>\n'
+        f'      <geometry><sphere radius="{r}"/></geometry>\n'
+        '      <material name="tool_red"><color rgba="0.9 0.1 0.1 1"/></material>\n'
+        "    </visual>\n"
+        "    <collision>\n"
+        '      <origin xyz="0 0 0" rpy="0 0 0"/>\n'
+        f'      <geometry><sphere radius="{r}"/></geometry>\n'
+        "    </collision>\n"
+        "  </link>\n"
+    )
+
+
 def arm_urdf(
     params: ArmParams, tool_radius: float = 0.01, tool_mass: float = 0.0,
     payload_position: float | None = None,
@@ -127,56 +171,22 @@ def arm_urdf(
     if payload_position is not None and not (math.isfinite(payload_position) and payload_position >= 0):
         raise ValueError(f"payload_position must be finite and >= 0 (m), got {payload_position}")
     s = split_link2(params, tool_mass)
-    r = _f(tool_radius)
     return (
         '<?xml version="1.0"?>\n'
         '<robot name="planar_arm">\n'
-        '  <link name="base">\n'
-        + _inertial(0.0, 0.0, 0.0)
-        + "    <visual>\n"
-        '      <origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/>\n'
-        f'      <geometry><cylinder radius="{_f(1.6 * LINK_VISUAL_RADIUS)}" length="0.08"/>'
-        "</geometry>\n"
-        '      <material name="base_grey"><color rgba="0.3 0.3 0.3 1"/></material>\n'
-        "    </visual>\n"
-        "  </link>\n"
-        '  <joint name="joint1" type="continuous">\n'
-        '    <parent link="base"/>\n'
-        '    <child link="link1"/>\n'
-        '    <origin xyz="0 0 0" rpy="0 0 0"/>\n'
-        '    <axis xyz="0 -1 0"/>\n'
-        "  </joint>\n"
-        '  <link name="link1">\n'
+        + _base_link()
+        + _joint("joint1", "continuous", "base", "link1", None)
+        + '  <link name="link1">\n'
         + _inertial(params.m1, params.lc1, params.I1)
         + _rod_visual(params.l1, "0.2 0.4 0.8 1", "link1_blue")
         + "  </link>\n"
-        '  <joint name="joint2" type="continuous">\n'
-        '    <parent link="link1"/>\n'
-        '    <child link="link2"/>\n'
-        f'    <origin xyz="{_f(params.l1)} 0 0" rpy="0 0 0"/>\n'
-        '    <axis xyz="0 -1 0"/>\n'
-        "  </joint>\n"
-        '  <link name="link2">\n'
+        + _joint("joint2", "continuous", "link1", "link2", params.l1)
+        + '  <link name="link2">\n'
         + _inertial(s.mass, s.com, s.inertia)
         + _rod_visual(params.l2, "0.2 0.7 0.4 1", "link2_green")
         + "  </link>\n"
-        '  <joint name="tool_joint" type="fixed">\n'
-        '    <parent link="link2"/>\n'
-        '    <child link="tool"/>\n'
-        f'    <origin xyz="{_f(params.l2)} 0 0" rpy="0 0 0"/>\n'
-        "  </joint>\n"
-        '  <link name="tool">\n'
-        + _inertial(s.tool_mass, 0.0, 0.0)
-        + "    <visual>\n"
-        '      <origin xyz="0 0 0" rpy="0 0 0"/>\n'
-        f'      <geometry><sphere radius="{r}"/></geometry>\n'
-        '      <material name="tool_red"><color rgba="0.9 0.1 0.1 1"/></material>\n'
-        "    </visual>\n"
-        "    <collision>\n"
-        '      <origin xyz="0 0 0" rpy="0 0 0"/>\n'
-        f'      <geometry><sphere radius="{r}"/></geometry>\n'
-        "    </collision>\n"
-        "  </link>\n"
+        + _joint("tool_joint", "fixed", "link2", "tool", params.l2)
+        + _tool_link(tool_radius, s.tool_mass)
         + (_payload_urdf(payload_position) if payload_position is not None else "")
         + "</robot>\n"
     )
@@ -185,12 +195,8 @@ def arm_urdf(
 def _payload_urdf(position: float) -> str:
     """A massless point-mass link on a fixed joint of link 2, ``position`` m from joint 2."""
     return (
-        '  <joint name="payload_joint" type="fixed">\n'
-        '    <parent link="link2"/>\n'
-        '    <child link="payload"/>\n'
-        f'    <origin xyz="{_f(position)} 0 0" rpy="0 0 0"/>\n'
-        "  </joint>\n"
-        '  <link name="payload">\n'
+        _joint("payload_joint", "fixed", "link2", "payload", position)
+        + '  <link name="payload">\n'
         + _inertial(0.0, 0.0, 0.0)
         + "  </link>\n"
     )
