@@ -152,3 +152,51 @@ def test_a_prior_torque_of_another_shape_is_a_value_error():
 
     with pytest.raises(ValueError, match=r"the prior's torque must have shape \(2,\), got shape \(3,\)"):
         ConstrainedArmEnv("FreeMotion", prior=Three()).reset(seed=0)
+
+
+class _ConstantTorque:
+    """A prior that commands the same joint torques (N m) at every physics step."""
+
+    def __init__(self, tau):
+        self.tau = np.array(tau, dtype=float)
+
+    def reset(self, context) -> None:
+        pass
+
+    def torque(self, m, r) -> np.ndarray:
+        return self.tau
+
+    def signals(self) -> dict[str, float]:
+        return {}
+
+
+@pytest.mark.parametrize("tau, saturated", [((1e4, 0.0), True), ((0.0, -1e4), True), ((1e4, 1e4), True),
+                                             ((1.0, -1.0), False)])
+def test_a_command_clipped_on_either_joint_is_saturated(tau, saturated):
+    env = ConstrainedArmEnv("FreeMotion", prior=_ConstantTorque(tau), residual_scale=0.0, record_trace=True,
+                            duration=0.02)
+    env.reset(seed=0)
+    done = False
+    while not done:  # the trace comes with the episode's last info
+        *_, terminated, truncated, info = env.step(np.zeros(2))
+        done = terminated or truncated
+    env.close()
+    tr, lim = info["trace"], env.task.torque_limit
+    assert len(tr["t"]) == 21 and np.all(tr["saturated"][1:] == saturated)
+    np.testing.assert_array_equal(tr["tau"][1:], np.tile(np.clip(tau, -lim, lim), (20, 1)))
+
+
+@pytest.mark.parametrize("action, saturated", [((1.0, 0.0), True), ((0.0, -1.0), True), ((0.4, -0.4), False)])
+def test_an_action_beyond_a_scaled_down_actuator_is_saturated(action, saturated):
+    # actuator.torque_scale 0.5: the limit halves, the action still spans the nominal limit
+    env = ConstrainedArmEnv("FreeMotion", scenario={"actuator": {"torque_scale": 0.5}}, record_trace=True,
+                            duration=0.02)
+    env.reset(seed=0)
+    done = False
+    while not done:
+        *_, terminated, truncated, info = env.step(np.array(action))
+        done = terminated or truncated
+    env.close()
+    tr, lim = info["trace"], env.task.torque_limit
+    assert np.all(tr["saturated"][1:] == saturated)
+    np.testing.assert_allclose(tr["tau"][1], np.clip(np.array(action) * lim, -0.5 * lim, 0.5 * lim), rtol=1e-12)
