@@ -36,7 +36,8 @@ ROOT = Path(__file__).resolve().parent.parent
 MODULE_TESTS: dict[str, tuple[str, ...]] = {
     "constrained_envs/model": ("tests/test_model.py", "tests/test_planar.py", "tests/test_model_properties.py",
                                "tests/test_tasks_reference.py"),
-    "constrained_envs/sensing.py": ("tests/test_scenarios_effects.py", "tests/test_physics_loop.py"),
+    "constrained_envs/sensing.py": ("tests/test_sensing.py", "tests/test_scenarios_effects.py",
+                                    "tests/test_physics_loop.py"),
     "constrained_envs/physics_loop.py": ("tests/test_physics_loop.py", "tests/test_hardening_env.py",
                                          "tests/test_env.py"),
     "constrained_envs/observation.py": ("tests/test_observation.py", "tests/test_env.py"),
