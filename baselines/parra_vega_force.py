@@ -59,7 +59,7 @@ and θ̂ advance by explicit Euler after the torque is computed. The torque
 depends on the measured ``f_n`` of the same step through ``Δλ`` in ``ddq_r``
 (affine) and, by default, through ``dt Δλ`` inside ``ΔF`` (smooth, via
 ``sat``); the ideal simulation solves this algebraic loop by secant
-iteration (see :mod:`baselines.ideal_sim`). ``t0`` is the time of the first
+iteration (see :mod:`constrained_envs.ideal_plant`). ``t0`` is the time of the first
 call after :meth:`reset`.
 
 Measured limit (SPEC §3.4): the ``J_φ⁺ᵀ Δλ`` feed-through closes an algebraic

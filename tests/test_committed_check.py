@@ -22,6 +22,7 @@ from agents.experiments.committed_check import (
     compare_tables,
     update_committed,
 )
+from agents.experiments.reproduction import runner as reproduction_runner
 from agents.experiments.reproduction.runner import Reproduction
 from agents.experiments.tolerances import MEASURED_SPREAD, SWITCHING, TOLERANCES, Tolerance
 from agents.figure_data import FIGURE_COLUMNS, data_path, figure_rows, save_figure
@@ -218,9 +219,9 @@ def test_reproduce_check_exits_non_zero_when_the_run_does_not_reproduce(tmp_path
         return run
 
     args = ["--committed", str(committed), "--check", "--workers", "1"]
-    monkeypatch.setattr(reproduce_cli, "reproduce", fake("1.0000001"))
+    monkeypatch.setattr(reproduction_runner, "reproduce", fake("1.0000001"))
     assert reproduce_cli.main([*args, "--out", str(tmp_path / "ok")]) == 0
-    monkeypatch.setattr(reproduce_cli, "reproduce", fake("1.5"))
+    monkeypatch.setattr(reproduction_runner, "reproduce", fake("1.5"))
     assert reproduce_cli.main([*args, "--out", str(tmp_path / "bad")]) == 1
     assert "beyond tolerance" in (tmp_path / "bad" / "reproduction.md").read_text()
     assert reproduce_cli.main([*args[:2], "--out", str(tmp_path / "nocheck")]) == 0  # reports, gates nothing

@@ -98,12 +98,14 @@ def _report(options: MainJobOptions, scenarios: list[str], errors: list, train_f
 
 
 def _check_committed(options: MainJobOptions) -> None:
+    from agents.experiments.agent_check import MainJobAgents
     from agents.experiments.committed_check import report_reproduction, update_committed
 
+    # baselines cell by cell within tolerance; trained agents over training seeds (agent_check)
     report_reproduction(options.out, options.committed, REPORT_FILES,
                         keys={EPISODES_CSV: ("policy", "task", "seed", "episode", "scenario"),
                               "skipped.csv": ("policy", "task", "scenario")},
-                        ignore_columns=("wall_clock_s",))
+                        ignore_columns=("wall_clock_s",), agents=MainJobAgents())
     if options.update_committed:
         copied = update_committed(options.out, options.committed, REPORT_FILES)
         print(f"updated {len(copied)} file(s) in {options.committed}")
