@@ -38,13 +38,12 @@ MODULE_TESTS: dict[str, tuple[str, ...]] = {
                                "tests/test_tasks_reference.py"),
     "constrained_envs/sensing.py": ("tests/test_sensing.py", "tests/test_scenarios_effects.py",
                                     "tests/test_physics_loop.py"),
-    "constrained_envs/physics_loop.py": ("tests/test_physics_loop.py", "tests/test_hardening_env.py",
-                                         "tests/test_env.py", "tests/test_scenarios_effects.py"),
-    "constrained_envs/observation.py": ("tests/test_observation.py", "tests/test_env.py"),
-    "constrained_envs/metrics.py": ("tests/test_metrics.py", "tests/test_env.py", "tests/test_hardening_env.py"),
-    "constrained_envs/tasks": ("tests/test_tasks_reference.py", "tests/test_terminations.py", "tests/test_env.py",
-                               "tests/test_start_scenario.py", "tests/test_config_schema.py",
-                               "tests/test_hardening_env.py"),
+    "constrained_envs/physics_loop.py": ("tests/test_physics_loop.py", "tests/test_scenarios_effects.py",
+                                         "tests/test_hardening_env.py"),
+    "constrained_envs/observation.py": ("tests/test_observation.py",),
+    "constrained_envs/metrics.py": ("tests/test_metrics.py",),
+    "constrained_envs/tasks": ("tests/test_tasks_reference.py", "tests/test_terminations.py",
+                               "tests/test_start_scenario.py", "tests/test_config_schema.py"),
     "agents/experiments/reproduction/rules.py": ("tests/test_reproduce.py", "tests/test_reproduction_rules.py"),
     # for the lead, once the n-DoF controllers and the new statistics land:
     "baselines": ("tests/test_baselines_free_interface.py", "tests/test_baselines_free_tracking.py",
@@ -55,7 +54,12 @@ MODULE_TESTS: dict[str, tuple[str, ...]] = {
 
 #: Functions whose mutants are not run, with why (mutant names contain the function name).
 EXCLUDED: dict[str, dict[str, str]] = {
-    "constrained_envs/tasks": {"reward_terms": "the reward code is being replaced (issue 20 item 3: later)"},
+    "constrained_envs/tasks": {name: "the reward code (being replaced: mutation-tested later)"
+                               for name in ("reward_terms", "_dense_worst", "surface_error")},
+}
+#: Files of a module that are not mutated at all, with why.
+EXCLUDED_FILES: dict[str, dict[str, str]] = {
+    "constrained_envs/tasks": {"constrained_envs/tasks/reward.py": "the reward code (being replaced: later)"},
 }
 
 #: Equivalent mutants (the behaviour cannot change), by mutant name, with why. Kept here beside the
@@ -84,7 +88,8 @@ def _config_toml(key: str) -> str:
     top = key.split("/")[0]
     only = f"{key}/*" if not key.endswith(".py") else key
     tests = json.dumps(list(MODULE_TESTS[key]))
-    return (f'[tool.mutmut]\nsource_paths = ["{top}"]\nonly_mutate = ["{only}"]\n'
+    skip = json.dumps(list(EXCLUDED_FILES.get(key, {})))
+    return (f'[tool.mutmut]\nsource_paths = ["{top}"]\nonly_mutate = ["{only}"]\ndo_not_mutate = {skip}\n'
             f"pytest_add_cli_args_test_selection = {tests}\n"
             'pytest_add_cli_args = ["-p", "no:cacheprovider", "-q", "-x"]\n'
             f'also_copy = ["configs", "results"]\n'
@@ -171,9 +176,9 @@ def report(res: dict) -> tuple[str, str]:
         out += ["## Surviving mutants", ""]
         for n in survivors:
             out += [f"### `{n}` ({st[n]})", "", "```diff", res["diffs"][n].strip(), "```", ""]
-    excl = EXCLUDED.get(res["key"], {})
+    excl = {**EXCLUDED_FILES.get(res["key"], {}), **EXCLUDED.get(res["key"], {})}
     if excl:
-        out += ["## Excluded", ""] + [f"- `{f}`: {why}" for f, why in excl.items()] + [""]
+        out += ["## Excluded (not mutated)", ""] + [f"- `{f}`: {why}" for f, why in excl.items()] + [""]
     return "\n".join(out), line
 
 
