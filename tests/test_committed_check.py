@@ -226,3 +226,24 @@ def test_reproduce_check_exits_non_zero_when_the_run_does_not_reproduce(tmp_path
     assert "beyond tolerance" in (tmp_path / "bad" / "reproduction.md").read_text()
     assert reproduce_cli.main([*args[:2], "--out", str(tmp_path / "nocheck")]) == 0  # reports, gates nothing
     assert reproduce_cli.main([*args, "--only", "FreeMotion", "--out", str(tmp_path / "x")]) == 2
+
+
+def test_a_table_with_its_own_scores_is_judged_per_family_over_its_seeds():
+    from agents.experiments.agent_check import SeedScoredAgents
+
+    def table(scores: dict[tuple[str, int], list[float]]) -> pd.DataFrame:
+        rows = [{"policy_kind": "agent", "family": fam, "task": "T", "run": str(seed), "score": str(v)}
+                for (fam, seed), vals in scores.items() for v in vals]
+        return pd.DataFrame(rows + [{"policy_kind": "baseline", "family": "pd", "task": "T", "run": "0",
+                                     "score": "9.0"}])
+
+    rule = SeedScoredAgents(file="episodes.csv", family_columns=("family", "task"), seed_column="run",
+                            score_column="score", verdict=lambda m: "beats" if m < 1.0 else "worse")
+    committed = table({("sac", 0): [0.5, 0.7], ("sac", 1): [0.8], ("sac", 2): [0.6, 0.6]})
+    scores, verdicts = rule.scores(committed)
+    assert scores == {"sac / T": [pytest.approx(0.6), pytest.approx(0.8), pytest.approx(0.6)]}
+    assert verdicts == {"sac / T": "beats"}
+    near = rule.judge(table({("sac", 7): [0.65]}), committed)
+    assert [v.status for v in near] == [agent_check.REPRODUCED]
+    far = rule.judge(table({("sac", 7): [3.0]}), committed)
+    assert [v.status for v in far] == [agent_check.DIFFERS] and "DIFFERENT" in far[0].line()

@@ -164,5 +164,43 @@ class MainJobAgents:
         return judge_families(fs, cs, fresh_verdicts=fv, committed_verdicts=cv)
 
 
-__all__ = ["DIFFERS", "NOT_JUDGED", "REPRODUCED", "FamilyVerdict", "MainJobAgents", "judge_families",
-           "prediction_interval"]
+@dataclass(frozen=True)
+class SeedScoredAgents:
+    """Trained-agent rows of a results table that carries its own score: rows of ``kind_column ==
+    agent_kind`` in ``file``; the family is the values of ``family_columns``; each training seed
+    (``seed_column``) scores the mean of ``score_column`` over its rows; no verdicts unless
+    ``verdict(family_mean) -> str`` is given. A study's per-run scores plug in here (e.g. family, task
+    and scenario columns, the run column as the seed, its score column)."""
+
+    file: str
+    family_columns: tuple[str, ...]
+    seed_column: str
+    score_column: str
+    kind_column: str = "policy_kind"
+    agent_kind: str = "agent"
+    scale: str = "log"
+    verdict: object = None
+
+    def is_agent(self, df) -> np.ndarray:
+        return (df[self.kind_column] == self.agent_kind).to_numpy()
+
+    def scores(self, df) -> tuple[dict[str, list[float]], dict[str, str]]:
+        import pandas as pd
+
+        rows = df[df[self.kind_column] == self.agent_kind].copy()
+        rows[self.score_column] = pd.to_numeric(rows[self.score_column], errors="coerce")
+        scores: dict[str, list[float]] = {}
+        for keys, g in rows.groupby(list(self.family_columns)):
+            fam = " / ".join(str(k) for k in (keys if isinstance(keys, tuple) else (keys,)))
+            scores[fam] = [float(s[self.score_column].mean()) for _, s in g.groupby(self.seed_column)]
+        verdicts = ({f: self.verdict(_mean(v, self.scale)) for f, v in scores.items()}
+                    if callable(self.verdict) else {})
+        return scores, verdicts
+
+    def judge(self, fresh, committed) -> list[FamilyVerdict]:
+        (fs, fv), (cs, cv) = self.scores(fresh), self.scores(committed)
+        return judge_families(fs, cs, fresh_verdicts=fv, committed_verdicts=cv, scale=self.scale)
+
+
+__all__ = ["DIFFERS", "NOT_JUDGED", "REPRODUCED", "FamilyVerdict", "MainJobAgents", "SeedScoredAgents",
+           "judge_families", "prediction_interval"]

@@ -36,7 +36,7 @@ import pandas as pd
 
 from agents.atomic import atomic_write_bytes, atomic_write_text
 from agents.experiments.agent_check import DIFFERS as AGENT_DIFFERS
-from agents.experiments.agent_check import NOT_JUDGED, MainJobAgents
+from agents.experiments.agent_check import NOT_JUDGED, MainJobAgents, SeedScoredAgents
 from agents.experiments.tolerances import FIGURE_IGNORED, FIGURE_JUDGED, Tolerance, tolerance_for
 from agents.figure_data import FIGURE_KEY, data_path
 
@@ -162,7 +162,8 @@ def _drop(df: pd.DataFrame, columns: Sequence[str]) -> pd.DataFrame:
 
 
 def compare_csv(fresh: Path, committed: Path, key: Sequence[str] = (), ignore_columns: Sequence[str] = (),
-                agents: MainJobAgents | None = None, tolerances: Mapping[str, Tolerance] | None = None
+                agents: MainJobAgents | SeedScoredAgents | None = None,
+                tolerances: Mapping[str, Tolerance] | None = None
                 ) -> tuple[str, list[str]]:
     """(status, details) of two CSV files (``ignore_columns`` left out; see :func:`compare_tables`).
 
@@ -253,7 +254,7 @@ def _listing(root: Path, patterns: Sequence[str]) -> set[str]:
 
 def compare_folders(fresh: str | Path, committed: str | Path, patterns: Sequence[str],
                     keys: Mapping[str, Sequence[str]] | None = None, ignore_columns: Sequence[str] = (),
-                    agents: MainJobAgents | None = None) -> FolderCheck:
+                    agents: MainJobAgents | SeedScoredAgents | None = None) -> FolderCheck:
     """Compare the files matching ``patterns`` (globs relative to each folder) of ``committed`` and ``fresh``.
 
     ``keys`` maps a CSV file name to the columns that identify its rows; ``ignore_columns`` are CSV
