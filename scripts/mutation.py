@@ -35,7 +35,8 @@ ROOT = Path(__file__).resolve().parent.parent
 #: takes minutes, not hours). A module not listed here is an error.
 MODULE_TESTS: dict[str, tuple[str, ...]] = {
     "constrained_envs/model": ("tests/test_model.py", "tests/test_planar.py", "tests/test_model_properties.py",
-                               "tests/test_model_oracles.py", "tests/test_tasks_reference.py"),
+                               "tests/test_model_oracles.py", "tests/test_model_validation.py",
+                               "tests/test_tasks_reference.py"),
     "constrained_envs/sensing.py": ("tests/test_sensing.py", "tests/test_scenarios_effects.py",
                                     "tests/test_physics_loop.py"),
     "constrained_envs/physics_loop.py": ("tests/test_physics_loop.py", "tests/test_scenarios_effects.py",
