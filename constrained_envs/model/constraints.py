@@ -75,14 +75,6 @@ class Constraint(ABC):
         """Constraint value φ'(q) = φ(p(q)) + δ (m)."""
         return self.surface_value(tool_position(params, q)) + self.offset
 
-    def clearance(self, params: ArmParams, q: np.ndarray) -> float:
-        """Gap (m) between the tool and the *real* surface, ``−φ`` (negative: penetration).
-
-        φ is written for the tool centre and the physical surface lies one tool
-        radius beyond it, so ``−φ`` is the distance between the two surfaces.
-        """
-        return -self.surface_value(tool_position(params, q))
-
     def J_phi(self, params: ArmParams, q: np.ndarray) -> np.ndarray:
         """Constraint Jacobian ``J_φ = ∇φᵀ J_x`` (2,), m/rad."""
         return self.gradient(tool_position(params, q)) @ jacobian(params, q)
@@ -93,10 +85,6 @@ class Constraint(ABC):
         J = jacobian(params, q)
         dp = J @ dq
         return (self.hessian(p) @ dp) @ J + self.gradient(p) @ jacobian_dot(params, q, dq)
-
-    def dphi(self, params: ArmParams, q: np.ndarray, dq: np.ndarray) -> float:
-        """Rate ``dφ/dt = J_φ dq`` (m/s)."""
-        return float(self.J_phi(params, q) @ dq)
 
     def Q(self, params: ArmParams, q: np.ndarray) -> np.ndarray:
         """Motion directions Q (2×1): ``dq = Q dq_ind`` keeps ``J_φ dq = 0``."""

@@ -81,9 +81,9 @@ def joint_reference(
 
 
 def joint_reference_batch(
-    params: ArmParams, p: np.ndarray, dp: np.ndarray, ddp: np.ndarray, elbow: int = 1
+    params: ArmParams, p: np.ndarray, dp: np.ndarray, ddp: np.ndarray, elbow: int
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Vectorised :func:`joint_reference` over rows of ``p, dp, ddp`` (N×2 each).
+    """Vectorised :func:`joint_reference` over rows of ``p, dp, ddp`` (N×2 each), elbow ``+1`` or ``-1``.
 
     Raises ``ValueError`` if any point is unreachable or singular
     (``|sin q2| < 1e-3``).
