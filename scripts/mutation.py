@@ -85,18 +85,16 @@ def slug(key: str) -> str:
 
 
 def _config_toml(key: str) -> str:
-    """The ``[tool.mutmut]`` section of the work folder's pyproject.toml."""
+    """The repository's pyproject.toml with a ``[tool.mutmut]`` section for ``key`` (tests read the file)."""
     top = key.split("/")[0]
     only = f"{key}/*" if not key.endswith(".py") else key
     tests = json.dumps(list(MODULE_TESTS[key]))
     skip = json.dumps(list(EXCLUDED_FILES.get(key, {})))
-    return (f'[tool.mutmut]\nsource_paths = ["{top}"]\nonly_mutate = ["{only}"]\ndo_not_mutate = {skip}\n'
+    return ((ROOT / "pyproject.toml").read_text()
+            + f'\n[tool.mutmut]\nsource_paths = ["{top}"]\nonly_mutate = ["{only}"]\ndo_not_mutate = {skip}\n'
             f"pytest_add_cli_args_test_selection = {tests}\n"
             'pytest_add_cli_args = ["-p", "no:cacheprovider", "-q", "-x"]\n'
-            f'also_copy = ["configs", "results"]\n'
-            "[tool.pytest.ini_options]\n"
-            'markers = ["slow: long-running tests (run with -m slow)"]\n'
-            "addopts = \"-m 'not slow'\"\n")
+            'also_copy = ["configs", "results", "agents", "baselines", "scripts", "docs", "README.md", "mkdocs.yml"]\n')
 
 
 def prepare(key: str, work: Path) -> None:
@@ -104,7 +102,8 @@ def prepare(key: str, work: Path) -> None:
     if work.exists():
         shutil.rmtree(work)
     work.mkdir(parents=True)
-    for name in ("constrained_envs", "baselines", "agents", "tests", "configs", "results"):
+    for name in ("constrained_envs", "baselines", "agents", "tests", "configs", "results", "scripts", "docs",
+                 "README.md", "mkdocs.yml"):
         (work / name).symlink_to(ROOT / name)
     (work / "pyproject.toml").write_text(_config_toml(key))
 
