@@ -90,11 +90,13 @@ def _config_toml(key: str) -> str:
     only = f"{key}/*" if not key.endswith(".py") else key
     tests = json.dumps(list(MODULE_TESTS[key]))
     skip = json.dumps(list(EXCLUDED_FILES.get(key, {})))
+    copy = json.dumps([n for n in ("configs", "results", "agents", "baselines", "scripts", "docs", "README.md",
+                                   "mkdocs.yml") if n != top])  # the mutated package is mutmut's own copy
     return ((ROOT / "pyproject.toml").read_text()
             + f'\n[tool.mutmut]\nsource_paths = ["{top}"]\nonly_mutate = ["{only}"]\ndo_not_mutate = {skip}\n'
             f"pytest_add_cli_args_test_selection = {tests}\n"
             'pytest_add_cli_args = ["-p", "no:cacheprovider", "-q", "-x"]\n'
-            'also_copy = ["configs", "results", "agents", "baselines", "scripts", "docs", "README.md", "mkdocs.yml"]\n')
+            f"also_copy = {copy}\n")
 
 
 def prepare(key: str, work: Path) -> None:
