@@ -144,6 +144,10 @@ def run_module(key: str, max_children: int) -> dict:
     (work / "mutmut.log").write_text(proc.stdout + proc.stderr)
     results = mutant_results(work)
     seconds = time.perf_counter() - t0
+    unchecked = [n for n in chosen if results.get(n) is None]
+    if unchecked:  # mutmut stopped (a failing clean run, a broken stats run): no verdict to report
+        raise SystemExit(f"error: mutmut left {len(unchecked)} of {len(chosen)} mutants of {key} unchecked; "
+                         f"see {work / 'mutmut.log'}:\n{proc.stdout[-1500:]}")
     status = {n: ("excluded" if excluded(key, n) else STATUS.get(results[n], "suspicious")) for n in results}
     unknown = [n for n in EQUIVALENT if n.startswith(slug(key).replace(".", ".")) and n not in status]
     if unknown:
