@@ -65,7 +65,15 @@ EXCLUDED_FILES: dict[str, dict[str, str]] = {
 
 #: Equivalent mutants (the behaviour cannot change), by mutant name, with why. Kept here beside the
 #: command so that the report names each one; a name that no longer exists is an error.
-EQUIVALENT: dict[str, str] = {}
+EQUIVALENT: dict[str, str] = {
+    # observation.py
+    "constrained_envs.observation.x_observation__mutmut_50":
+        "np.fromiter without its count: the count only preallocates; the array is the same",
+    "constrained_envs.observation.x_step_info__mutmut_12":
+        "np.fromiter without its count: the count only preallocates; the array is the same",
+    "constrained_envs.observation.x_step_info__mutmut_8":
+        "np.fromiter dtype None is numpy's default float64, which float names",
+}
 
 STATUS = {1: "killed", 3: "killed", 0: "survived", 5: "no tests", 33: "no tests", 34: "skipped", 36: "timeout",
           24: "timeout", -24: "timeout", 152: "timeout", 255: "timeout", 37: "caught by type check",
@@ -149,7 +157,7 @@ def run_module(key: str, max_children: int) -> dict:
         raise SystemExit(f"error: mutmut left {len(unchecked)} of {len(chosen)} mutants of {key} unchecked; "
                          f"see {work / 'mutmut.log'}:\n{proc.stdout[-1500:]}")
     status = {n: ("excluded" if excluded(key, n) else STATUS.get(results[n], "suspicious")) for n in results}
-    unknown = [n for n in EQUIVALENT if n.startswith(slug(key).replace(".", ".")) and n not in status]
+    unknown = [n for n in EQUIVALENT if n.startswith(slug(key) + ".") and n not in status]
     if unknown:
         raise SystemExit(f"error: EQUIVALENT names mutants that no longer exist: {unknown}")
     diffs = {n: mutmut(work, "show", n).stdout for n, s in status.items() if s not in ("killed", "excluded")}
