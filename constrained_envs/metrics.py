@@ -100,7 +100,7 @@ def _metrics(task: Task, trace: dict[str, np.ndarray], surface: Any, reference: 
     else:
         out.update({k: nan for k in ("force_err_rms", "force_err_max", "force_err_rms_post",
                                      "force_err_max_post", "out_of_contact_frac")})
-    out["force_max"] = _max(f_n) if n else 0.0
+    out["force_max"] = _max(f_n)  # a trace has at least its reset row
     constraint = task.controller_constraint
     if surface is _TASK_SURFACE:
         surface = task.surface

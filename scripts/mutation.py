@@ -73,6 +73,19 @@ EQUIVALENT: dict[str, str] = {
         "np.fromiter without its count: the count only preallocates; the array is the same",
     "constrained_envs.observation.x_step_info__mutmut_8":
         "np.fromiter dtype None is numpy's default float64, which float names",
+    # metrics.py: NaN and None both become None (episode_metrics maps NaN to None); every reduced array is 1-D
+    **{f"constrained_envs.metrics.x__error_stats__mutmut_{i}": "NaN written otherwise (None, 'NAN', the RMS of "
+       "no rows): episode_metrics reports None either way" for i in (2, 5, 9)},
+    **{f"constrained_envs.metrics.x__metrics__mutmut_{i}": "NaN written as None: episode_metrics reports None "
+       "either way" for i in (55, 58, 174)},
+    "constrained_envs.metrics.x__metrics__mutmut_13": "the reference recomputed although given: the same table",
+    **{f"constrained_envs.metrics.x__mean__mutmut_{i}": "axis or dtype dropped: _mean only reduces 1-D float64 "
+       "or bool arrays, whose default sum is the same" for i in (4, 6, 7)},
+    "constrained_envs.metrics.x_episode_metrics__mutmut_1": "without errstate only numpy's overflow warning differs",
+    "constrained_envs.metrics.x__row_norms__mutmut_12": "hypot also for rows that did not overflow: equal to the "
+                                                       "sum-of-squares norm to an ulp (no tolerance tells them apart)",
+    **{f"constrained_envs.metrics.x__row_norms__mutmut_{i}": "isfinite over the whole array: differs only for a "
+       "trace holding a non-finite row, which the loop never records" for i in (14, 16)},
 }
 
 STATUS = {1: "killed", 3: "killed", 0: "survived", 5: "no tests", 33: "no tests", 34: "skipped", 36: "timeout",

@@ -16,7 +16,7 @@ RNG = np.random.default_rng(7)
 
 
 def _trace(task, n: int, dq_err: float = 0.01) -> dict[str, np.ndarray]:
-    t = np.arange(n) * 1e-3 * 50  # 50 ms rows: the episode spans the transient time
+    t = 0.05 + np.arange(n) * 1e-3 * 50  # 50 ms rows from t = 0.05 s: the episode spans the transient time
     ref = task.reference_table(t)
     q = ref.q + dq_err * np.column_stack([np.sin(3 * t), np.cos(2 * t)])
     return {"t": t, "q": q, "dq": np.zeros_like(q), "f_n": RNG.uniform(0.0, 30.0, n),
@@ -91,7 +91,7 @@ def test_collisions_with_a_surface_not_to_touch():
     clearance = -wall.surface_values(x)
     assert clearance.min() > 0  # on the reference: clear of the mirror
     tr["contact_f_n"] = np.zeros(60)
-    tr["contact_f_n"][[20, 21]] = 5.0  # two steps PyBullet reports contact
+    tr["contact_f_n"][[20, 21]] = 0.5  # two steps PyBullet reports contact (any normalForce > 0)
     m = episode_metrics(task, tr)
     assert (m["collision_steps"], m["contact_collision_steps"], m["clearance_collision_steps"]) == (2.0, 2.0, 0.0)
     assert m["first_collision_time"] == pytest.approx(tr["t"][20]) and m["min_clearance"] == pytest.approx(
@@ -104,6 +104,14 @@ def test_collisions_with_a_surface_not_to_touch():
     assert m["collision_steps"] == float((kinematic | (tr["contact_f_n"] > 0)).sum())
     first = np.flatnonzero(kinematic | (tr["contact_f_n"] > 0))[0]
     assert m["first_collision_time"] == pytest.approx(tr["t"][first])
+    touching = type(wall)(dependent_joint=wall.dependent_joint, offset=wall.offset, normal=(1.0, 0.0),
+                          distance=float(x[30, 0]))  # φ = x − distance is exactly 0 at row 30
+    assert -touching.surface_values(x)[30] == 0.0
+    m = episode_metrics(task, {**tr, "contact_f_n": np.zeros(60)}, surface=touching)
+    assert m["clearance_collision_steps"] >= 1 and m["first_collision_time"] <= tr["t"][30]  # −φ ≤ 0 touches
+    phi = task.controller_constraint.surface_values(x) + task.controller_constraint.offset  # the growth surface
+    assert task.controller_constraint.offset > 0
+    assert m["constraint_violation_max"] == pytest.approx(np.abs(phi).max(), rel=1e-12)
     del tr["contact_f_n"]  # a simulation without a contact solver
     m = episode_metrics(task, tr)
     assert m["contact_collision_steps"] is None and m["collision_steps"] == m["clearance_collision_steps"] == 0.0
@@ -117,15 +125,26 @@ def test_an_episode_that_ends_before_the_transient_has_no_post_transient_errors(
     one = {k: v[:1] for k, v in tr.items()}
     m = episode_metrics(task, one)
     assert (m["torque_rms"], m["torque_saturation_frac"], m["chattering"]) == (0.0, 0.0, 0.0)
+    assert m["sim_time"] == 0.0 and m["physics_steps"] == 1.0
     two = {k: v[:2] for k, v in tr.items()}
-    assert episode_metrics(task, two)["chattering"] == 0.0
+    two["saturated"] = np.array([False, True])
+    m = episode_metrics(task, two)  # the first row is the reset: only the second counts
+    assert m["torque_rms"] == pytest.approx(np.linalg.norm(two["tau"][1]), rel=1e-12)
+    assert (m["torque_saturation_frac"], m["chattering"]) == (1.0, 0.0)
+    three = {k: v[:3] for k, v in tr.items()}
+    assert episode_metrics(task, three)["chattering"] == pytest.approx(np.linalg.norm(tr["tau"][2] - tr["tau"][1]),
+                                                                       rel=1e-12)
 
 
 def test_metrics_do_not_overflow_on_huge_finite_torques():
     task = make_task("FreeMotion")
     tr = _trace(task, 30)
-    tr["tau"] = np.full((30, 2), 1e200)
+    tr["tau"] = np.tile([1e200, 3e200], (30, 1))  # each row's squares overflow: its norm by hypot
     tr["tau"][::2] *= -1
     m = episode_metrics(task, tr)
-    assert m["torque_rms"] == pytest.approx(math.sqrt(2) * 1e200, rel=1e-12)
-    assert m["chattering"] == pytest.approx(math.sqrt(2) * 2e200, rel=1e-12)
+    assert m["torque_rms"] == pytest.approx(math.sqrt(10) * 1e200, rel=1e-12)
+    assert m["chattering"] == pytest.approx(math.sqrt(10) * 2e200, rel=1e-12)
+    tr["tau"] = np.tile([6e307, 0.0], (30, 1))  # the step changes 1.2e308 each: their sum overflows
+    tr["tau"][::2] *= -1
+    m = episode_metrics(task, tr)
+    assert m["chattering"] == pytest.approx(1.2e308, rel=1e-12) and m["torque_rms"] == pytest.approx(6e307)
