@@ -40,7 +40,7 @@ MODULE_TESTS: dict[str, tuple[str, ...]] = {
     "constrained_envs/sensing.py": ("tests/test_sensing.py", "tests/test_scenarios_effects.py",
                                     "tests/test_physics_loop.py"),
     "constrained_envs/physics_loop.py": ("tests/test_physics_loop.py", "tests/test_scenarios_effects.py",
-                                         "tests/test_hardening_env.py"),
+                                         "tests/test_hardening_env.py", "tests/test_start_scenario.py"),
     "constrained_envs/observation.py": ("tests/test_observation.py",),
     "constrained_envs/metrics.py": ("tests/test_metrics.py",),
     "constrained_envs/tasks": ("tests/test_tasks_reference.py", "tests/test_terminations.py",
@@ -86,6 +86,39 @@ EQUIVALENT: dict[str, str] = {
                                                        "sum-of-squares norm to an ulp (no tolerance tells them apart)",
     **{f"constrained_envs.metrics.x__row_norms__mutmut_{i}": "isfinite over the whole array: differs only for a "
        "trace holding a non-finite row, which the loop never records" for i in (14, 16)},
+    # sensing.py
+    **{f"constrained_envs.sensing.x_normal_force_of__mutmut_{i}": "a plane's normal_at ignores the point (the "
+       "normal is constant): any point gives the same normal" for i in (5, 6, 9, 10)},
+    "constrained_envs.sensing.xǁDelayLineǁclear__mutmut_7": "a ring one longer than steps + 1: push indexes it "
+                                                            "modulo steps + 1, the extra slot is never read",
+    "constrained_envs.sensing.xǁDelayLineǁclear__mutmut_9": "the ring starts at another slot: a ring's output "
+                                                            "does not depend on where it starts",
+    **{f"constrained_envs.sensing.xǁSensorǁ__init____mutmut_{i}": "an initial value that start() overwrites "
+       "before any read (the loop always starts a sensor)" for i in (10, 11, 12, 13, 14, 15)},
+    "constrained_envs.sensing.xǁSensorǁ__init____mutmut_4": "a zero-step delay line where none was: DelayLine(0) "
+                                                            "returns each sample as pushed",
+    "constrained_envs.sensing.xǁSensorǁload__mutmut_12": "one noise row more than the step reads: never indexed",
+    "constrained_envs.sensing.xǁSensorǁstart__mutmut_10": "one noise row more than row 0 reads: never indexed",
+    "constrained_envs.sensing.xǁSensorǁstart__mutmut_3": "the delay line filled by the first push instead: start's "
+                                                         "first push is the same reset reading",
+    # physics_loop.py
+    **{f"constrained_envs.physics_loop.xǁPhysicsLoopǁ__init____mutmut_{i}": "an initial value that start() "
+       "overwrites before any read (the env starts the loop at every reset)" for i in range(18, 30)},
+    **{f"constrained_envs.physics_loop.xǁPhysicsLoopǁ_physics_steps__mutmut_{i}": "≥ for > in a running max/min: "
+       "an equal value changes neither" for i in (114, 116, 118, 120)},
+    **{f"constrained_envs.physics_loop.xǁPhysicsLoopǁ_physics_steps__mutmut_{i}": "finite None for False: "
+       "StepStats.finite is only tested for truth" for i in (26, 86)},
+    **{f"constrained_envs.physics_loop.xǁPhysicsLoopǁ_physics_steps__mutmut_{i}": "a sign in the sum that detects a "
+       "non-finite reading: NaN and inf propagate whatever the signs; they differ only when finite readings "
+       "near 1e308 overflow one way and not the other" for i in (80, 81, 82, 83, 84, 85)},
+    "constrained_envs.physics_loop.xǁPhysicsLoopǁ_physics_steps__mutmut_136": "> for ≥ on the clearance: differs "
+        "only with the tool centre exactly on the surface (φ = 0.0 bit for bit)",
+    **{f"constrained_envs.physics_loop.xǁPhysicsLoopǁstart__mutmut_{i}": "the payload jump of a nominal episode: "
+       "step −2 or mass 1 instead of −1 and 0, never reached (no physics step has index < 0)" for i in (25, 26)},
+    **{f"constrained_envs.physics_loop.xǁPhysicsLoopǁscenario_trace__mutmut_{i}": "the trace view's default rows "
+       "(start 0, stop the filled rows) given explicitly or not: the same rows" for i in (8, 9, 12)},
+    "constrained_envs.physics_loop.xǁPhysicsLoopǁscenario_trace__mutmut_6": "the sensor's record is never None "
+        "here: scenario_trace runs only with a recorded trace, and then the env gives the sensor one",
 }
 
 STATUS = {1: "killed", 3: "killed", 0: "survived", 5: "no tests", 33: "no tests", 34: "skipped", 36: "timeout",

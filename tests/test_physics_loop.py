@@ -200,3 +200,95 @@ def test_an_action_beyond_a_scaled_down_actuator_is_saturated(action, saturated)
     tr, lim = info["trace"], env.task.torque_limit
     assert np.all(tr["saturated"][1:] == saturated)
     np.testing.assert_allclose(tr["tau"][1], np.clip(np.array(action) * lim, -0.5 * lim, 0.5 * lim), rtol=1e-12)
+
+
+def _episode_trace(env, action=(0.0, 0.0)):
+    env.reset(seed=0)
+    done = False
+    while not done:
+        *_, terminated, truncated, info = env.step(np.array(action))
+        done = terminated or truncated
+    return info["trace"]
+
+
+def test_the_normal_force_on_a_circle_is_taken_at_the_tool_position():
+    env = ConstrainedArmEnv("CircleConstraint", prior="su_stepanenko", residual_scale=0.0, record_trace=True,
+                            duration=0.05)
+    tr = _episode_trace(env)
+    env.close()
+    q, F = tr["q"][1:], tr["force"][1:]
+    arm = env.task.arm
+    p = np.column_stack([arm.l1 * np.cos(q[:, 0]) + arm.l2 * np.cos(q.sum(1)),
+                         arm.l1 * np.sin(q[:, 0]) + arm.l2 * np.sin(q.sum(1))])
+    expected = np.einsum("ij,ij->i", p, F) / np.linalg.norm(p, axis=1)  # φ = r − |p|: f_n = −∇φ·F = p·F/|p|
+    assert np.abs(expected).max() > 1.0  # it presses
+    np.testing.assert_allclose(tr["f_n"][1:], expected, rtol=1e-12, atol=1e-12)
+
+
+def test_row_zero_is_the_reset_and_steps_count_per_env_step():
+    env = ConstrainedArmEnv("FreeMotion", record_trace=True, duration=0.03)
+    env.reset(seed=0)
+    for _ in range(2):
+        st = env._loop.run(0.3, -0.2)
+        assert st.steps == env.substeps  # also on the second env step (counted from where it started)
+    env.close()
+    rows = env._trace.arrays()
+    assert not rows["saturated"][0] and np.all(rows["tau"][0] == 0.0) and rows["t"][0] == 0.0
+
+
+class _Plain:
+    def __init__(self, tau):
+        self.tau = np.array(tau, dtype=float)
+
+    def reset(self, context):
+        pass
+
+    def torque(self, m, r):
+        return self.tau
+
+    def signals(self):
+        return {}
+
+
+def test_the_residual_adds_to_the_prior_and_the_effort_is_of_the_applied_torque():
+    env = ConstrainedArmEnv("FreeMotion", prior=_Plain((5.0, -3.0)), residual_scale=0.1, record_trace=True,
+                            duration=0.03)
+    env.reset(seed=0)
+    lim = env.task.torque_limit
+    st = env._loop.run(0.5, -0.25)
+    tau = np.array([5.0 + 0.1 * lim[0] * 0.5, -3.0 - 0.1 * lim[1] * 0.25])
+    np.testing.assert_allclose(env._trace.arrays()["tau"][1:env.substeps + 1], np.tile(tau, (env.substeps, 1)),
+                               rtol=1e-15)
+    assert st.effort == pytest.approx(env.substeps * float(np.sum((tau / lim) ** 2)), rel=1e-12)
+    env.close()
+
+
+def test_the_sensed_sums_are_the_sensed_rows():
+    env = ConstrainedArmEnv("WallPolish", scenario={"sensor": {"force_noise": 0.5, "force_bias_x": 0.3}},
+                            record_trace=True, duration=0.05)
+    env.reset(seed=0)
+    k0 = env.physics_step
+    st = env._loop.run(0.1, 0.0)
+    rec = env._loop.sensor.record
+    from constrained_envs.trace import SENSED_VIEWS
+
+    views = rec.views(SENSED_VIEWS, k0 + 1, k0 + 1 + st.steps)
+    assert st.sensed_normal_force == pytest.approx(float(np.sum(views["sensed_f_n"])), rel=1e-12)
+    assert st.sensed_force_x == pytest.approx(float(np.sum(views["sensed_force"][:, 0])), rel=1e-12)
+    assert st.sensed_force_z == pytest.approx(float(np.sum(views["sensed_force"][:, 1])), rel=1e-12)
+    assert st.sensed_force_x != pytest.approx(st.force_x)  # the bias and noise act
+    env.close()
+
+
+def test_a_surface_not_to_touch_must_be_a_plane():
+    from types import SimpleNamespace
+
+    from constrained_envs.model.constraints import CircleConstraint
+    from constrained_envs.physics_loop import PhysicsLoop
+
+    loop = PhysicsLoop(None, None, None, dt=1e-3, substeps=10, torque_limit=np.ones(2), l1=1.0, l2=0.8, prior=None,
+                       action_scale=1.0, collision_surface=True, nominal_surface=None, sensed=None)
+    episode = SimpleNamespace(surface=CircleConstraint(dependent_joint=1, offset=0.0, radius=1.3))
+    with pytest.raises(ValueError) as info:
+        loop.start(episode)
+    assert str(info.value) == "a surface the tool must not touch must be a plane, got CircleConstraint"
