@@ -8,7 +8,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 PY=.venv/bin/python
-NUMERICS_TESTS=(tests/test_model.py tests/test_model_properties.py tests/test_planar.py tests/test_physics_loop.py
+NUMERICS_TESTS=(tests/test_model.py tests/test_model_properties.py tests/test_model_oracles.py
+  tests/test_model_validation.py tests/test_planar.py tests/test_physics_loop.py tests/test_sensing.py
+  tests/test_metrics.py tests/test_observation.py tests/test_terminations.py
   tests/test_baselines_constrained_contracts.py tests/test_baselines_constrained_ideal_sim.py
   tests/test_baselines_free_interface.py tests/test_baselines_free_tracking.py tests/test_ideal_sim_integration.py
   tests/test_initial_theta.py tests/test_reproduce.py tests/test_hardening_env.py tests/test_start_scenario.py
