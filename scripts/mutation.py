@@ -43,7 +43,8 @@ MODULE_TESTS: dict[str, tuple[str, ...]] = {
                                          "tests/test_hardening_env.py", "tests/test_start_scenario.py"),
     "constrained_envs/observation.py": ("tests/test_observation.py",),
     "constrained_envs/metrics.py": ("tests/test_metrics.py",),
-    "constrained_envs/tasks": ("tests/test_tasks_reference.py", "tests/test_terminations.py",
+    "constrained_envs/tasks": ("tests/test_tasks_reference.py", "tests/test_tasks_contract.py",
+                               "tests/test_terminations.py",
                                "tests/test_start_scenario.py", "tests/test_config_schema.py"),
     "agents/experiments/reproduction/rules.py": ("tests/test_reproduce.py", "tests/test_reproduction_rules.py"),
     # for the lead, once the n-DoF controllers and the new statistics land:
