@@ -78,8 +78,11 @@ EQUIVALENT: dict[str, str] = {
     **{f"constrained_envs.metrics.x__error_stats__mutmut_{i}": "NaN written otherwise (None, 'NAN', the RMS of "
        "no rows): episode_metrics reports None either way" for i in (2, 5, 9)},
     **{f"constrained_envs.metrics.x__metrics__mutmut_{i}": "NaN written as None: episode_metrics reports None "
-       "either way" for i in (55, 58, 174)},
+       "either way" for i in (55, 58, 171)},
     "constrained_envs.metrics.x__metrics__mutmut_13": "the reference recomputed although given: the same table",
+    "constrained_envs.metrics.x_episode_metrics__mutmut_8": "the reference recomputed although given: the same table",
+    "constrained_envs.metrics.x__rescaled__mutmut_3": "the rescaled form also where nothing overflowed: m·f(x/m) "
+                                                      "equals f(x) to an ulp (and traces are finite)",
     **{f"constrained_envs.metrics.x__mean__mutmut_{i}": "axis or dtype dropped: _mean only reduces 1-D float64 "
        "or bool arrays, whose default sum is the same" for i in (4, 6, 7)},
     "constrained_envs.metrics.x_episode_metrics__mutmut_1": "without errstate only numpy's overflow warning differs",
@@ -217,6 +220,9 @@ def report(res: dict) -> tuple[str, str]:
     counts: dict[str, int] = {}
     for s in st.values():
         counts[s] = counts.get(s, 0) + 1
+    stale = [n for n in st if n in EQUIVALENT and st[n] in ("killed", "timeout", "caught by type check")]
+    if stale:  # a killed mutant is no equivalent one: the list names another mutant than it explains
+        raise SystemExit(f"error: EQUIVALENT names killed mutants (renumbered?): {stale}")
     equivalent = [n for n in st if n in EQUIVALENT]
     judged = [n for n, s in st.items() if s != "excluded" and n not in equivalent]
     killed = [n for n in judged if st[n] in ("killed", "timeout", "caught by type check")]

@@ -108,7 +108,9 @@ def test_collisions_with_a_surface_not_to_touch():
                           distance=float(x[30, 0]))  # φ = x − distance is exactly 0 at row 30
     assert -touching.surface_values(x)[30] == 0.0
     m = episode_metrics(task, {**tr, "contact_f_n": np.zeros(60)}, surface=touching)
-    assert m["clearance_collision_steps"] >= 1 and m["first_collision_time"] <= tr["t"][30]  # −φ ≤ 0 touches
+    gap = -(x @ np.array([1.0, 0.0]) - float(x[30, 0]))  # −φ of that surface, row by row
+    assert gap[30] == 0.0 and m["clearance_collision_steps"] == float(np.count_nonzero(gap <= 0.0))  # −φ ≤ 0 touches
+    assert m["first_collision_time"] <= tr["t"][30]
     phi = task.controller_constraint.surface_values(x) + task.controller_constraint.offset  # the growth surface
     assert task.controller_constraint.offset > 0
     assert m["constraint_violation_max"] == pytest.approx(np.abs(phi).max(), rel=1e-12)
