@@ -123,6 +123,13 @@ EQUIVALENT: dict[str, str] = {
        "(start 0, stop the filled rows) given explicitly or not: the same rows" for i in (8, 9, 12)},
     "constrained_envs.physics_loop.xǁPhysicsLoopǁscenario_trace__mutmut_6": "the sensor's record is never None "
         "here: scenario_trace runs only with a recorded trace, and then the env gives the sensor one",
+    **{f"constrained_envs.physics_loop.xǁPhysicsLoopǁstart__mutmut_{i}": "_prior_k before the first prior call: "
+       "with a prior, start's torque_of_prior sets it; without one it is never read" for i in (73, 74, 75)},
+    **{f"constrained_envs.physics_loop.xǁPhysicsLoopǁstart__mutmut_{i}": "prior_torque without a prior: read only "
+       "when there is a prior (the loop and the env's observation)" for i in (96, 97)},
+    **{f"constrained_envs.physics_loop.xǁPhysicsLoopǁtorque_of_prior__mutmut_{i}": "np.asarray without dtype float: "
+       "the result feeds float sums at once (p + u, τ/limit), so an integer torque gives the same floats"
+       for i in (3, 5)},
 }
 
 STATUS = {1: "killed", 3: "killed", 0: "survived", 5: "no tests", 33: "no tests", 34: "skipped", 36: "timeout",

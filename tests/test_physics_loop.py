@@ -292,3 +292,47 @@ def test_a_surface_not_to_touch_must_be_a_plane():
     with pytest.raises(ValueError) as info:
         loop.start(episode)
     assert str(info.value) == "a surface the tool must not touch must be a plane, got CircleConstraint"
+
+
+class _ScriptedSim:
+    """A simulation that replays given readings ``(q1, q2, dq1, dq2, fx, fz, contact_f_n)``, one per step."""
+
+    def __init__(self, rows):
+        self.rows = list(rows)
+        self._last = self.rows.pop(0)  # the reset reading
+
+    def readings(self):
+        return self._last[:6]
+
+    def contact_normal_force(self):
+        return self._last[6]
+
+    def advance(self, tau1, tau2):
+        self._last = self.rows.pop(0)
+        return self._last
+
+
+def test_any_contact_force_or_a_tool_centre_at_or_through_the_surface_is_a_collision_step():
+    from types import SimpleNamespace
+
+    from constrained_envs.model.constraints import PlaneConstraint
+    from constrained_envs.model.planar import tool_point
+    from constrained_envs.physics_loop import PhysicsLoop
+
+    l1, l2 = 1.0, 0.8
+    q_clear, q_deep = (0.3, 1.2), (0.0, 0.3)
+    x_clear = tool_point(l1, l2, *q_clear)[0]
+    x_deep = tool_point(l1, l2, *q_deep)[0]
+    wall = PlaneConstraint(dependent_joint=1, offset=0.0, normal=(1.0, 0.0), distance=x_clear + 0.01)
+    assert x_deep - wall.distance > 0.3  # the second state is 0.3-1 m through the wall (φ in (0.3, 1))
+    rows = [(*q_clear, 0.0, 0.0, 0.0, 0.0, 0.0),   # the reset reading
+            (*q_clear, 0.0, 0.0, 0.0, 0.0, 0.0),   # clear, no contact
+            (*q_clear, 0.0, 0.0, 0.0, 0.0, 0.5),   # PyBullet reports a 0.5 N touch: a collision
+            (*q_deep, 0.0, 0.0, 0.0, 0.0, 0.0)]    # the tool centre through the surface, no contact: a collision
+    sim = _ScriptedSim(rows)
+    loop = PhysicsLoop(sim, Trace(8), None, dt=1e-3, substeps=3, torque_limit=np.array([10.0, 10.0]), l1=l1,
+                       l2=l2, prior=None, action_scale=1.0, collision_surface=True, nominal_surface=wall, sensed=None)
+    plan = SimpleNamespace(disturbance=None, jump_step=-1, jump_mass=0.0)
+    loop.start(SimpleNamespace(surface=wall, plan=plan, in_loop=False, torque_limit=(10.0, 10.0)))
+    st = loop.run(0.0, 0.0)
+    assert st.steps == 3 and st.collision_steps == 2 and st.contact_normal_force == 0.5
