@@ -18,7 +18,11 @@ CONFIGS = Path(__file__).resolve().parents[1] / "configs" / "tasks"
 #: Finite-difference step (s): central differences are accurate to O(h²) ≈ 1e-10 of the rates here.
 H = 1e-5
 VARIANTS = [(name, {}) for name in TASK_NAMES] + [
-    ("PayloadTracking", {"reference": "sum_of_sines"}), ("PayloadTracking", {"reference": "line"})]
+    ("PayloadTracking", {"reference": "sum_of_sines"}), ("PayloadTracking", {"reference": "line"}),
+    # values other than the YAML's 0 and 1, where a wrong sign or power would cancel
+    ("FreeMotion", {"frequency": [2.0, 0.5], "amplitude": [0.7, 1.3], "offset": [0.2, -0.1]}),
+    ("PayloadTracking", {"q_start_deg": [10.0, -20.0]}),
+    ("FineMotion", {"elbow": -1})]
 
 
 def _yaml(task: str) -> dict:
@@ -94,3 +98,33 @@ def test_free_motion_and_payload_references_are_the_yaml_ones():
     np.testing.assert_allclose(ref.dq[1:], 0.0, atol=1e-12)  # at rest at the goal
     line = make_task("PayloadTracking", reference="line").reference_table(np.array([0.0, p["move_time"]]))
     np.testing.assert_allclose(line.x, [p["line_start"], p["line_goal"]], atol=1e-12)
+
+
+@pytest.mark.parametrize("name", ["FineMotion"])
+def test_the_elbow_chooses_the_branch_of_the_start_and_the_path(name):
+    for elbow in (1, -1):
+        task = make_task(name, elbow=elbow)
+        q0, _ = task.initial_state()
+        ref = task.reference_table(np.linspace(0.0, task.config.duration, 5))
+        assert np.sign(q0[1]) == elbow and np.all(np.sign(ref.q[:, 1]) == elbow)
+
+
+def test_a_point_to_point_move_goes_from_its_start_to_its_goal():
+    task = make_task("PayloadTracking", q_start_deg=[10.0, -20.0])
+    ref = task.reference_table(np.array([0.0, task.config.move_time, task.config.duration]))
+    np.testing.assert_allclose(ref.q[0], np.radians([10.0, -20.0]), atol=1e-15)
+    np.testing.assert_allclose(ref.q[1:], np.tile(np.radians(_yaml("PayloadTracking")["q_goal_deg"]), (2, 1)),
+                               atol=1e-12)
+    np.testing.assert_allclose(task.initial_state()[0], np.radians([10.0, -20.0]), atol=1e-15)
+
+
+def test_an_unknown_task_is_refused_with_the_known_ones():
+    for bad in ("Nope", 5, None):
+        with pytest.raises(ValueError) as info:
+            make_task(bad)
+        assert str(info.value) == f"unknown task {bad!r}; known: {list(TASK_NAMES)}"
+
+
+def test_the_other_elbow_of_wall_polish_is_refused_naming_it():
+    with pytest.raises(ValueError, match=r"WallPolish: dependent joint q2 is singular on the path .*elbow = -1"):
+        make_task("WallPolish", elbow=-1)

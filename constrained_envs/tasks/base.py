@@ -240,7 +240,7 @@ class Task(ABC):
 
     def joint_space_table(
         self, t: np.ndarray, x: np.ndarray, dx: np.ndarray, ddx: np.ndarray,
-        f_d: np.ndarray, elbow: int = 1,
+        f_d: np.ndarray, elbow: int,
     ) -> ReferenceTable:
         """Complete a task-space reference with its joint-space image (IK)."""
         q, dq, ddq = joint_reference_batch(self.arm, x, dx, ddx, elbow)

@@ -77,7 +77,7 @@ class PayloadTrackingTask(Task):
             a, b = np.asarray(c.line_start, dtype=float), np.asarray(c.line_goal, dtype=float)
             s, ds, dds = smooth_step_profile(t, c.move_time)
             x = a + np.outer(s, b - a)
-            return self.joint_space_table(t, x, np.outer(ds, b - a), np.outer(dds, b - a), zero)
+            return self.joint_space_table(t, x, np.outer(ds, b - a), np.outer(dds, b - a), zero, 1)  # elbow up (q2 > 0)
         q0, q1 = np.radians(c.q_start_deg), np.radians(c.q_goal_deg)
         if c.reference == "point_to_point":
             s, ds, dds = smooth_step_profile(t, c.move_time)
