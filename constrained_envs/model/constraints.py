@@ -49,9 +49,9 @@ class Constraint(ABC):
         """φ(p) of the real surface (m), :meth:`value_at` of a point given as a pair."""
         return self.value_at(float(p[0]), float(p[1]))
 
+    @abstractmethod
     def surface_values(self, points: np.ndarray) -> np.ndarray:
         """φ of the real surface at each row of ``points`` (N×2), vectorised."""
-        return np.array([self.surface_value(p) for p in points])
 
     @abstractmethod
     def normal_at(self, x: float, z: float) -> tuple[float, float]:

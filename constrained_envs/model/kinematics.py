@@ -94,7 +94,7 @@ def joint_reference_batch(
     if np.any(np.abs(c2) > 1.0):
         k = int(np.argmax(np.abs(c2)))
         inverse_kinematics(params, p[k], elbow)  # raises with the radius in the message
-    q2 = elbow * np.arccos(np.clip(c2, -1.0, 1.0))
+    q2 = elbow * np.arccos(c2)  # |c2| <= 1 here
     s2 = np.sin(q2)
     if np.any(np.abs(s2) < 1e-3):
         k = int(np.argmin(np.abs(s2)))
