@@ -90,6 +90,22 @@ EQUIVALENT: dict[str, str] = {
                                                        "sum-of-squares norm to an ulp (no tolerance tells them apart)",
     **{f"constrained_envs.metrics.x__row_norms__mutmut_{i}": "isfinite over the whole array: differs only for a "
        "trace holding a non-finite row, which the loop never records" for i in (14, 16)},
+    # tasks/
+    "constrained_envs.tasks.base.xǁReferenceTableǁ__post_init____mutmut_2": "writeable None is writeable False",
+    "constrained_envs.tasks.base.xǁReferenceTableǁpacked__mutmut_9": "np.column_stack stacks a 1-D column as a "
+                                                                      "column already: the reshape changes nothing",
+    **{f"constrained_envs.tasks.{m}__mutmut_{i}": "np.asarray without dtype float: the config's values are "
+       "validated floats already" for m, i in (("base.xǁTaskǁ__init__", 13), ("base.xǁTaskǁ__init__", 15),
+                                               ("free_motion.xǁFreeMotionTaskǁinitial_state", 2),
+                                               ("free_motion.xǁFreeMotionTaskǁinitial_state", 4),
+                                               ("free_motion.xǁFreeMotionTaskǁreference_table", 4),
+                                               ("free_motion.xǁFreeMotionTaskǁreference_table", 6),
+                                               ("payload_tracking.xǁPayloadTrackingTaskǁreference_table", 9),
+                                               ("payload_tracking.xǁPayloadTrackingTaskǁreference_table", 11),
+                                               ("payload_tracking.xǁPayloadTrackingTaskǁreference_table", 13),
+                                               ("payload_tracking.xǁPayloadTrackingTaskǁreference_table", 15))},
+    **{f"constrained_envs.tasks.base.xǁTaskǁcheck_reference__mutmut_{i}": "≤ for < at the check's threshold: "
+       "differs only for a path whose |sin q2| or |J_dep| equals it to the last bit" for i in (17, 34)},
     # sensing.py
     **{f"constrained_envs.sensing.x_normal_force_of__mutmut_{i}": "a plane's normal_at ignores the point (the "
        "normal is constant): any point gives the same normal" for i in (5, 6, 9, 10)},

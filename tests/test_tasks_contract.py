@@ -101,6 +101,25 @@ def test_the_circle_force_in_the_paper_s_units():
     assert task.to_paper_units(27.7) == pytest.approx(27.7 / (2 * task.radius), rel=1e-15)  # λ of ψ = |p|² − r²
 
 
+def test_wall_polish_starts_just_beyond_the_wall_plane_and_the_config_dumps_plain_values():
+    c = _yaml("WallPolish")
+    task = make_task("WallPolish")
+    p0 = tool_position(task.arm, task.initial_state()[0])
+    assert p0[0] == pytest.approx(c["wall_x"] + START_PENETRATION, abs=1e-12)  # pressing from the first step
+    dumped = task.config.model_dump()
+    assert dumped["arm"] == c["arm"] and dumped["model_error"] == c["model_error"]
+    assert dumped["contact"] == c["contact"]
+
+
+def test_a_path_near_the_elbow_singularity_is_refused_naming_where():
+    with pytest.raises(ValueError) as info:
+        make_task("WallPolish", wall_x=1.7995, path_start_z=0.0, path_speed=0.0, start_offset_z=0.0)
+    assert str(info.value) == (
+        "WallPolish: reference passes near the elbow singularity at t = 0.00 s (|sin q2| = 0.047); move the path "
+        "or the surface: it is set by wall_x = 1.7995, path_start_z = 0.0, path_speed = 0.0, duration = 6.0, "
+        "elbow = 1, arm.l1 = 1.0, arm.l2 = 0.8")
+
+
 def test_reference_checks_name_the_fields():
     with pytest.raises(ValueError) as info:
         make_task("WallPolish", wall_x=1.79)  # the path runs along the arm's reach: near the elbow singularity

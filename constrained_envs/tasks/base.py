@@ -255,6 +255,5 @@ def smooth_step_profile(t: np.ndarray, T: float) -> tuple[np.ndarray, np.ndarray
     tau = np.clip(t / T, 0.0, 1.0)
     s = 10 * tau**3 - 15 * tau**4 + 6 * tau**5
     ds = (30 * tau**2 - 60 * tau**3 + 30 * tau**4) / T
-    dds = (60 * tau - 180 * tau**2 + 120 * tau**3) / T**2
-    moving = (t >= 0) & (t <= T)
-    return s, np.where(moving, ds, 0.0), np.where(moving, dds, 0.0)
+    dds = (60 * tau - 180 * tau**2 + 120 * tau**3) / T**2  # both 0 at tau = 0 and 1: still outside [0, T]
+    return s, ds, dds
