@@ -66,6 +66,7 @@ EXCLUDED_FILES: dict[str, dict[str, str]] = {
 
 #: Equivalent mutants (the behaviour cannot change), by mutant name, with why. Kept here beside the
 #: command so that the report names each one; a name that no longer exists is an error.
+_M = "constrained_envs.model."
 EQUIVALENT: dict[str, str] = {
     # observation.py
     "constrained_envs.observation.x_observation__mutmut_50":
@@ -90,6 +91,32 @@ EQUIVALENT: dict[str, str] = {
                                                        "sum-of-squares norm to an ulp (no tolerance tells them apart)",
     **{f"constrained_envs.metrics.x__row_norms__mutmut_{i}": "isfinite over the whole array: differs only for a "
        "trace holding a non-finite row, which the loop never records" for i in (14, 16)},
+    # model/
+    _M + "constraints.xǁCircleConstraintǁhessian_at__mutmut_12": "0.0 / rho and 0.0 * rho are both 0",
+    **{_M + n: "< for ≤ (or the reverse) at a tolerance: differs only for a value equal to it to the last bit "
+       "(|J_dep| = 1e-9, |det J| = 1e-9, |sin q2| = 1e-3, | |n| − 1 | = 1e-9, c2 = −1)"
+       for n in ("constraints.xǁConstraintǁ_Q_from__mutmut_5", "constraints.xǁPlaneConstraintǁ__post_init____mutmut_8",
+                 "kinematics.x_joint_reference__mutmut_16", "kinematics.x_joint_reference_batch__mutmut_38",
+                 "planar.x_constraint_geometry__mutmut_73", "kinematics.x_inverse_kinematics__mutmut_28")},
+    _M + "kinematics.x_joint_reference_batch__mutmut_19": "|c2| ≥ 1 refused here instead of a step later: a point "
+        "at |c2| = 1 exactly has sin q2 = 0 and is refused as singular either way",
+    **{_M + n: "np.asarray or astype without float: the inputs are float arrays (or float sequences) already"
+       for n in ("constraints.xǁPlaneConstraintǁsurface_values__mutmut_3",
+                 "constraints.xǁPlaneConstraintǁsurface_values__mutmut_5", "dynamics.x_forward_dynamics__mutmut_22",
+                 "dynamics.x_forward_dynamics__mutmut_24", "dynamics.x_rk4_step__mutmut_14",
+                 "kinematics.x_tool_velocity__mutmut_6", "kinematics.x_tool_velocity__mutmut_8")},
+    **{_M + n: "a longer vector than needed: the function reads its first two entries only"
+       for n in ("dynamics.x_forward_dynamics__mutmut_11", "dynamics.x_rk4_step__mutmut_11")},
+    _M + "kinematics.x__rows_2x2__mutmut_13": "reshape(-2, 2, 2): numpy infers any negative dimension like −1",
+    **{f"{_M}kinematics.x_jacobian__mutmut_{i}": "J_x does not depend on the rates passed with it (only dJ does)"
+       for i in (18, 19)},
+    **{_M + n: "a slice end past the tuple's 10 entries: the same 4 entries"
+       for n in ("kinematics.x_jacobian_dot__mutmut_28", "kinematics.x_joint_reference_batch__mutmut_114")},
+    _M + "kinematics.x_joint_reference_batch__mutmut_128": "einsum subscripts in capitals: the same labels",
+    _M + "kinematics.x_joint_reference_batch__mutmut_30": "the elbow of a call that only raises for a point out of "
+                                                            "reach: its message does not name the elbow",
+    _M + "kinematics.x_joint_reference_batch__mutmut_66": "zeros_like(None) is a scalar 0 that broadcasts like the "
+                                                            "zero column",
     # tasks/
     "constrained_envs.tasks.base.xǁReferenceTableǁ__post_init____mutmut_2": "writeable None is writeable False",
     "constrained_envs.tasks.base.xǁReferenceTableǁpacked__mutmut_9": "np.column_stack stacks a 1-D column as a "
