@@ -16,6 +16,6 @@ fi
 stamp=.venv/.installed
 if [ ! -f "$stamp" ] || [ pyproject.toml -nt "$stamp" ]; then
   .venv/bin/python -m pip install -q --upgrade pip
-  .venv/bin/python -m pip install -q -e ".[train,zoo,dev,study]"
+  .venv/bin/python -m pip install -q -e ".[train,zoo,dev,study,panda]"
   touch "$stamp"
 fi

@@ -42,6 +42,7 @@ def jacobian_error(robot: RobotModel, q, h: float = 1e-6) -> float:
 
 
 def jdot_error(robot: RobotModel, q, dq, h: float = 1e-6) -> float:
-    """max |J̇ dq − (J(q + h dq) − J(q − h dq)) / 2h · dq| (m/s²)."""
-    fd = (robot.tool_jacobian(q + h * dq) - robot.tool_jacobian(q - h * dq)) / (2 * h) @ dq
-    return float(np.abs(robot.tool_jdot_dq(q, dq) - fd).max())
+    """max error of J̇ dq and of J̇ against the central difference (J(q + h dq) − J(q − h dq)) / 2h."""
+    dJ = (robot.tool_jacobian(q + h * dq) - robot.tool_jacobian(q - h * dq)) / (2 * h)
+    return max(float(np.abs(robot.tool_jdot_dq(q, dq) - dJ @ dq).max()),
+               float(np.abs(robot.tool_jacobian_dot(q, dq) - dJ).max()))

@@ -66,6 +66,9 @@ class RobotModel(Protocol):
     def tool_jdot_dq(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """``J̇(q, dq) dq`` (d,), m/s²: the tool acceleration at ``ddq = 0``."""
 
+    def tool_jacobian_dot(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        """``J̇(q, dq) = dJ/dt`` along ``dq`` (d×n), m/(rad s)."""
+
     def with_theta(self, theta: np.ndarray) -> RobotModel:
         """The same arm with the parameter vector ``theta`` (a controller's estimate)."""
 

@@ -1,0 +1,115 @@
+"""A plane in task space and its joint-space geometry for any arm behind the robot seam (SPEC §2 in n joints).
+
+``φ(p) = n·p − c`` (m) of the tool centre ``p`` (d,), unit normal ``n`` pointing
+from the robot into the surface, negative on the robot's side, so its
+multiplier is the normal force in N and ``τ_contact = −J_φᵀ f_n``. With the
+growth offset δ (seed 000) the constraint is ``φ' = φ + δ``. From the robot's
+tool Jacobian: ``J_φ = nᵀ J(q)`` (n,), ``J̇_φ dq = nᵀ J̇ dq`` (a plane has no
+curvature), ``Q`` (n×(n−1)) holding I in the rows of the independent joints
+and ``−J_ind / J_dep`` in the row of the dependent joint (``J_φ Q = 0``), its
+time derivative, and ``J_φ⁺ᵀ = J_φᵀ / ‖J_φ‖²``. numpy only.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from constrained_envs.robots.base import RobotModel
+
+
+@dataclass(frozen=True)
+class TaskPlane:
+    """Plane ``normal · p = distance`` (m) with growth ``offset`` δ (m, ≥ 0) and the ``dependent_joint``
+    (index) that the orthogonal decomposition solves for."""
+
+    normal: tuple[float, ...]
+    distance: float
+    offset: float
+    dependent_joint: int
+    _n: np.ndarray = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        n = np.asarray(self.normal, dtype=float)
+        if n.ndim != 1 or not np.all(np.isfinite(n)) or abs(np.linalg.norm(n) - 1.0) > 1e-9:
+            raise ValueError(f"TaskPlane.normal must be a finite unit vector, got {self.normal}")
+        if not math.isfinite(self.offset) or self.offset < 0:
+            raise ValueError(f"TaskPlane.offset (growth distance δ) must be finite and >= 0, got {self.offset}")
+        if not math.isfinite(self.distance):
+            raise ValueError(f"TaskPlane.distance must be finite, got {self.distance}")
+        n.flags.writeable = False
+        object.__setattr__(self, "_n", n)
+
+    @property
+    def unit_normal(self) -> np.ndarray:
+        """The normal ``n`` (d,), read-only."""
+        return self._n
+
+    def surface_values(self, points: np.ndarray) -> np.ndarray:
+        """φ of the real surface (offset excluded) at each row of ``points`` (N×d), m."""
+        return np.asarray(points, dtype=float) @ self._n - self.distance
+
+    def value_at(self, p: np.ndarray) -> float:
+        """φ of the real surface at one point ``p`` (d,), m."""
+        return float(self._n @ p) - self.distance
+
+    def geometry(self, robot: RobotModel, q: np.ndarray, dq: np.ndarray) -> tuple[float, np.ndarray, float]:
+        """``(φ', J_φ, J̇_φ dq)`` at ``(q, dq)``: the constraint value with offset (m), its Jacobian (n,)
+        and the normal acceleration at ``ddq = 0`` (m/s²)."""
+        p = robot.tool_position(q)
+        J = robot.tool_jacobian(q)
+        return self.value_at(p) + self.offset, self._n @ J, float(self._n @ robot.tool_jdot_dq(q, dq))
+
+    def J_phi(self, robot: RobotModel, q: np.ndarray) -> np.ndarray:
+        """``J_φ = nᵀ J(q)`` (n,), m/rad."""
+        return self._n @ robot.tool_jacobian(q)
+
+    def dJ_phi(self, robot: RobotModel, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        """``dJ_φ/dt = nᵀ J̇(q, dq)`` (n,), m/(rad s)."""
+        return self._n @ robot.tool_jacobian_dot(q, dq)
+
+    def Q(self, J_phi: np.ndarray) -> np.ndarray:
+        """Motion directions Q (n×(n−1)) of ``J_φ``: ``dq = Q dq_ind`` keeps ``J_φ dq = 0``."""
+        d = self.dependent_joint
+        Jd = float(J_phi[d])
+        if abs(Jd) < 1e-9:
+            raise ValueError(f"dependent joint q{d + 1} is singular here (J_phi[{d}] = {Jd:.3g}); "
+                             "choose another dependent joint")
+        n = len(J_phi)
+        out = np.zeros((n, n - 1))
+        ind = self.independent_joints(n)
+        out[ind, np.arange(n - 1)] = 1.0
+        out[d] = -J_phi[ind] / Jd
+        return out
+
+    def dQ(self, J_phi: np.ndarray, dJ_phi: np.ndarray) -> np.ndarray:
+        """Time derivative of :meth:`Q` (n×(n−1)) from ``J_φ`` and ``dJ_φ/dt``."""
+        d = self.dependent_joint
+        n = len(J_phi)
+        ind = self.independent_joints(n)
+        Jd, dJd = float(J_phi[d]), float(dJ_phi[d])
+        out = np.zeros((n, n - 1))
+        out[d] = -(dJ_phi[ind] * Jd - J_phi[ind] * dJd) / (Jd * Jd)
+        return out
+
+    def independent_joints(self, n: int) -> np.ndarray:
+        """Indices of the n − 1 independent joints, in order."""
+        if not 0 <= self.dependent_joint < n:
+            raise ValueError(f"dependent_joint {self.dependent_joint} is not a joint of a {n}-joint arm")
+        return np.array([i for i in range(n) if i != self.dependent_joint])
+
+
+def pinv_T(J_phi: np.ndarray) -> np.ndarray:
+    """``J_φ⁺ᵀ = J_φᵀ / ‖J_φ‖²`` (n,) for one constraint: ``J_φ J_φ⁺ᵀ = 1``."""
+    return J_phi / float(J_phi @ J_phi)
+
+
+def pinv_T_dot(J_phi: np.ndarray, dJ_phi: np.ndarray) -> np.ndarray:
+    """Time derivative of :func:`pinv_T`: ``dJᵀ/‖J‖² − 2 Jᵀ (J dJᵀ)/‖J‖⁴`` (SPEC §3.4)."""
+    n2 = float(J_phi @ J_phi)
+    return dJ_phi / n2 - 2.0 * J_phi * float(J_phi @ dJ_phi) / (n2 * n2)
+
+
+__all__ = ["TaskPlane", "pinv_T", "pinv_T_dot"]

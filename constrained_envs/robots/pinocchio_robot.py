@@ -1,0 +1,154 @@
+"""A URDF arm behind the robot seam, computed by pinocchio (CRBA, Coriolis matrix, RNEA regressor, frame Jacobians).
+
+θ is the standard inertial parameter vector of every joint's body (pinocchio's
+``Inertia.toDynamicParameters``: ``m, m c_x, m c_y, m c_z, I_xx, I_xy, I_yy,
+I_xz, I_yz, I_zz`` about the joint frame, the bodies of welded links merged
+into their joint's), followed by the viscous joint friction ``b_i``: p = 10n + n.
+
+The regressor of the adaptive laws needs ``C(q, dq) v`` in Christoffel form
+(SPEC §8). pinocchio's ``computeJointTorqueRegressor(q, w, a)`` gives ``R`` with
+``R θ = M a + C(q, w) w + g``; its velocity part ``b(w, w) = C(q, w) w`` is the
+quadratic form of the symmetric bilinear ``b(x, y) = C(q, x) y``, so by
+polarisation ``b(dq, v) = ¼ [b(dq + v, dq + v) − b(dq − v, dq − v)]`` and
+
+    Y(q, dq, v, a) = R(q, 0, a) + ¼ [R(q, dq + v, 0) − R(q, dq − v, 0)] + [0 | diag(v)]
+
+(the gravity columns cancel in the difference); three library calls, one when
+``v`` is ``dq``. A deliberate model error is a perturbation of θ
+(:meth:`PinocchioRobot.with_theta`). Frames: the URDF's base frame (m), gravity
+along its −z. Not thread-safe: one ``pinocchio.Data`` per instance.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from constrained_envs.robots.description import TOOL_LINK, RobotDescription, robot_urdf
+
+#: Names of pinocchio's ten dynamic parameters of one body, in its order.
+BODY_PARAMETERS = ("m", "mcx", "mcy", "mcz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz")
+_WORLD = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+
+class PinocchioRobot:
+    """An arm of ``n`` revolute joints from a pinocchio ``model`` (its bodies' inertias and ``friction``
+    (n,) give θ) with the tool point at the origin of frame ``tool_frame``. Build one with
+    :meth:`from_description`."""
+
+    def __init__(self, model: pin.Model, tool_frame: str, friction: np.ndarray) -> None:
+        if model.nq != model.nv:
+            raise ValueError(f"PinocchioRobot needs revolute/prismatic joints only (nq = nv), got nq={model.nq}, "
+                             f"nv={model.nv}")
+        if not model.existFrame(tool_frame):
+            raise ValueError(f"the model has no frame {tool_frame!r}")
+        self.model = model
+        self.data = model.createData()
+        self.tool_frame = tool_frame
+        self._fid = model.getFrameId(tool_frame)
+        self._friction = np.asarray(friction, dtype=float).copy()
+        if self._friction.shape != (model.nv,):
+            raise ValueError(f"friction needs {model.nv} entries, got shape {self._friction.shape}")
+        self._zero = np.zeros(model.nv)
+        self._joint_names = tuple(model.names[i] for i in range(1, model.njoints))
+        self.theta_names = tuple(f"{j}.{p}" for j in self._joint_names for p in BODY_PARAMETERS) + \
+            tuple(f"{j}.b" for j in self._joint_names)
+
+    @classmethod
+    def from_description(cls, desc: RobotDescription) -> PinocchioRobot:
+        """The arm of a robot YAML: the URDF of :func:`~constrained_envs.robots.description.robot_urdf`,
+        gravity ``desc.gravity`` along −z, the YAML's friction, the tool link's frame."""
+        model = pin.buildModelFromXML(robot_urdf(desc))
+        names = tuple(model.names[i] for i in range(1, model.njoints))
+        if names != desc.arm_joints:
+            raise ValueError(f"robot {desc.name!r}: the URDF's moving joints are {names}, the YAML's arm_joints "
+                             f"{desc.arm_joints}")
+        model.gravity.linear = np.array([0.0, 0.0, -desc.gravity])
+        return cls(model, TOOL_LINK, np.array(desc.friction))
+
+    @property
+    def n(self) -> int:
+        return self.model.nv
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        return self._joint_names
+
+    def theta(self) -> np.ndarray:
+        bodies = [self.model.inertias[i].toDynamicParameters() for i in range(1, self.model.njoints)]
+        return np.concatenate([*bodies, self._friction])
+
+    def with_theta(self, theta: np.ndarray) -> PinocchioRobot:
+        theta = np.asarray(theta, dtype=float)
+        n = self.n
+        if theta.shape != (11 * n,):
+            raise ValueError(f"theta needs {11 * n} entries (10 per body, then {n} frictions), got {theta.shape}")
+        model = pin.Model(self.model)
+        for i in range(n):
+            model.inertias[i + 1] = pin.Inertia.FromDynamicParameters(theta[10 * i:10 * i + 10])
+        return PinocchioRobot(model, self.tool_frame, theta[10 * n:])
+
+    # --- dynamics ---------------------------------------------------------------------
+    def mass_matrix(self, q: np.ndarray) -> np.ndarray:
+        M = pin.crba(self.model, self.data, np.asarray(q, dtype=float))
+        return np.triu(M) + np.triu(M, 1).T  # crba fills the upper triangle
+
+    def coriolis_matrix(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        return pin.computeCoriolisMatrix(self.model, self.data, np.asarray(q, dtype=float),
+                                         np.asarray(dq, dtype=float)).copy()
+
+    def gravity(self, q: np.ndarray) -> np.ndarray:
+        return pin.computeGeneralizedGravity(self.model, self.data, np.asarray(q, dtype=float)).copy()
+
+    def friction_matrix(self) -> np.ndarray:
+        return np.diag(self._friction)
+
+    def torque_regressor(self, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray) -> np.ndarray:
+        """pinocchio's joint-torque regressor (n×10n): ``R θ_bodies = M ddq + C(q, dq) dq + g``."""
+        return pin.computeJointTorqueRegressor(self.model, self.data, q, dq, ddq).copy()
+
+    def regressor(self, q: np.ndarray, dq: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
+        q, dq, v, a = (np.asarray(x, dtype=float) for x in (q, dq, v, a))
+        reg = pin.computeJointTorqueRegressor
+        m, d = self.model, self.data
+        if np.array_equal(v, dq):
+            bodies = reg(m, d, q, dq, a).copy()
+        else:
+            bodies = reg(m, d, q, self._zero, a).copy()
+            bodies += 0.25 * reg(m, d, q, dq + v, self._zero)
+            bodies -= 0.25 * reg(m, d, q, dq - v, self._zero)
+        return np.hstack([bodies, np.diag(v)])
+
+    # --- tool kinematics ----------------------------------------------------------------
+    def tool_position(self, q: np.ndarray) -> np.ndarray:
+        pin.framesForwardKinematics(self.model, self.data, np.asarray(q, dtype=float))
+        return self.data.oMf[self._fid].translation.copy()
+
+    def tool_jacobian(self, q: np.ndarray) -> np.ndarray:
+        J = pin.computeFrameJacobian(self.model, self.data, np.asarray(q, dtype=float), self._fid, _WORLD)
+        return J[:3].copy()
+
+    def tool_jdot_dq(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        pin.forwardKinematics(self.model, self.data, np.asarray(q, dtype=float), np.asarray(dq, dtype=float),
+                              self._zero)
+        return pin.getFrameClassicalAcceleration(self.model, self.data, self._fid, _WORLD).linear.copy()
+
+    def tool_jacobian_dot(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        m, d = self.model, self.data
+        pin.computeJointJacobiansTimeVariation(m, d, np.asarray(q, dtype=float), np.asarray(dq, dtype=float))
+        pin.updateFramePlacements(m, d)
+        return pin.getFrameJacobianTimeVariation(m, d, self._fid, _WORLD)[:3].copy()
+
+    def tool_kinematics(self, q: np.ndarray, dq: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(p, J, J̇ dq)`` at once (one forward pass; what a controller needs per step)."""
+        m, d = self.model, self.data
+        q, dq = np.asarray(q, dtype=float), np.asarray(dq, dtype=float)
+        pin.forwardKinematics(m, d, q, dq, self._zero)
+        pin.updateFramePlacement(m, d, self._fid)
+        pin.computeJointJacobians(m, d, q)
+        J = pin.getFrameJacobian(m, d, self._fid, _WORLD)[:3].copy()
+        acc = pin.getFrameClassicalAcceleration(m, d, self._fid, _WORLD).linear.copy()
+        return d.oMf[self._fid].translation.copy(), J, acc
+
+
+__all__ = ["BODY_PARAMETERS", "PinocchioRobot"]
