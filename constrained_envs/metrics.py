@@ -41,7 +41,6 @@ from typing import Any
 
 import numpy as np
 
-from constrained_envs.model.kinematics import tool_positions
 from constrained_envs.tasks.base import ReferenceTable, Task
 
 METRIC_COLUMNS = (
@@ -84,7 +83,7 @@ def _metrics(task: Task, trace: dict[str, np.ndarray], surface: Any, reference: 
     t, q, f_n, tau = trace["t"], trace["q"], trace["f_n"], trace["tau"]
     n = len(t)
     ref = task.reference_table(t) if reference is None else reference
-    x = tool_positions(task.arm, q)
+    x = task.tool_positions(q)
     joint_err = _row_norms(q - ref.q)
     task_err = _row_norms(x - ref.x)
     post = t >= task.config.transient_time

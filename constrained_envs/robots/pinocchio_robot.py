@@ -57,13 +57,15 @@ class PinocchioRobot:
     @classmethod
     def from_description(cls, desc: RobotDescription) -> PinocchioRobot:
         """The arm of a robot YAML: the URDF of :func:`~constrained_envs.robots.description.robot_urdf`,
-        gravity ``desc.gravity`` along −z, the YAML's friction, the tool link's frame."""
+        gravity ``desc.gravity`` along −z, the YAML's joint limits and friction, the tool link's frame."""
         model = pin.buildModelFromXML(robot_urdf(desc))
         names = tuple(model.names[i] for i in range(1, model.njoints))
         if names != desc.arm_joints:
             raise ValueError(f"robot {desc.name!r}: the URDF's moving joints are {names}, the YAML's arm_joints "
                              f"{desc.arm_joints}")
         model.gravity.linear = np.array([0.0, 0.0, -desc.gravity])
+        model.lowerPositionLimit = np.array(desc.limits.position_lower)  # the datasheet's, not the URDF's
+        model.upperPositionLimit = np.array(desc.limits.position_upper)
         return cls(model, TOOL_LINK, np.array(desc.friction))
 
     @property

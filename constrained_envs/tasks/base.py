@@ -21,7 +21,7 @@ import numpy as np
 
 from constrained_envs.interfaces import ControllerContext, Reference
 from constrained_envs.model.constraints import Constraint
-from constrained_envs.model.kinematics import forward_kinematics_batch, joint_reference_batch
+from constrained_envs.model.kinematics import forward_kinematics_batch, joint_reference_batch, tool_positions
 from constrained_envs.model.params import ArmParams
 from constrained_envs.tasks.config import TaskConfig, load_config
 from constrained_envs.tasks.reward import RewardInputs, clipped_terms, dense_terms, dense_worst
@@ -159,6 +159,10 @@ class Task(ABC):
                            has_surface=has_surface, contact_desired=self.contact_desired)
 
     # --- shared -----------------------------------------------------------------------
+    def tool_positions(self, q: np.ndarray) -> np.ndarray:
+        """Tool-centre positions (N×2, m) of rows of joint angles (N×2) of the task's arm."""
+        return tool_positions(self.arm, q)
+
     def reference(self, t: float) -> Reference:
         """Reference at one time ``t`` (s)."""
         return self.reference_table(np.array([float(t)])).at(0)

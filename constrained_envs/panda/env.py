@@ -1,0 +1,232 @@
+"""Gymnasium environment of the 7-joint Franka Panda in constrained motion (PyBullet, 3-D).
+
+## Description
+The Panda (``configs/robots/panda.yaml``: Gaz et al. 2019's identified
+parameters) with a rigid sphere tool under joint-torque control at
+``sim_hz``; the task (``PandaWallPolish``, ``PandaFineMotion``,
+``PandaFreeMotion``, :mod:`constrained_envs.panda.tasks`) gives a vertical
+plane, a reference (joint rows from inverse kinematics at task construction,
+with a posture reference for the redundancy) and a desired normal force. One
+:meth:`~PandaEnv.step` holds the action for ``sim_hz / control_hz`` physics steps.
+
+## Action Space
+``Box(-1, 1, (7,), float32)``: joint torques as fractions of the task's
+``torque_limit``; with a ``prior`` the applied torque at every physics step is
+``clip(prior + residual_scale · limit · action, ±limit)`` (action 0 = the prior).
+
+## Observation Space
+``float32``: cos q (7), sin q (7), dq / 5 rad/s (7), tool-centre error (3) /
+0.1 m, its rate (3) / 0.5 m/s, sensed force on the tool (env-step mean, 3) /
+50 N, f_d / 50 N, force error (f_n − f_d) / 50 N, its integral / 10 N s, φ' of the
+controllers' plane / 0.01 m (0 without one), phase sin, cos of 2π t/T and t/T;
+with a prior its torque / limit (7). 37 floats (44 with a prior).
+
+## Rewards
+The planar tasks' reward (:meth:`~constrained_envs.tasks.Task.reward_terms`):
+negative clipped position and force errors, effort, collision, and a
+termination penalty of the worst per-step cost over the discount's horizon.
+
+## Starting State
+The task's start at rest (PandaWallPolish: on the wall 1e-5 m inside, 5 cm
+below the reference; PandaFineMotion: on the growth plane, 3 cm below;
+PandaFreeMotion: the posture plus a wrong offset). Deterministic.
+
+## Episode End
+Truncation after ``duration · control_hz`` steps. Termination
+(``info["termination"]``): ``joint_limit`` (a joint left the datasheet limits:
+PyBullet does not enforce them under torque control), ``unstable``
+(non-finite state or prior torque, or a joint faster than
+``max_joint_velocity``), ``collision`` (PandaFineMotion touches the mirror),
+``force_limit`` (env-step mean normal force), ``workspace`` (tool farther than
+``max_tracking_error`` from the reference). The last ``info`` holds
+``episode_metrics`` (:mod:`constrained_envs.metrics`, the planar tasks' columns).
+
+## Arguments
+``task``, ``sim_hz`` (1000), ``control_hz`` (100), ``prior`` (a controller
+name or object), ``residual_scale`` (0.2 with a prior), ``render_mode``
+(``"rgb_array"``), ``record_trace``, and any field of
+``configs/tasks/<task>.yaml``. Scenarios are not supported yet (``scenario``
+other than ``None`` is a ``ValueError``).
+
+## Version History
+* v0: initial release.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from constrained_envs.controllers import resolve_prior
+from constrained_envs.env_options import (
+    DEFAULT_CONTROL_HZ,
+    DEFAULT_SIM_HZ,
+    check_options,
+    episode_steps,
+    resolved_residual_scale,
+)
+from constrained_envs.interfaces import Controller
+from constrained_envs.metrics import episode_metrics
+from constrained_envs.panda.context import JointMeasurement, JointReference, PandaContext
+from constrained_envs.panda.loop import PandaLoop
+from constrained_envs.panda.tasks import PandaTask, make_panda_task
+from constrained_envs.sim.panda_sim import PandaSimulation
+
+OBS_BASE = 37
+
+
+class PandaEnv(gym.Env):
+    __doc__ = __doc__
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 25}
+
+    def __init__(self, task: str | PandaTask = "PandaWallPolish", *, sim_hz: int = DEFAULT_SIM_HZ,
+                 control_hz: int = DEFAULT_CONTROL_HZ, prior: str | Controller | None = None,
+                 residual_scale: float | None = None, render_mode: str | None = None, record_trace: bool = False,
+                 scenario: Any = None, **task_overrides: Any) -> None:
+        if scenario is not None:
+            raise ValueError("PandaEnv.scenario: scenarios are not supported on the Panda tasks yet; got "
+                             f"{scenario!r:.60}")
+        if render_mode == "human":
+            raise ValueError("PandaEnv.render_mode must be 'rgb_array' or None, got 'human'")
+        self.task = task if isinstance(task, PandaTask) else make_panda_task(task, **task_overrides)
+        options = check_options(sim_hz=sim_hz, control_hz=control_hz, residual_scale=residual_scale,
+                                render_mode=render_mode, record_trace=record_trace)
+        self.sim_hz, self.control_hz = options.sim_hz, options.control_hz
+        self.substeps = self.sim_hz // self.control_hz
+        self.dt = 1.0 / self.sim_hz
+        self.render_mode, self.record_trace = options.render_mode, options.record_trace
+        self.prior = resolve_prior(prior, self.task.name)
+        self.residual_scale = resolved_residual_scale(options.residual_scale, self.prior is not None)
+        self.max_steps = episode_steps(self.task.config.duration, self.sim_hz, self.control_hz)
+        n = self.task.n
+        self.action_space = spaces.Box(-1.0, 1.0, (n,), np.float32)
+        self.observation_space = spaces.Box(-np.inf, np.inf, (OBS_BASE + (n if self.prior else 0),), np.float32)
+        surface = self.task.surface
+        self.sim = PandaSimulation(self.task.description, surface, dt=self.dt, friction=np.array(
+            self.task.config.friction), contact_friction=self.task.config.contact.friction)
+        self.sim.set_payload_mass(self.task.config.payload_mass)
+        n_phys = self.max_steps * self.substeps
+        table = self.task.reference_table(np.arange(n_phys + 1) * self.dt)
+        constraint = self.task.controller_constraint
+        self._constraint = constraint
+        avoid = surface if surface is not None and not self.task.contact_desired else None
+        self._loop = PandaLoop(self.sim, table, dt=self.dt, substeps=self.substeps, limit=self.task.torque_limit,
+                               action_scale=self.residual_scale, prior=self.prior,
+                               normal=None if surface is None else surface.unit_normal, avoid=avoid,
+                               robot_fk=self.task.robot.tool_position, lower=self.task.lower, upper=self.task.upper,
+                               rows=n_phys + 1)
+        if self.prior is not None:
+            try:
+                self.prior.reset(self.controller_context())
+            except ValueError as exc:
+                raise ValueError(f"PandaEnv.prior: {exc}") from None
+        self._done = True
+        self._steps, self._return, self._force_error_integral = 0, 0.0, 0.0
+
+    # --- what wrappers and controllers may read ------------------------------------------
+    @property
+    def measurement(self) -> JointMeasurement | None:
+        return self._loop.measurement
+
+    @property
+    def physics_step(self) -> int:
+        return self._loop.k
+
+    def controller_context(self, dt: float | None = None) -> PandaContext:
+        return self.task.context(self.dt if dt is None else dt)
+
+    # --- gymnasium API ----------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        q0, dq0 = self.task.initial_state()
+        self.sim.reset(q0, dq0)
+        self._steps, self._return, self._force_error_integral = 0, 0.0, 0.0
+        self._done = False
+        if self.prior is not None:
+            self.prior.reset(self.controller_context())
+        m = self._loop.start()
+        ref = self._loop.reference(0)
+        return self._observation(m.force, m.normal_force, m, ref), self._info(m, ref)
+
+    def step(self, action):
+        if self._done:
+            raise RuntimeError("the episode has ended (or never started): call reset() before step()")
+        a = np.asarray(action, dtype=float)
+        if a.shape != self.action_space.shape or not np.all(np.isfinite(a)):
+            raise ValueError(f"action must be {self.task.n} finite numbers, got {action!r:.80}")
+        loop = self._loop
+        st = loop.run(np.clip(a, -1.0, 1.0))
+        steps = max(st.steps, 1)
+        f_n = st.normal_force / steps
+        self._steps += 1
+        if self.prior is not None and st.finite:
+            loop.prior_torque = loop.torque_of_prior()
+        m, ref = loop.measurement, loop.reference(loop.k)
+        error = float(np.linalg.norm(self.task.robot.tool_position(m.q) - ref.x))
+        reason = self.task.termination(st.max_joint_speed, st.collision_steps, f_n, error, st.joint_limit) \
+            if st.finite else "unstable"
+        trace = loop.arrays()
+        effort = st.effort / steps
+        terms = self.task.reward_terms(error, f_n, ref.f_d, effort, st.collision_steps, self.substeps,
+                                       reason is not None)
+        reward = float(sum(terms.values()))
+        terminated = reason is not None
+        truncated = not terminated and self._steps >= self.max_steps
+        force = trace["force"][-st.steps:].mean(axis=0) if st.steps else m.force
+        info = self._info(m, ref)
+        info.update({"reward_terms": terms, "termination": reason, "normal_force_step_mean": f_n})
+        self._return += reward
+        if terminated or truncated:
+            self._end_episode(info, reason)
+        obs = np.zeros(self.observation_space.shape, np.float32) if reason == "unstable" else \
+            self._observation(force, f_n, m, ref)
+        return obs, reward, terminated, truncated, info
+
+    def render(self):
+        if self.render_mode == "rgb_array":
+            return self.sim.render(target=self._loop.reference(self._loop.k).x)
+        return None
+
+    def close(self) -> None:
+        self.sim.close()
+
+    # --- pieces -------------------------------------------------------------------------------
+    def _observation(self, force: np.ndarray, f_n: float, m: JointMeasurement, ref: JointReference) -> np.ndarray:
+        robot, k = self.task.robot, self._loop.k
+        p, J, _ = robot.tool_kinematics(m.q, m.dq)
+        if k > 0:
+            self._force_error_integral += (f_n - ref.f_d) * self.substeps * self.dt
+        phi = 0.0 if self._constraint is None else self._constraint.value_at(p) + self._constraint.offset
+        frac = k * self.dt / self.task.config.duration
+        parts = [np.cos(m.q), np.sin(m.q), m.dq / 5.0, (p - ref.x) / 0.1, (J @ m.dq - ref.dx) / 0.5,
+                 np.asarray(force) / 50.0, [ref.f_d / 50.0, (f_n - ref.f_d) / 50.0, self._force_error_integral / 10.0,
+                                            phi / 0.01, math.sin(2 * math.pi * frac), math.cos(2 * math.pi * frac),
+                                            frac]]
+        if self.prior is not None:
+            parts.append(np.where(np.isfinite(self._loop.prior_torque), self._loop.prior_torque, 0.0)
+                         / self.task.torque_limit)
+        return np.concatenate(parts).astype(np.float32)
+
+    def _info(self, m: JointMeasurement, ref: JointReference) -> dict[str, Any]:
+        info = {"t": m.t, "q": m.q.copy(), "dq": m.dq.copy(), "q_d": ref.q.copy(), "x_d": ref.x.copy(),
+                "normal_force": m.normal_force, "f_d": ref.f_d}
+        if self.prior is not None:
+            info["controller"] = self.prior.signals()
+        return info
+
+    def _end_episode(self, info: dict[str, Any], reason: str | None) -> None:
+        arrays = self._loop.arrays()
+        metrics = episode_metrics(self.task, arrays, reference=self.task.reference_table(arrays["t"]))
+        metrics.update({"steps": self._steps, "return": self._return + 0.0, "termination": reason or "time_limit",
+                        "scenario": "nominal", "scenario_values": {}})
+        info["episode_metrics"] = metrics
+        if self.record_trace:
+            info["trace"] = {k: v.copy() for k, v in arrays.items()}
+        self._done = True
+
+
+__all__ = ["PandaEnv"]

@@ -1,0 +1,100 @@
+"""The Panda IDs: registered, Gymnasium's and SB3's env checkers, same-seed determinism, the env contract
+(action 0 with a prior = the prior, joint_limit enforced, the wrist force reads a static press)."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+pytest.importorskip("pinocchio")
+
+import constrained_envs  # noqa: E402
+from constrained_envs.panda.env import PandaEnv  # noqa: E402
+
+IDS = constrained_envs.PANDA_ENV_IDS
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_gymnasium_checker(env_id):
+    from gymnasium.utils.env_checker import check_env
+
+    env = gym.make(env_id, duration=0.2)
+    check_env(env.unwrapped, skip_render_check=True)
+    env.close()
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_sb3_checker(env_id):
+    sb3 = pytest.importorskip("stable_baselines3.common.env_checker")
+    env = gym.make(env_id, duration=0.2)
+    sb3.check_env(env.unwrapped, warn=True)
+    env.close()
+
+
+def _rollout(env_id: str, seed: int) -> tuple[np.ndarray, list[float]]:
+    env = gym.make(env_id, duration=0.3)
+    obs, _ = env.reset(seed=seed)
+    rng = np.random.default_rng(seed)
+    observations, rewards = [obs], []
+    for _ in range(30):
+        obs, r, term, trunc, _ = env.step(rng.uniform(-0.05, 0.05, 7).astype(np.float32))
+        observations.append(obs)
+        rewards.append(r)
+        if term or trunc:
+            break
+    env.close()
+    return np.array(observations), rewards
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_same_seed_same_episode(env_id):
+    a, ra = _rollout(env_id, 3)
+    b, rb = _rollout(env_id, 3)
+    np.testing.assert_array_equal(a, b)
+    assert ra == rb
+
+
+def test_joint_limit_ends_the_episode():
+    """Joint 4 starts 0.03 rad below its upper limit (−0.0698 rad) and is pushed up under gravity
+    compensation: PyBullet would let it pass; the env ends the episode ``joint_limit``."""
+    offset = [0.1, -0.1, 0.1, 1.83, -0.1, 0.1, -0.1]
+    env = PandaEnv("PandaFreeMotion", duration=2.0, start_offset=offset)
+    _, info = env.reset(seed=0)
+    robot, limit = env.task.robot, env.task.torque_limit
+    reasons = []
+    for _ in range(100):
+        tau = robot.gravity(info["q"]) + np.array([0, 0, 0, 5.0, 0, 0, 0]) - 2.0 * info["dq"]
+        _, _, term, trunc, info = env.step((tau / limit).astype(np.float32))
+        if term or trunc:
+            reasons.append(info["termination"])
+            break
+    env.close()
+    assert reasons == ["joint_limit"]
+    assert info["q"][3] > env.task.upper[3]
+
+
+def test_wrist_sensor_reads_a_static_press():
+    """τ = g(q) + J_φᵀ f with the tool on the wall at rest gives back f_n = f (hard contact)."""
+    env = PandaEnv("PandaWallPolish", duration=0.5)
+    env.reset(seed=0)
+    robot, plane = env.task.robot, env.task.surface
+    q0 = env.task.initial_state()[0]
+    press = 8.0
+    tau = robot.gravity(q0) + plane.J_phi(robot, q0) * press
+    f = []
+    for _ in range(30):
+        _, _, term, _, info = env.step((tau / env.task.torque_limit).astype(np.float32))
+        f.append(info["normal_force_step_mean"])
+        assert not term
+    env.close()
+    assert f[-1] == pytest.approx(press, abs=0.05)
+
+
+def test_rgb_array_frame():
+    env = PandaEnv("PandaWallPolish", duration=0.2, render_mode="rgb_array")
+    env.reset(seed=0)
+    frame = env.render()
+    env.close()
+    assert frame.shape == (240, 320, 3) and frame.dtype == np.uint8
+    assert len(np.unique(frame.reshape(-1, 3), axis=0)) > 20  # arm, wall, tool, background
