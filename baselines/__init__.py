@@ -22,6 +22,8 @@ from baselines.base import (
     load_gains,
     make_controller,
 )
+from baselines.ndof import classic as _ndof_classic  # noqa: F401  (registers the n-joint forms)
+from baselines.ndof import slotine_li as _ndof_slotine_li  # noqa: F401
 
 __all__ = [
     "BaseController",

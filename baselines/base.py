@@ -24,6 +24,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from constrained_envs import PANDA_TASK_NAMES
 from constrained_envs.config_files import packaged_path, read_mapping
 from constrained_envs.interfaces import ControllerContext, Measurement, Reference
 from constrained_envs.model.params import THETA_NAMES
@@ -34,6 +35,10 @@ THETA_HAT_KEYS = tuple(f"{name}_hat" for name in THETA_NAMES)
 GAIN_SETS = ("paper", "stable")
 
 _REGISTRY: dict[str, type[BaseController]] = {}
+#: The n-joint forms (:mod:`baselines.ndof`), by the same names; the Panda tasks use them.
+_NDOF_REGISTRY: dict[str, type[BaseController]] = {}
+#: Gain files of the Panda tasks: ``configs/panda_baselines/<name>.yaml`` (gains per robot).
+PANDA_GAINS = "panda_baselines"
 
 
 def register(cls: type[BaseController]) -> type[BaseController]:
@@ -42,6 +47,24 @@ def register(cls: type[BaseController]) -> type[BaseController]:
         raise ValueError(f"controller name {cls.name!r} registered twice")
     _REGISTRY[cls.name] = cls
     return cls
+
+
+def register_ndof(cls: type[BaseController]) -> type[BaseController]:
+    """Class decorator adding a controller's n-joint form under ``cls.name``."""
+    if cls.name in _NDOF_REGISTRY:
+        raise ValueError(f"n-joint controller name {cls.name!r} registered twice")
+    _NDOF_REGISTRY[cls.name] = cls
+    return cls
+
+
+def ndof_controller_class(name: str) -> type[BaseController]:
+    """The n-joint form of controller ``name`` (``ValueError`` when it has none)."""
+    controller_class(name)
+    try:
+        return _NDOF_REGISTRY[name]
+    except KeyError:
+        raise ValueError(f"controller {name!r} has no n-joint form (for the Panda tasks); those with one: "
+                         f"{sorted(_NDOF_REGISTRY)}") from None
 
 
 def controller_names() -> list[str]:
@@ -60,13 +83,17 @@ def controller_class(name: str) -> type[BaseController]:
 def load_gains(name: str, task: str | None, gain_set: str | None = None) -> dict[str, Any]:
     """Gain dict for controller ``name`` on ``task`` from its packaged YAML file.
 
-    Looks up ``task`` then ``default``; an entry with labelled sets returns
+    Looks up ``task`` then ``default`` (in ``configs/panda_baselines/`` for a Panda task);
+    an entry with labelled sets returns
     ``gain_set`` (default ``"stable"``). ``ValueError`` naming the file when it
     is missing, has neither entry, or lacks the set asked for.
     """
     controller_class(name)
-    label = f"configs/baselines/{name}.yaml"
-    table = read_mapping(packaged_path("baselines", name), label)
+    folder = PANDA_GAINS if task in PANDA_TASK_NAMES else "baselines"
+    if folder == PANDA_GAINS:
+        ndof_controller_class(name)
+    label = f"configs/{folder}/{name}.yaml"
+    table = read_mapping(packaged_path(folder, name), label)
     key = task if task in table else "default"
     if key not in table:
         raise ValueError(f"{label} has no entry for task {task!r} and no 'default' entry")
@@ -91,8 +118,9 @@ def load_gains(name: str, task: str | None, gain_set: str | None = None) -> dict
 def make_controller(
     name: str, task: str | None = None, gain_set: str | None = None, **overrides: Any
 ) -> BaseController:
-    """Build controller ``name`` with the gains of ``task`` from its YAML file, then overrides."""
-    cls = controller_class(name)
+    """Build controller ``name`` with the gains of ``task`` from its YAML file, then overrides
+    (a Panda task gets the n-joint form, :mod:`baselines.ndof`)."""
+    cls = ndof_controller_class(name) if task in PANDA_TASK_NAMES else controller_class(name)
     gains = load_gains(name, task, gain_set)
     gains.update(overrides)
     return cls(**gains)

@@ -9,12 +9,12 @@ The regressor of the adaptive laws needs ``C(q, dq) v`` in Christoffel form
 (SPEC §8). pinocchio's ``computeJointTorqueRegressor(q, w, a)`` gives ``R`` with
 ``R θ = M a + C(q, w) w + g``; its velocity part ``b(w, w) = C(q, w) w`` is the
 quadratic form of the symmetric bilinear ``b(x, y) = C(q, x) y``, so by
-polarisation ``b(dq, v) = ¼ [b(dq + v, dq + v) − b(dq − v, dq − v)]`` and
+polarisation ``b(dq, v) = b(u₊, u₊) − b(u₋, u₋)`` with ``u± = (dq ± v)/2``, and
 
-    Y(q, dq, v, a) = R(q, 0, a) + ¼ [R(q, dq + v, 0) − R(q, dq − v, 0)] + [0 | diag(v)]
+    Y(q, dq, v, a) = R(q, u₊, a) − R₀(q, u₋, 0) + [0 | diag(v)]
 
-(the gravity columns cancel in the difference); three library calls, one when
-``v`` is ``dq``. A deliberate model error is a perturbation of θ
+where ``R₀`` is the regressor of the same arm without gravity (a second model
+whose gravity is zero): two library calls, one when ``v`` is ``dq``. A deliberate model error is a perturbation of θ
 (:meth:`PinocchioRobot.with_theta`). Frames: the URDF's base frame (m), gravity
 along its −z. Not thread-safe: one ``pinocchio.Data`` per instance.
 """
@@ -44,12 +44,18 @@ class PinocchioRobot:
             raise ValueError(f"the model has no frame {tool_frame!r}")
         self.model = model
         self.data = model.createData()
+        self._weightless = pin.Model(model)  # the regressor's velocity part without gravity (module docstring)
+        self._weightless.gravity.linear = np.zeros(3)
+        self._weightless_data = self._weightless.createData()
         self.tool_frame = tool_frame
         self._fid = model.getFrameId(tool_frame)
         self._friction = np.asarray(friction, dtype=float).copy()
         if self._friction.shape != (model.nv,):
             raise ValueError(f"friction needs {model.nv} entries, got shape {self._friction.shape}")
         self._zero = np.zeros(model.nv)
+        self._n = model.nv
+        self._rows = np.arange(model.nv)
+        self._friction_columns = 10 * model.nv + self._rows
         self._joint_names = tuple(model.names[i] for i in range(1, model.njoints))
         self.theta_names = tuple(f"{j}.{p}" for j in self._joint_names for p in BODY_PARAMETERS) + \
             tuple(f"{j}.b" for j in self._joint_names)
@@ -110,16 +116,19 @@ class PinocchioRobot:
         return pin.computeJointTorqueRegressor(self.model, self.data, q, dq, ddq).copy()
 
     def regressor(self, q: np.ndarray, dq: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
-        q, dq, v, a = (np.asarray(x, dtype=float) for x in (q, dq, v, a))
+        """``Y(q, dq, v, a)`` (n×11n) of float arrays (n,) (module docstring); one library call when
+        ``v is dq``."""
+        n = self._n
+        out = np.zeros((n, 11 * n))
+        bodies = out[:, :10 * n]
         reg = pin.computeJointTorqueRegressor
-        m, d = self.model, self.data
-        if np.array_equal(v, dq):
-            bodies = reg(m, d, q, dq, a).copy()
+        if v is dq:
+            bodies[:] = reg(self.model, self.data, q, dq, a)
         else:
-            bodies = reg(m, d, q, self._zero, a).copy()
-            bodies += 0.25 * reg(m, d, q, dq + v, self._zero)
-            bodies -= 0.25 * reg(m, d, q, dq - v, self._zero)
-        return np.hstack([bodies, np.diag(v)])
+            bodies[:] = reg(self.model, self.data, q, 0.5 * (dq + v), a)
+            bodies -= reg(self._weightless, self._weightless_data, q, 0.5 * (dq - v), self._zero)
+        out[self._rows, self._friction_columns] = v
+        return out
 
     # --- tool kinematics ----------------------------------------------------------------
     def tool_position(self, q: np.ndarray) -> np.ndarray:

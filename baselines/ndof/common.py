@@ -1,0 +1,139 @@
+"""What the n-joint controllers share: diagonal gains of any length, the robot and constraint of a context.
+
+A controller of :mod:`baselines.ndof` is written once against the robot seam
+(:class:`~constrained_envs.robots.RobotModel`) and a joint-space view of the
+task's constraint (:class:`JointConstraint`), for any n. It reads the
+measurement's ``t, q, dq, normal_force`` and the reference's ``q, dq, ddq, x,
+dx, ddx, f_d`` as arrays, so the planar arm's
+:class:`~constrained_envs.interfaces.Measurement` (its ``q`` properties) and the
+Panda's :class:`~constrained_envs.panda.context.JointMeasurement` both serve.
+
+:func:`robot_of` gives the context's estimated arm (a Panda context carries
+``robot``; a planar one its ``ArmParams`` ``model``, wrapped as
+:class:`~constrained_envs.robots.PlanarRobot`); :func:`constraint_of` its
+constraint (a :class:`~constrained_envs.robots.constraint.TaskPlane` as it is,
+a planar :class:`~constrained_envs.model.constraints.Constraint` through
+:class:`PlanarConstraint`). Gains: a diagonal gain is one number (for every
+entry) or a list of n (or p for an adaptation gain); :func:`diagonal` expands
+it at reset and names the gain when its length does not fit.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated, Any
+
+import numpy as np
+from pydantic import PlainValidator
+from pydantic_core import PydanticCustomError
+
+from baselines.common import MAX_GAIN
+from constrained_envs.model.constraints import Constraint
+from constrained_envs.robots.base import RobotModel
+from constrained_envs.robots.constraint import TaskPlane
+from constrained_envs.robots.planar import PlanarRobot
+
+
+def _diag_check(low_open: bool):
+    allowed = f"a number or a list of numbers, each {'>' if low_open else '>='} 0 and <= {MAX_GAIN:g}"
+
+    def check(value: Any) -> tuple[float, ...]:
+        values = [value] if isinstance(value, (int, float)) and not isinstance(value, bool) else value
+        ok = isinstance(values, (list, tuple)) and len(values) > 0 and all(
+            isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+            and (v > 0 if low_open else v >= 0) and v <= MAX_GAIN for v in values)
+        if not ok:
+            raise PydanticCustomError("config", "must be {allowed}, got {got}", {"allowed": allowed,
+                                                                                "got": repr(value)[:80]})
+        return tuple(float(v) for v in values)
+
+    return check
+
+
+#: A diagonal gain, every entry > 0 (one number stands for all).
+Diagonal = Annotated[tuple[float, ...], PlainValidator(_diag_check(True))]
+#: A diagonal gain, every entry >= 0 (0 switches an entry off).
+DiagonalOrZero = Annotated[tuple[float, ...], PlainValidator(_diag_check(False))]
+
+
+def _theta_check(value: Any) -> tuple[float, ...] | None:
+    if value is None:
+        return None
+    ok = isinstance(value, (list, tuple)) and len(value) > 0 and all(
+        isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and abs(v) <= 1e6
+        for v in value)
+    if not ok:
+        raise PydanticCustomError("config", "must be {allowed}, got {got}", {
+            "allowed": "null or a list of finite numbers in [-1e6, 1e6] (one per θ entry)", "got": repr(value)[:80]})
+    return tuple(float(v) for v in value)
+
+
+#: θ̂(t0): ``None`` (the estimated arm's θ) or p numbers (checked against the arm at reset).
+InitialThetaN = Annotated[tuple[float, ...] | None, PlainValidator(_theta_check)]
+
+
+def diagonal(values: tuple[float, ...], size: int, what: str) -> np.ndarray:
+    """``values`` as an array of ``size`` (one value broadcast); ``ValueError`` naming ``what`` otherwise."""
+    if len(values) == 1:
+        return np.full(size, values[0])
+    if len(values) != size:
+        raise ValueError(f"{what} needs 1 or {size} entries for this arm, got {len(values)}")
+    return np.array(values)
+
+
+def robot_of(context: Any) -> RobotModel:
+    """The context's estimated arm behind the robot seam."""
+    robot = getattr(context, "robot", None)
+    return robot if robot is not None else PlanarRobot.from_params(context.model)
+
+
+def initial_theta(gains: Any, robot: RobotModel) -> np.ndarray:
+    """θ̂(t0): ``gains.initial_theta`` when given (length p), else the estimated arm's θ."""
+    given = getattr(gains, "initial_theta", None)
+    theta = robot.theta()
+    if given is None:
+        return theta
+    if len(given) != len(theta):
+        raise ValueError(f"initial_theta needs {len(theta)} entries for this arm, got {len(given)}")
+    return np.array(given, dtype=float)
+
+
+class PlanarConstraint:
+    """A planar :class:`~constrained_envs.model.constraints.Constraint` with the joint-space interface of
+    :class:`~constrained_envs.robots.constraint.TaskPlane` (``geometry``, ``dJ_phi``, ``Q``, ``dQ``)."""
+
+    def __init__(self, constraint: Constraint) -> None:
+        self.constraint = constraint
+        self.dependent_joint = constraint.dependent_joint
+        self.offset = constraint.offset
+
+    def geometry(self, robot: RobotModel, q: np.ndarray, dq: np.ndarray) -> tuple[float, np.ndarray, float]:
+        c = self.constraint
+        p = robot.tool_position(q)
+        J = robot.tool_jacobian(q)
+        dp = J @ dq
+        n = c.gradient(p)
+        J_phi = n @ J
+        return c.surface_value(p) + c.offset, J_phi, float((c.hessian(p) @ dp) @ dp + n @ robot.tool_jdot_dq(q, dq))
+
+    def dJ_phi(self, robot: RobotModel, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        c = self.constraint
+        p = robot.tool_position(q)
+        J = robot.tool_jacobian(q)
+        return (c.hessian(p) @ (J @ dq)) @ J + c.gradient(p) @ robot.tool_jacobian_dot(q, dq)
+
+    Q = TaskPlane.Q
+    dQ = TaskPlane.dQ
+    independent_joints = TaskPlane.independent_joints
+
+
+def constraint_of(context: Any) -> TaskPlane | PlanarConstraint | None:
+    """The context's constraint with the joint-space interface (``None`` without one)."""
+    c = context.constraint
+    if c is None or isinstance(c, TaskPlane):
+        return c
+    return PlanarConstraint(c)
+
+
+__all__ = ["Diagonal", "DiagonalOrZero", "InitialThetaN", "PlanarConstraint", "constraint_of", "diagonal",
+           "initial_theta", "robot_of"]
