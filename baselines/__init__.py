@@ -23,6 +23,9 @@ from baselines.base import (
     make_controller,
 )
 from baselines.ndof import classic as _ndof_classic  # noqa: F401  (registers the n-joint forms)
+from baselines.ndof import parra_vega_fine as _ndof_parra_vega_fine  # noqa: F401
+from baselines.ndof import parra_vega_force as _ndof_parra_vega_force  # noqa: F401
+from baselines.ndof import parra_vega_free as _ndof_parra_vega_free  # noqa: F401
 from baselines.ndof import slotine_li as _ndof_slotine_li  # noqa: F401
 
 __all__ = [

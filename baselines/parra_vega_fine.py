@@ -44,6 +44,7 @@ from constrained_envs.model.planar import (
     regressor_times,
     regressor_transpose_times,
 )
+from constrained_envs.robots.planar import mass_matrix_entries
 from constrained_envs.schema import StrictModel, choice
 
 STABILIZERS = ("baumgarte", "sliding")
@@ -133,9 +134,7 @@ class ParraVegaFine(ConstrainedAdaptiveController):
             ucs = -(g.a + g.b) * dphi - g.a * g.b * phi
 
         # λ_c with the estimated model (SPEC §3.5): Ĥ and b̂ = Ĉ dq + B̂0 dq + Ĝ from θ̂
-        h11 = th[0] + th[1] + 2.0 * th[2] * c2
-        h12 = th[1] + th[2] * c2
-        h22 = th[1]
+        h11, h12, h22 = mass_matrix_entries(th, c2)
         det = h11 * h22 - h12 * h12
         x1, x2 = (h22 * J1 - h12 * J2) / det, (h11 * J2 - h12 * J1) / det  # Ĥ⁻¹ J_φᵀ
         yb = regressor_entries(c2, s2, dq1, dq2, dq1, dq2, 0.0, 0.0)

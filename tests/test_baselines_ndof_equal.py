@@ -38,6 +38,13 @@ VARIANTS = {
     "slotine_li": (({"sliding": False}, "FreeMotion", {}), ({"k": 5.0, "Phi": 0.05}, "FreeMotion", {}),
                    ({"space": "cartesian"}, "PayloadTracking", {"reference": "line"})),
     "pd": (({"gravity_compensation": False}, "FreeMotion", {}),),
+    "parra_vega_force": (({"estimator": "robust"}, "WallPolish", {}), ({"estimator": "vss"}, "WallPolish", {}),
+                         ({"integrate_force_first": False, "force_feedthrough": False}, "WallPolish", {})),
+    "parra_vega_fine": (({"stabilizer": "baumgarte"}, "FineMotion", {}),),
+    "parra_vega_free": (({"estimator": "enhanced", "P": 0.01}, "FreeMotion", {}),
+                        ({"parametrization": "base", "Gamma": 2.0, "initial_estimate": "model"}, "FreeMotion", {}),
+                        ({"parametrization": "physical", "Gamma": 6.0, "initial_estimate": "model",
+                          "estimator": "enhanced", "P": 0.01}, "FreeMotion", {})),
 }
 
 

@@ -12,6 +12,7 @@ import pytest
 from pydantic import BaseModel
 
 import constrained_envs  # noqa: F401  (registers the IDs)
+from constrained_envs import PANDA_TASK_NAMES
 from agents.run_config import HarnessKeys, RunConfig
 from baselines import controller_class, controller_names, load_gains, make_controller
 from constrained_envs import config_files
@@ -246,7 +247,7 @@ def test_missing_scenario_file_is_named(tmp_path):
 
 
 def test_packaged_configs_are_found_by_importlib_resources():
-    assert config_files.packaged_names("tasks") == tuple(sorted(TASKS))
+    assert config_files.packaged_names("tasks") == tuple(sorted((*TASKS, *PANDA_TASK_NAMES)))
     assert set(config_files.packaged_names("baselines")) == set(controller_names())
     assert {"sac", "ppo", "residual_sac", "residual_ppo"} <= set(config_files.packaged_names("agents"))
     with pytest.raises(ValueError, match=r"no configs/tasks/Nope.yaml in the installed package; known: "):

@@ -47,6 +47,8 @@ class PinocchioRobot:
         self._weightless = pin.Model(model)  # the regressor's velocity part without gravity (module docstring)
         self._weightless.gravity.linear = np.zeros(3)
         self._weightless_data = self._weightless.createData()
+        self._scratch = pin.Model(model)  # mass_matrix_at's model (its inertias change per call)
+        self._scratch_data = self._scratch.createData()
         self.tool_frame = tool_frame
         self._fid = model.getFrameId(tool_frame)
         self._friction = np.asarray(friction, dtype=float).copy()
@@ -100,6 +102,14 @@ class PinocchioRobot:
     def mass_matrix(self, q: np.ndarray) -> np.ndarray:
         M = pin.crba(self.model, self.data, np.asarray(q, dtype=float))
         return np.triu(M) + np.triu(M, 1).T  # crba fills the upper triangle
+
+    def mass_matrix_at(self, q: np.ndarray, theta: np.ndarray) -> np.ndarray:
+        """``M(q)`` with the bodies of ``theta`` (a scratch model's inertias set, then CRBA)."""
+        scratch = self._scratch
+        for i in range(self._n):
+            scratch.inertias[i + 1] = pin.Inertia.FromDynamicParameters(theta[10 * i:10 * i + 10])
+        M = pin.crba(scratch, self._scratch_data, np.asarray(q, dtype=float))
+        return np.triu(M) + np.triu(M, 1).T
 
     def coriolis_matrix(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         return pin.computeCoriolisMatrix(self.model, self.data, np.asarray(q, dtype=float),

@@ -19,6 +19,14 @@ from constrained_envs.model.params import THETA_NAMES, ArmParams
 from constrained_envs.model.planar import tool_kinematics, tool_point
 
 
+def mass_matrix_entries(theta, c2: float) -> tuple[float, float, float]:
+    """``(H11, H12, H22)`` of the planar arm's inertia matrix (SPEC §1) from θ and ``c2 = cos q2``
+    (plain floats: the fine-motion controller's Ĥ at every call)."""
+    t1, t2, t3 = theta[0], theta[1], theta[2]
+    h12 = t2 + t3 * c2
+    return t1 + t2 + 2.0 * t3 * c2, h12, t2
+
+
 @dataclass(frozen=True)
 class PlanarRobot:
     """Planar 2-link arm: link lengths ``l1, l2`` (m), gravity ``g`` (m/s², along −z of the
@@ -49,10 +57,11 @@ class PlanarRobot:
         return PlanarRobot(self.l1, self.l2, self.g, tuple(float(x) for x in theta))
 
     def mass_matrix(self, q: np.ndarray) -> np.ndarray:
-        t1, t2, t3 = self.theta_values[:3]
-        c2 = math.cos(float(q[1]))
-        h12 = t2 + t3 * c2
-        return np.array([[t1 + t2 + 2.0 * t3 * c2, h12], [h12, t2]])
+        return self.mass_matrix_at(q, self.theta_values)
+
+    def mass_matrix_at(self, q: np.ndarray, theta) -> np.ndarray:
+        h11, h12, h22 = mass_matrix_entries(theta, math.cos(float(q[1])))
+        return np.array([[h11, h12], [h12, h22]])
 
     def coriolis_matrix(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         h = self.theta_values[2] * math.sin(float(q[1]))  # θ3 sin q2 = m2 l1 lc2 sin q2
@@ -85,4 +94,4 @@ class PlanarRobot:
         return np.array(k[6:10]).reshape(2, 2)
 
 
-__all__ = ["PlanarRobot"]
+__all__ = ["PlanarRobot", "mass_matrix_entries"]

@@ -1,0 +1,115 @@
+"""Adaptive fine-motion control with constraint stabilisation for any number of joints (seed 000, SPEC §3.5).
+
+The law of :mod:`baselines.parra_vega_fine` (its docstring states it in full) on the growth
+surface ``φ' = φ + δ`` of the context's constraint, with the n − 1 independent joints::
+
+    dq_r = Q (dq_d,ind − α Δq_ind),   ddq_r = dQ (…) + Q (ddq_d,ind − α Δdq_ind),   S = dq − dq_r
+    u₀   = Y_r θ̂ − K_s S,   u = u₀ + J_φᵀ λ_c,   dθ̂/dt = −Γ Y_rᵀ S
+    λ_c  = [u_cs − J̇_φ dq − J_φ Ĥ⁻¹ (u₀ − b̂)] / (J_φ Ĥ⁻¹ J_φᵀ),   b̂ = Y(q, dq, dq, 0) θ̂
+
+with Ĥ the inertia matrix of the current θ̂ and ``u_cs`` Baumgarte's or the sliding-mode
+stabiliser. The planar plain-float form is tested equal to this at 1e-12.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from baselines.base import BaseController, register_ndof
+from baselines.ndof.common import (
+    Diagonal,
+    DiagonalOrZero,
+    InitialThetaN,
+    constraint_of,
+    diagonal,
+    initial_theta,
+    robot_of,
+)
+from baselines.parra_vega_fine import STABILIZERS
+from constrained_envs.schema import StrictModel, choice, real
+
+
+def _gain(unit: str = ""):
+    return real(0.0, 1e7, low_open=True, unit=unit)
+
+
+class ParraVegaFineGainsN(StrictModel):
+    """The planar schema's fields (:class:`baselines.parra_vega_fine.ParraVegaFineGains`), vectors of any length."""
+
+    Gamma: DiagonalOrZero
+    K_s: Diagonal
+    alpha: _gain("1/s")
+    stabilizer: choice(*STABILIZERS)
+    a: _gain("1/s")
+    b: _gain("1/s")
+    gamma: _gain("1/s")
+    rho: _gain("m/s^2")
+    boundary: _gain("m/s")
+    initial_theta: InitialThetaN
+
+
+@register_ndof
+class ParraVegaFine(BaseController):
+    """Fine-motion adaptive controller on a growth surface, n joints (needs a constraint)."""
+
+    name = "parra_vega_fine"
+    Gains = ParraVegaFineGainsN
+    needs_constraint = True
+
+    def _reset(self, context) -> None:
+        g = self.gains
+        self.robot = robot = robot_of(context)
+        self.constraint = constraint_of(context)
+        n = robot.n
+        self._ind = self.constraint.independent_joints(n)
+        self._ks = diagonal(g.K_s, n, "parra_vega_fine.K_s")
+        self._th = initial_theta(g, robot)
+        self._gam = diagonal(g.Gamma, len(self._th), "parra_vega_fine.Gamma")
+        self._dt = float(context.dt)
+        self._sig: dict[str, np.ndarray] = {}
+
+    def _stabiliser(self, phi: float, dphi: float) -> tuple[float, float]:
+        """``(S_cs, u_cs)`` of eq. (29) (sliding) or eq. (27) (Baumgarte; S_cs NaN)."""
+        g = self.gains
+        if g.stabilizer == "sliding":
+            Scs = dphi + g.gamma * phi
+            return Scs, -g.gamma * dphi - g.rho * Scs / (abs(Scs) + g.boundary)
+        return math.nan, -(g.a + g.b) * dphi - g.a * g.b * phi
+
+    def torque(self, measurement, reference) -> np.ndarray:
+        g, r, c, robot = self.gains, reference, self.constraint, self.robot
+        q, dq = np.asarray(measurement.q), np.asarray(measurement.dq)
+        phi, J, dJdq = c.geometry(robot, q, dq)  # growth surface (SPEC §2), φ' includes δ
+        dJ = c.dJ_phi(robot, q, dq)
+        Q, dQ = c.Q(J), c.dQ(J, dJ)
+        dphi = float(J @ dq)
+        ind = self._ind
+        e, de = q[ind] - r.q[ind], dq[ind] - r.dq[ind]
+        v = r.dq[ind] - g.alpha * e  # seed 000 eq. (16)
+        vr, ar = Q @ v, dQ @ v + Q @ (r.ddq[ind] - g.alpha * de)
+        S = dq - vr
+        th = self._th
+        Yr = robot.regressor(q, dq, vr, ar)
+        u0 = Yr @ th - self._ks * S
+        Scs, ucs = self._stabiliser(phi, dphi)
+        x = np.linalg.solve(robot.mass_matrix_at(q, th), J)  # Ĥ⁻¹ J_φᵀ
+        b = robot.regressor(q, dq, dq, np.zeros_like(q)) @ th  # Ĉ dq + B̂ dq + ĝ
+        lam_c = (ucs - dJdq - float(x @ (u0 - b))) / float(J @ x)
+        self._th = th - self._dt * self._gam * (Yr.T @ S)  # seed 000 eq. (19)
+        self._sig = {"delta_q_ind": e, "S": S, "phi_growth": np.array([phi]), "dphi_growth": np.array([dphi]),
+                     "S_cs": np.array([Scs]), "u_cs": np.array([ucs]), "lambda_c": np.array([lam_c])}
+        return u0 + J * lam_c
+
+    def signals(self) -> dict[str, float]:
+        """Δq_ind, S, φ', dφ', S_cs, u_cs, λ_c (suffixed 1, 2, …) and θ̂ after this step."""
+        out: dict[str, float] = {}
+        for key, values in self._sig.items():
+            out.update({f"{key}{i + 1}": float(v) for i, v in enumerate(values)})
+        if out:
+            out.update({f"{name}_hat": float(v) for name, v in zip(self.robot.theta_names, self._th)})
+        return out
+
+
+__all__ = ["ParraVegaFine"]
