@@ -29,10 +29,20 @@ class JointErrorController(BaseController):
     """A fixed-gain joint-space controller whose signals are its last errors.
 
     Subclasses store ``self._e = (Δq1, Δq2, Δdq1, Δdq2)`` in ``torque`` and set
-    ``self._called``; ``_reset`` must clear both.
+    ``self._called``; ``_reset`` must clear both (:meth:`_reset_gains` does).
     """
 
     _called = False
+
+    def _reset_gains(self, context: ControllerContext, position: tuple[float, float],
+                     rate: tuple[float, float]) -> None:
+        """Keep the position and rate gains, θ̂ and gravity of the estimated model; clear the errors."""
+        self._kp1, self._kp2 = position
+        self._k1, self._k2 = rate
+        self._th = tuple(float(x) for x in context.model.theta())
+        self._g = float(context.model.g)
+        self._e = (0.0, 0.0, 0.0, 0.0)
+        self._called = False
 
     def signals(self) -> dict[str, float]:
         if not self._called:
@@ -105,13 +115,7 @@ class PDFeedForward(JointErrorController):
     Gains = PDFFGains
 
     def _reset(self, context: ControllerContext) -> None:
-        g = self.gains
-        self._kp1, self._kp2 = g.K_P
-        self._kd1, self._kd2 = g.K_D
-        self._th = tuple(float(x) for x in context.model.theta())
-        self._g = float(context.model.g)
-        self._e = (0.0, 0.0, 0.0, 0.0)
-        self._called = False
+        self._reset_gains(context, self.gains.K_P, self.gains.K_D)
 
     def torque(self, measurement: Measurement, reference: Reference) -> np.ndarray:
         m, r = measurement, reference
@@ -125,7 +129,7 @@ class PDFeedForward(JointErrorController):
         self._e = (e1, e2, de1, de2)
         self._called = True
         return np.array(
-            (ff1 - self._kp1 * e1 - self._kd1 * de1, ff2 - self._kp2 * e2 - self._kd2 * de2)
+            (ff1 - self._kp1 * e1 - self._k1 * de1, ff2 - self._kp2 * e2 - self._k2 * de2)
         )
 
 
@@ -153,21 +157,15 @@ class ComputedTorque(JointErrorController):
     Gains = ComputedTorqueGains
 
     def _reset(self, context: ControllerContext) -> None:
-        g = self.gains
-        self._kp1, self._kp2 = g.K_P
-        self._kv1, self._kv2 = g.K_V
-        self._th = tuple(float(x) for x in context.model.theta())
-        self._g = float(context.model.g)
-        self._e = (0.0, 0.0, 0.0, 0.0)
-        self._called = False
+        self._reset_gains(context, self.gains.K_P, self.gains.K_V)
 
     def torque(self, measurement: Measurement, reference: Reference) -> np.ndarray:
         m, r = measurement, reference
         q1, q2, dq1, dq2 = m.q1, m.q2, m.dq1, m.dq2
         e1, e2 = q1 - r.q1, q2 - r.q2
         de1, de2 = dq1 - r.dq1, dq2 - r.dq2
-        a1 = r.ddq1 - self._kv1 * de1 - self._kp1 * e1  # seed 000 §6
-        a2 = r.ddq2 - self._kv2 * de2 - self._kp2 * e2
+        a1 = r.ddq1 - self._k1 * de1 - self._kp1 * e1  # seed 000 §6
+        a2 = r.ddq2 - self._k2 * de2 - self._kp2 * e2
         g = self._g
         y = regressor_entries(math.cos(q2), math.sin(q2), dq1, dq2, dq1, dq2, a1, a2)
         u1, u2 = regressor_times(y, g * math.cos(q1), g * math.cos(q1 + q2), dq1, dq2, a1, self._th)  # SPEC §3.1

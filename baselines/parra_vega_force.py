@@ -177,28 +177,11 @@ class ParraVegaForce(ConstrainedAdaptiveController):
                                                                     q1, q2, dq1, dq2)
         Jp1, Jp2, dJp1, dJp2 = constraint_pinv(J1, J2, dJ1, dJ2)
         qi, dqi, qdi, dqdi, ddqdi = (q1, dq1, r.q1, r.dq1, r.ddq1) if self._i == 0 else (q2, dq2, r.q2, r.dq2, r.ddq2)
-
-        # position errors of the independent joint, seed 001 eq. (14)
-        e = qi - qdi
-        de = dqi - dqdi
-        Sp = de + g.alpha * e
-        if t == self._t0:
-            self._Sp0 = Sp
-        decay_p = math.exp(-g.kappa * (t - self._t0))
-        Sdp = self._Sp0 * decay_p
-        Sqp = Sp - Sdp
-        sat_p = sat(Sqp, g.delta)
-
-        # force errors, seed 001 eq. (15)
+        e, de = qi - qdi, dqi - dqdi  # position errors of the independent joint, seed 001 eq. (14)
+        Sp, Sdp, Sqp, sat_p = self._position_surface(t, e, de)
         f_d = r.f_d
         dlam = m.normal_force - f_d
-        if g.integrate_force_first and t != self._t0:  # ΔF(t_k) includes this step's sample
-            # Right rectangle, ΔF(t_k) = Σ_{j=1..k} Δλ_j dt: ΔF(t0) = 0, so the sample at t0
-            # (in PyBullet the force sensor's 0 before the first physics step) is not added.
-            self._dF += self._dt * dlam
-        SdF = self._dF0 * math.exp(-g.eta * (t - self._t0))
-        SqF = self._dF - SdF
-        sat_F = sat(SqF, g.delta)
+        SdF, SqF, sat_F = self._force_surface(t, dlam)
 
         # nominal reference, seed 001 eq. (10) and its derivative (SPEC §3.4)
         vp = dqdi - g.alpha * e + Sdp - g.gamma1 * self._int_sat_p
@@ -224,30 +207,11 @@ class ParraVegaForce(ConstrainedAdaptiveController):
         u1 = yth1 - kd1 * S1 + J1 * lam_c
         u2 = yth2 - kd2 * S2 + J2 * lam_c
 
-        # estimator, eqs. (19), (37), (43)
-        grad = regressor_transpose_times(yr, gc1, gc12, vr1, vr2, ar1, S1, S2)
-        Gam = g.Gamma
         Svp = Sqp + g.gamma1 * self._int_sat_p
         SvF = SqF + g.gamma2 * self._int_sat_F
-        if g.estimator == "gradient":
-            E1 = E2 = math.nan
-            dth = [-G * y for G, y in zip(Gam, grad)]
-        else:
-            # dS on the ideal sliding mode (our reading of eq. 34)
-            as1 = dQ1 * Svp + g.gamma1 * Q1 * sat_p + b * (dJp1 * SvF + g.gamma2 * Jp1 * sat_F)
-            as2 = dQ2 * Svp + g.gamma1 * Q2 * sat_p + b * (dJp2 * SvF + g.gamma2 * Jp2 * sat_F)
-            yc = regressor_entries(c2, s2, dq1, dq2, S1, S2, as1, as2)  # eq. (35), no gravity
-            yc1, yc2 = regressor_times(yc, 0.0, 0.0, S1, S2, as1, th)
-            W = dlam + w_force  # dS_vF + η S_vF
-            E1 = -kd1 * S1 - J1 * W - yc1  # eq. (36): E = Y_w Δθ
-            E2 = -kd2 * S2 - J2 * W - yc2
-            if g.estimator == "vss":
-                w1, w2 = self._gw[0] * sat(E1, g.delta_w), self._gw[1] * sat(E2, g.delta_w)
-            else:
-                w1, w2 = self._gw[0] * E1, self._gw[1] * E2
-            yw = (yr[0] + yc[0], yr[1] + yc[1], yr[2] + yc[2])  # Y_w = Y_r + Y_c
-            rob = regressor_transpose_times(yw, gc1, gc12, vr1 + S1, vr2 + S2, ar1 + as1, w1, w2)
-            dth = [G * (x - y) for G, x, y in zip(Gam, rob, grad)]
+        sliding = (c2, s2, dq1, dq2, Svp, SvF, sat_p, sat_F, dlam + w_force)
+        dth, E1, E2 = self._estimator_rate(yr, (gc1, gc12), (vr1, vr2, ar1), (S1, S2), (J1, J2),
+                                           (Q1, Q2, dQ1, dQ2, Jp1, Jp2, dJp1, dJp2), sliding)
 
         # advance the integrators by one physics step (explicit Euler)
         dt = self._dt
@@ -258,6 +222,57 @@ class ParraVegaForce(ConstrainedAdaptiveController):
             self._dF += dt * dlam
         self._last = (Sp, Sqp, Sdp, SqF, Svp, SvF, S1, S2, dlam, lam_c, e, E1, E2, *th)
         return np.array((u1, u2))
+
+    def _position_surface(self, t: float, e: float, de: float) -> tuple[float, float, float, float]:
+        """``(S_p, S_dp, S_qp, sat(S_qp))`` of the independent joint (seed 001 eq. 14; S_p(t0) taken at t0)."""
+        g = self.gains
+        Sp = de + g.alpha * e
+        if t == self._t0:
+            self._Sp0 = Sp
+        Sdp = self._Sp0 * math.exp(-g.kappa * (t - self._t0))
+        Sqp = Sp - Sdp
+        return Sp, Sdp, Sqp, sat(Sqp, g.delta)
+
+    def _force_surface(self, t: float, dlam: float) -> tuple[float, float, float]:
+        """``(S_dF, S_qF, sat(S_qF))`` after adding this step's force sample (seed 001 eq. 15)."""
+        g = self.gains
+        if g.integrate_force_first and t != self._t0:  # ΔF(t_k) includes this step's sample
+            # Right rectangle, ΔF(t_k) = Σ_{j=1..k} Δλ_j dt: ΔF(t0) = 0, so the sample at t0
+            # (in PyBullet the force sensor's 0 before the first physics step) is not added.
+            self._dF += self._dt * dlam
+        SdF = self._dF0 * math.exp(-g.eta * (t - self._t0))
+        SqF = self._dF - SdF
+        return SdF, SqF, sat(SqF, g.delta)
+
+    def _estimator_rate(self, yr, grav, ref, S, J, geometry, sliding) -> tuple[list[float], float, float]:
+        """``dθ̂/dt`` of eqs. (19), (37), (43) and the eq.-(36) residual ``(E1, E2)`` (NaN for ``gradient``)."""
+        g = self.gains
+        gc1, gc12 = grav
+        vr1, vr2, ar1 = ref
+        S1, S2 = S
+        J1, J2 = J
+        Q1, Q2, dQ1, dQ2, Jp1, Jp2, dJp1, dJp2 = geometry
+        c2, s2, dq1, dq2, Svp, SvF, sat_p, sat_F, W = sliding
+        grad = regressor_transpose_times(yr, gc1, gc12, vr1, vr2, ar1, S1, S2)
+        Gam = g.Gamma
+        if g.estimator == "gradient":
+            return [-G * y for G, y in zip(Gam, grad)], math.nan, math.nan
+        # dS on the ideal sliding mode (our reading of eq. 34)
+        b = g.beta
+        as1 = dQ1 * Svp + g.gamma1 * Q1 * sat_p + b * (dJp1 * SvF + g.gamma2 * Jp1 * sat_F)
+        as2 = dQ2 * Svp + g.gamma1 * Q2 * sat_p + b * (dJp2 * SvF + g.gamma2 * Jp2 * sat_F)
+        yc = regressor_entries(c2, s2, dq1, dq2, S1, S2, as1, as2)  # eq. (35), no gravity
+        yc1, yc2 = regressor_times(yc, 0.0, 0.0, S1, S2, as1, self._th)
+        kd1, kd2 = self._kd
+        E1 = -kd1 * S1 - J1 * W - yc1  # eq. (36): E = Y_w Δθ, W = dS_vF + η S_vF
+        E2 = -kd2 * S2 - J2 * W - yc2
+        if g.estimator == "vss":
+            w1, w2 = self._gw[0] * sat(E1, g.delta_w), self._gw[1] * sat(E2, g.delta_w)
+        else:
+            w1, w2 = self._gw[0] * E1, self._gw[1] * E2
+        yw = (yr[0] + yc[0], yr[1] + yc[1], yr[2] + yc[2])  # Y_w = Y_r + Y_c
+        rob = regressor_transpose_times(yw, gc1, gc12, vr1 + S1, vr2 + S2, ar1 + as1, w1, w2)
+        return [G * (x - y) for G, x, y in zip(Gam, rob, grad)], E1, E2
 
     def signals(self) -> dict[str, float]:
         """Signals of the last call.

@@ -305,8 +305,3 @@ class ParraVegaFree(BaseController):
     def theta_hat(self) -> np.ndarray:
         """Current estimate θ̂ (7,), order of ``THETA_NAMES``."""
         return np.array(self._th)
-
-    @property
-    def p_hat(self) -> np.ndarray:
-        """Current physical estimate (m1, m2, b1, b2) (``physical`` only, else empty)."""
-        return np.array(self._p)
