@@ -206,7 +206,7 @@ class PandaSimulation:
 
     # -------------------------------------------------------------- rendering
     def render(self, width: int = 320, height: int = 240, target: np.ndarray | None = None) -> np.ndarray:
-        """RGB image (height, width, 3) uint8 of arm, wall and tool from the side-front (TinyRenderer,
+        """RGB image (height, width, 3) uint8 of arm, wall and tool from the side (20° off the wall plane, 25° down) (TinyRenderer,
         headless); ``target`` (3,) is drawn as a small marker."""
         kw = self._kw
         if target is not None:
@@ -215,7 +215,7 @@ class PandaSimulation:
                                                  **kw)
                 self._marker = pybullet.createMultiBody(baseMass=0.0, baseVisualShapeIndex=vis, **kw)
             pybullet.resetBasePositionAndOrientation(self._marker, [float(v) for v in target], (0, 0, 0, 1), **kw)
-        view = pybullet.computeViewMatrixFromYawPitchRoll((0.35, 0.0, 0.45), 1.6, -35.0, -20.0, 0.0, 2, **kw)
+        view = pybullet.computeViewMatrixFromYawPitchRoll((0.3, 0.0, 0.4), 1.5, -20.0, -25.0, 0.0, 2, **kw)
         proj = pybullet.computeProjectionMatrixFOV(50.0, width / height, 0.1, 5.0, **kw)
         _, _, rgba, _, _ = pybullet.getCameraImage(int(width), int(height), view, proj,
                                                    renderer=pybullet.ER_TINY_RENDERER, **kw)
