@@ -20,6 +20,8 @@ from constrained_envs.robots.constraint import TaskPlane
 from constrained_envs.sim.panda_sim import PandaSimulation
 from constrained_envs.tasks.base import ReferenceTable
 
+_isfinite = math.isfinite
+
 
 class PandaStepStats(NamedTuple):
     """Sums over the physics steps of one env step (``steps`` of them ran; ``finite`` False when a state or a
@@ -62,6 +64,8 @@ class PandaLoop:
         self.normal = None if normal is None else np.asarray(normal, dtype=float)
         self.avoid, self.fk = avoid, robot_fk
         self.lower, self.upper = lower, upper
+        self._lim, self._lower, self._upper = self.limit.tolist(), list(lower), list(upper)
+        self._n = None if normal is None else tuple(float(v) for v in normal)
         self.layout = trace_layout(self.n)
         self.trace = np.zeros((rows, self.layout["contact_f_n"].stop))
         self.k = 0
@@ -75,29 +79,22 @@ class PandaLoop:
         return JointReference(float(tb.t[k]), tb.q[k], tb.dq[k], tb.ddq[k], tb.x[k], tb.dx[k], tb.ddx[k],
                               float(tb.f_d[k]), float(tb.f_d_integral[k]))
 
-    def _normal_force(self, force: tuple[float, float, float]) -> float:
-        return 0.0 if self.normal is None else -float(self.normal @ force)
+    def _normal_force(self, force) -> float:
+        if self.normal is None:
+            return 0.0
+        n0, n1, n2 = self._n
+        return -(n0 * force[0] + n1 * force[1] + n2 * force[2])
 
     def start(self) -> JointMeasurement:
         """Record row 0 after ``sim.reset`` and return the reset measurement."""
         q, dq, force, cf = self.sim.readings()
         self.k = 0
-        self._write(0, 0.0, q, dq, force, np.zeros(self.n), 0.0, cf)
-        self.measurement = JointMeasurement(0.0, np.array(q), np.array(dq), np.array(force), self._normal_force(force))
+        fn = self._normal_force(force)
+        self.trace[0] = (0.0, *q, *dq, *force, fn, *([0.0] * self.n), 0.0, cf)
+        self.measurement = JointMeasurement(0.0, np.array(q), np.array(dq), np.array(force), fn)
         self._prior_k = -1
         self.prior_torque = self.torque_of_prior() if self.prior is not None else np.zeros(self.n)
         return self.measurement
-
-    def _write(self, k: int, t: float, q, dq, force, tau, saturated: float, cf: float) -> None:
-        L, row = self.layout, self.trace[k]
-        row[0] = t
-        row[L["q"]] = q
-        row[L["dq"]] = dq
-        row[L["force"]] = force
-        row[L["f_n"]] = self._normal_force(force)
-        row[L["tau"]] = tau
-        row[L["saturated"]] = saturated
-        row[L["contact_f_n"]] = cf
 
     def torque_of_prior(self) -> np.ndarray:
         """The prior's torque (N m) at physics step :attr:`k` for the current measurement."""
@@ -108,40 +105,48 @@ class PandaLoop:
         return tau
 
     def run(self, action: np.ndarray) -> PandaStepStats:
-        """Hold ``action`` ∈ [−1, 1]^n for ``substeps`` physics steps."""
-        u = self.scale * self.limit * action
-        lim = self.limit
+        """Hold ``action`` ∈ [−1, 1]^n for ``substeps`` physics steps (plain floats on the hot path)."""
+        u_array = self.scale * self.limit * action
+        u = u_array.tolist()
+        lim, lower, upper = self._lim, self._lower, self._upper
+        advance, trace, dt, prior = self.sim.advance, self.trace, self.dt, self.prior
+        avoid = self.avoid
         fn_sum = cf_sum = effort = w_max = 0.0
         collisions, finite, beyond = 0, True, False
-        k0 = self.k
+        k0 = k = self.k
         for _ in range(self.substeps):
-            c = u
-            if self.prior is not None:
-                p = self.prior_torque if self.k == self._prior_k else self.torque_of_prior()
-                c = p + u
-                if not np.all(np.isfinite(c)):
+            if prior is not None:
+                p = self.prior_torque if k == self._prior_k else self.torque_of_prior()
+                c = (p + u_array).tolist()
+                if not all(map(_isfinite, c)):
                     finite = False
                     break
-            tau = np.minimum(np.maximum(c, -lim), lim)
-            saturated = float(not np.array_equal(tau, c))
-            q, dq, force, cf = self.sim.advance(tau.tolist())
-            if not math.isfinite(sum(q) + sum(dq) + sum(force) + cf):
+            else:
+                c = u
+            tau = [min(max(ci, -li), li) for ci, li in zip(c, lim)]
+            saturated = float(tau != c)
+            q, dq, force, cf = advance(tau)
+            if not _isfinite(sum(q) + sum(dq) + force[0] + force[1] + force[2] + cf):
                 finite = False
                 break
-            self.k += 1
-            t = self.k * self.dt
-            self._write(self.k, t, q, dq, force, tau, saturated, cf)
-            qa, dqa = np.array(q), np.array(dq)
+            k += 1
+            t = k * dt
             fn = self._normal_force(force)
+            trace[k] = (t, *q, *dq, *force, fn, *tau, saturated, cf)
             fn_sum += fn
             cf_sum += cf
-            effort += float(np.sum((tau / lim) ** 2))
-            w_max = max(w_max, float(np.max(np.abs(dqa))))
-            beyond = beyond or bool(np.any(qa < self.lower) or np.any(qa > self.upper))
-            if self.avoid is not None:
-                collisions += cf > 0.0 or self.avoid.value_at(self.fk(qa)) >= 0.0
-            self.measurement = JointMeasurement(t, qa, dqa, np.array(force), fn)
-        return PandaStepStats(self.k - k0, finite, fn_sum, cf_sum, w_max, collisions, effort, beyond)
+            effort += sum((ti / li) ** 2 for ti, li in zip(tau, lim))
+            w = max(max(dq), -min(dq))
+            if w > w_max:
+                w_max = w
+            if not beyond:
+                beyond = any(qi < lo or qi > hi for qi, lo, hi in zip(q, lower, upper))
+            qa = np.array(q)
+            if avoid is not None:
+                collisions += cf > 0.0 or avoid.value_at(self.fk(qa)) >= 0.0
+            self.k = k
+            self.measurement = JointMeasurement(t, qa, np.array(dq), np.array(force), fn)
+        return PandaStepStats(k - k0, finite, fn_sum, cf_sum, w_max, collisions, effort, beyond)
 
     def arrays(self) -> dict[str, np.ndarray]:
         """The trace so far as named arrays (views)."""

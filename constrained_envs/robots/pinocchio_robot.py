@@ -56,8 +56,7 @@ class PinocchioRobot:
             raise ValueError(f"friction needs {model.nv} entries, got shape {self._friction.shape}")
         self._zero = np.zeros(model.nv)
         self._n = model.nv
-        self._rows = np.arange(model.nv)
-        self._friction_columns = 10 * model.nv + self._rows
+        self._eye = np.eye(model.nv)
         self._joint_names = tuple(model.names[i] for i in range(1, model.njoints))
         self.theta_names = tuple(f"{j}.{p}" for j in self._joint_names for p in BODY_PARAMETERS) + \
             tuple(f"{j}.b" for j in self._joint_names)
@@ -128,16 +127,16 @@ class PinocchioRobot:
     def regressor(self, q: np.ndarray, dq: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
         """``Y(q, dq, v, a)`` (n×11n) of float arrays (n,) (module docstring); one library call when
         ``v is dq``."""
-        n = self._n
-        out = np.zeros((n, 11 * n))
-        bodies = out[:, :10 * n]
+        n10 = 10 * self._n
+        out = np.empty((self._n, n10 + self._n))
         reg = pin.computeJointTorqueRegressor
         if v is dq:
-            bodies[:] = reg(self.model, self.data, q, dq, a)
+            out[:, :n10] = reg(self.model, self.data, q, dq, a)
         else:
+            bodies = out[:, :n10]
             bodies[:] = reg(self.model, self.data, q, 0.5 * (dq + v), a)
             bodies -= reg(self._weightless, self._weightless_data, q, 0.5 * (dq - v), self._zero)
-        out[self._rows, self._friction_columns] = v
+        np.multiply(self._eye, v, out=out[:, n10:])  # the friction columns diag(v)
         return out
 
     # --- tool kinematics ----------------------------------------------------------------

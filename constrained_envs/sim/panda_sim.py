@@ -69,6 +69,7 @@ class PandaSimulation:
         if b.shape != (self.n,) or not np.all(np.isfinite(b)) or np.any(b < 0):
             raise ValueError(f"friction needs {self.n} finite entries >= 0, got {friction}")
         self._b = tuple(b.tolist())
+        self._frictionless = not any(self._b)
         self._cid = pybullet.connect(pybullet.GUI if gui else pybullet.DIRECT)
         if self._cid < 0:
             raise RuntimeError("could not connect to PyBullet")
@@ -81,6 +82,7 @@ class PandaSimulation:
             raise
         self._sensed_mass = mass_beyond(desc, desc.sensor_joint)
         self.payload_mass = 0.0
+        self._sensed_weight = self._sensed_mass * desc.gravity
         self.reset(np.zeros(self.n), np.zeros(self.n))
 
     def _load(self, contact_friction: float) -> None:
@@ -138,8 +140,8 @@ class PandaSimulation:
         for j, qi, wi in zip(self._arm, q.tolist(), dq.tolist()):
             pybullet.resetJointState(self._body, j, qi, wi, **self._kw)
         pybullet.performCollisionDetection(**self._kw)
-        self._dq = tuple(dq.tolist())
-        self._readings = (tuple(q.tolist()), self._dq, (0.0, 0.0, 0.0), 0.0)
+        self._dq = dq.tolist()
+        self._readings = (q.tolist(), self._dq, (0.0, 0.0, 0.0), 0.0)
 
     def set_payload_mass(self, mass: float) -> None:
         """A point mass (kg) at the tool centre, in the simulation only (added to the tool link;
@@ -153,28 +155,26 @@ class PandaSimulation:
         pybullet.changeDynamics(self._body, self._tool, mass=total, localInertiaDiagonal=(moment, moment, moment),
                                 **self._kw)
         self.payload_mass = mass
+        self._sensed_weight = (self._sensed_mass + mass) * self.desc.gravity
 
-    def advance(self, tau: list[float]) -> tuple[tuple[float, ...], tuple[float, ...], tuple[float, float, float],
-                                                  float]:
+    def advance(self, tau: list[float]) -> tuple[list[float], list[float], tuple[float, float, float], float]:
         """One physics step under the joint torques ``tau`` (n floats, N m): the hot path.
 
         Applies ``tau − B dq`` and returns ``(q, dq, force, contact_f_n)`` after the step:
-        joint angles and speeds (tuples), the force (N, base frame) the environment
+        joint angles and speeds (lists), the force (N, base frame) the environment
         exerts on the tool (weight-compensated wrist sensor) and the summed contact
         ``normalForce`` of tool and surface (N)."""
         cid, body = self._cid, self._body
-        b, w = self._b, self._dq
-        _set_motors(body, self._arm, _TORQUE_CONTROL, forces=[t - bi * wi for t, bi, wi in zip(tau, b, w)],
-                    physicsClientId=cid)
+        forces = tau if self._frictionless else [t - bi * wi for t, bi, wi in zip(tau, self._b, self._dq)]
+        _set_motors(body, self._arm, _TORQUE_CONTROL, forces=forces, physicsClientId=cid)
         _step_simulation(cid)
-        states = _get_joint_states(body, self._states, physicsClientId=cid)
-        q = tuple(s[0] for s in states[:-1])
-        dq = self._dq = tuple(s[1] for s in states[:-1])
-        fx, fy, fz = states[-1][2][:3]
+        *arm, sensor = _get_joint_states(body, self._states, physicsClientId=cid)
+        q = [s[0] for s in arm]
+        dq = self._dq = [s[1] for s in arm]
+        fx, fy, fz = sensor[2][:3]
         r = _get_matrix(_get_link_state(body, self._sensor, physicsClientId=cid)[5])
-        m_g = (self._sensed_mass + self.payload_mass) * self.desc.gravity
         force = (-(r[0] * fx + r[1] * fy + r[2] * fz), -(r[3] * fx + r[4] * fy + r[5] * fz),
-                 -(r[6] * fx + r[7] * fy + r[8] * fz) + m_g)
+                 -(r[6] * fx + r[7] * fy + r[8] * fz) + self._sensed_weight)
         fn = 0.0
         if self._surface_id >= 0:
             for c in _get_contact_points(body, self._surface_id, physicsClientId=cid):
@@ -182,7 +182,7 @@ class PandaSimulation:
         self._readings = (q, dq, force, fn)
         return self._readings
 
-    def readings(self) -> tuple[tuple[float, ...], tuple[float, ...], tuple[float, float, float], float]:
+    def readings(self) -> tuple[list[float], list[float], tuple[float, float, float], float]:
         """What :meth:`advance` returned last (after :meth:`reset`: the state, zero force and contact)."""
         return self._readings
 
