@@ -14,5 +14,10 @@ force_limit: 150.0          # N
 max_tracking_error: 0.5     # m
 max_joint_velocity: 10.0    # rad/s
 contact: {friction: 0.0}
-reward: {position: 1.0, force: 0.0, effort: 0.05, collision: 1.0, position_scale: 0.01, force_scale: 2.0,
-         clip: 10.0, discount: 0.99}
+reward: dense  # the variant the env computes: dense (training default) or clipped (constrained_envs/tasks/reward.py)
+dense_reward:  # log(1 + e/scale) kernels, never flat (env docstring)
+  {position: 1.0, position_scale: 0.001, surface: 0.0, surface_scale: 0.001, force: 0.0, force_scale: 0.5,
+   contact: 0.0, effort: 0.05, collision: 1.0, discount: 0.99}
+clipped_reward:  # the earlier reward, clipped at 10 units
+  {position: 1.0, force: 0.0, effort: 0.05, collision: 1.0, position_scale: 0.01, force_scale: 2.0,
+   clip: 10.0, discount: 0.99}

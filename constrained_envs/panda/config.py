@@ -1,6 +1,6 @@
 """Schema of the Panda tasks' YAML files (``configs/tasks/Panda*.yaml``): every field required, SI units.
 
-Shared with the planar tasks: the reward weights (:class:`~constrained_envs.tasks.config.RewardWeights`)
+Shared with the planar tasks: the reward variants and weights (:mod:`constrained_envs.tasks.reward`)
 and the loader (:func:`~constrained_envs.tasks.config.load_config`: file values merged with keyword
 overrides, nested mappings key by key, a ``ValueError`` naming the field). Vectors are one entry per
 arm joint (7 for the Panda; a scalar stands for all).
@@ -11,7 +11,8 @@ from __future__ import annotations
 from pydantic import model_validator
 
 from constrained_envs.schema import StrictModel, choice, integer, real, vector
-from constrained_envs.tasks.config import MAX_DURATION, RewardWeights
+from constrained_envs.tasks.config import MAX_DURATION
+from constrained_envs.tasks.reward import REWARD_VARIANTS, ClippedReward, DenseReward
 
 #: Joints of the arm (the Panda's 7).
 N_JOINTS = 7
@@ -47,7 +48,9 @@ class PandaTaskConfig(StrictModel):
     max_tracking_error: real(0.0, 10.0, low_open=True, unit="m")
     max_joint_velocity: real(0.0, 1000.0, low_open=True, unit="rad/s")
     contact: PandaContact
-    reward: RewardWeights
+    reward: choice(*REWARD_VARIANTS)
+    dense_reward: DenseReward
+    clipped_reward: ClippedReward
 
 
 class PlanePath(StrictModel):

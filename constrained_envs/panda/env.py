@@ -22,9 +22,11 @@ controllers' plane / 0.01 m (0 without one), phase sin, cos of 2π t/T and t/T;
 with a prior its torque / limit (7). 37 floats (44 with a prior).
 
 ## Rewards
-The planar tasks' reward (:meth:`~constrained_envs.tasks.Task.reward_terms`):
-negative clipped position and force errors, effort, collision, and a
-termination penalty of the worst per-step cost over the discount's horizon.
+The planar tasks' reward in the variant the task's ``reward`` names
+(:mod:`constrained_envs.tasks.reward`: ``dense`` log kernels on the distance
+to the reference, the surface error and the force error, a contact bonus,
+effort, collision and a termination penalty; or ``clipped``), from the true
+state of the env step; each term in ``info["reward_terms"]``.
 
 ## Starting State
 The task's start at rest (PandaWallPolish: on the wall 1e-5 m inside, 5 cm
@@ -75,6 +77,7 @@ from constrained_envs.panda.context import JointMeasurement, JointReference, Pan
 from constrained_envs.panda.loop import PandaLoop
 from constrained_envs.panda.tasks import PandaTask, make_panda_task
 from constrained_envs.sim.panda_sim import PandaSimulation
+from constrained_envs.tasks.reward import RewardInputs
 
 OBS_BASE = 37
 
@@ -150,7 +153,8 @@ class PandaEnv(gym.Env):
             self.prior.reset(self.controller_context())
         m = self._loop.start()
         ref = self._loop.reference(0)
-        return self._observation(m.force, m.normal_force, m, ref), self._info(m, ref)
+        tool = self.task.robot.tool_kinematics(m.q, m.dq)
+        return self._observation(m.force, m.normal_force, m, ref, tool), self._info(m, ref)
 
     def step(self, action):
         if self._done:
@@ -166,24 +170,25 @@ class PandaEnv(gym.Env):
         if self.prior is not None and st.finite:
             loop.prior_torque = loop.torque_of_prior()
         m, ref = loop.measurement, loop.reference(loop.k)
-        error = float(np.linalg.norm(self.task.robot.tool_position(m.q) - ref.x))
+        tool = self.task.robot.tool_kinematics(m.q, m.dq)
+        error = float(np.linalg.norm(tool[0] - ref.x))
         reason = self.task.termination(st.max_joint_speed, st.collision_steps, f_n, error, st.joint_limit) \
             if st.finite else "unstable"
-        trace = loop.arrays()
-        effort = st.effort / steps
-        terms = self.task.reward_terms(error, f_n, ref.f_d, effort, st.collision_steps, self.substeps,
-                                       reason is not None)
+        surface = self.task.surface
+        phi = surface.value_at(tool[0]) if surface is not None else None
+        terms = self.task.reward_terms(RewardInputs(error, self.task.surface_error(phi), f_n, ref.f_d,
+                                                    st.effort / steps, st.collision_steps, self.substeps,
+                                                    reason is not None))
         reward = float(sum(terms.values()))
         terminated = reason is not None
         truncated = not terminated and self._steps >= self.max_steps
-        force = trace["force"][-st.steps:].mean(axis=0) if st.steps else m.force
         info = self._info(m, ref)
         info.update({"reward_terms": terms, "termination": reason, "normal_force_step_mean": f_n})
         self._return += reward
         if terminated or truncated:
             self._end_episode(info, reason)
         obs = np.zeros(self.observation_space.shape, np.float32) if reason == "unstable" else \
-            self._observation(force, f_n, m, ref)
+            self._observation(np.array(st.force) / steps, f_n, m, ref, tool)
         return obs, reward, terminated, truncated, info
 
     def render(self):
@@ -195,9 +200,11 @@ class PandaEnv(gym.Env):
         self.sim.close()
 
     # --- pieces -------------------------------------------------------------------------------
-    def _observation(self, force: np.ndarray, f_n: float, m: JointMeasurement, ref: JointReference) -> np.ndarray:
-        robot, k = self.task.robot, self._loop.k
-        p, J, _ = robot.tool_kinematics(m.q, m.dq)
+    def _observation(self, force: np.ndarray, f_n: float, m: JointMeasurement, ref: JointReference,
+                     tool: tuple[np.ndarray, np.ndarray, np.ndarray]) -> np.ndarray:
+        """The observation of the module docstring; ``tool`` is ``(p, J, J̇ dq)`` at the measurement."""
+        k = self._loop.k
+        p, J, _ = tool
         if k > 0:
             self._force_error_integral += (f_n - ref.f_d) * self.substeps * self.dt
         phi = 0.0 if self._constraint is None else self._constraint.value_at(p) + self._constraint.offset

@@ -25,10 +25,13 @@ _isfinite = math.isfinite
 
 class PandaStepStats(NamedTuple):
     """Sums over the physics steps of one env step (``steps`` of them ran; ``finite`` False when a state or a
-    prior torque was not finite); ``joint_limit`` True when a joint left its limits."""
+    prior torque was not finite): the sensed tool force (N, base frame), its normal component, the
+    contact ``normalForce``, Σ(τ/limit)²; the fastest joint speed (rad/s), the collision steps, and
+    ``joint_limit`` True when a joint left its limits."""
 
     steps: int
     finite: bool
+    force: tuple[float, float, float]
     normal_force: float
     contact_normal_force: float
     max_joint_speed: float
@@ -111,7 +114,7 @@ class PandaLoop:
         lim, lower, upper = self._lim, self._lower, self._upper
         advance, trace, dt, prior = self.sim.advance, self.trace, self.dt, self.prior
         avoid = self.avoid
-        fn_sum = cf_sum = effort = w_max = 0.0
+        fn_sum = cf_sum = effort = w_max = fx_sum = fy_sum = fz_sum = 0.0
         collisions, finite, beyond = 0, True, False
         k0 = k = self.k
         for _ in range(self.substeps):
@@ -135,6 +138,9 @@ class PandaLoop:
             trace[k] = (t, *q, *dq, *force, fn, *tau, saturated, cf)
             fn_sum += fn
             cf_sum += cf
+            fx_sum += force[0]
+            fy_sum += force[1]
+            fz_sum += force[2]
             effort += sum((ti / li) ** 2 for ti, li in zip(tau, lim))
             w = max(max(dq), -min(dq))
             if w > w_max:
@@ -146,7 +152,8 @@ class PandaLoop:
                 collisions += cf > 0.0 or avoid.value_at(self.fk(qa)) >= 0.0
             self.k = k
             self.measurement = JointMeasurement(t, qa, np.array(dq), np.array(force), fn)
-        return PandaStepStats(k - k0, finite, fn_sum, cf_sum, w_max, collisions, effort, beyond)
+        return PandaStepStats(k - k0, finite, (fx_sum, fy_sum, fz_sum), fn_sum, cf_sum, w_max, collisions, effort,
+                              beyond)
 
     def arrays(self) -> dict[str, np.ndarray]:
         """The trace so far as named arrays (views)."""

@@ -126,7 +126,10 @@ class PandaTask:
             return "joint_limit"
         return Task.termination(self, max_joint_speed, collision_steps, normal_force, tracking_error)
 
-    reward_terms = Task.reward_terms  # the planar tasks' reward, on this task's config
+    # the planar tasks' reward (both variants), surface error and worst step cost, on this task's config
+    reward_terms = Task.reward_terms
+    surface_error = Task.surface_error
+    _dense_worst = Task._dense_worst
 
     # --- what subclasses define --------------------------------------------------------------
     @classmethod
@@ -231,6 +234,10 @@ class PandaFineMotion(_SurfaceTask):
     @property
     def terminates_on_collision(self) -> bool:
         return self.config.terminate_on_collision
+
+    def surface_error(self, phi: float | None) -> float | None:
+        """``|φ + δ|`` (m): how far the tool centre is off the growth plane, on either side."""
+        return None if phi is None else abs(phi + self.config.clearance)
 
     @classmethod
     def offset_of(cls, config) -> float:
