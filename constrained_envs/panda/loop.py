@@ -108,14 +108,14 @@ class PandaLoop:
         return tau
 
     def run(self, action: np.ndarray) -> PandaStepStats:
-        """Hold ``action`` ∈ [−1, 1]^n for ``substeps`` physics steps (plain floats on the hot path)."""
+        """Hold ``action`` ∈ [−1, 1]^n for ``substeps`` physics steps (plain floats on the hot path; the
+        step's sums, speeds and joint-limit check from its block of trace rows)."""
         u_array = self.scale * self.limit * action
         u = u_array.tolist()
-        lim, lower, upper = self._lim, self._lower, self._upper
-        advance, trace, dt, prior = self.sim.advance, self.trace, self.dt, self.prior
-        avoid = self.avoid
-        fn_sum = cf_sum = effort = w_max = fx_sum = fy_sum = fz_sum = 0.0
-        collisions, finite, beyond = 0, True, False
+        lim, advance, dt, prior, avoid = self._lim, self.sim.advance, self.dt, self.prior, self.avoid
+        normal_force = self._normal_force
+        rows: list[tuple[float, ...]] = []
+        collisions, finite = 0, True
         k0 = k = self.k
         for _ in range(self.substeps):
             if prior is not None:
@@ -127,33 +127,38 @@ class PandaLoop:
             else:
                 c = u
             tau = [min(max(ci, -li), li) for ci, li in zip(c, lim)]
-            saturated = float(tau != c)
             q, dq, force, cf = advance(tau)
             if not _isfinite(sum(q) + sum(dq) + force[0] + force[1] + force[2] + cf):
                 finite = False
                 break
             k += 1
-            t = k * dt
-            fn = self._normal_force(force)
-            trace[k] = (t, *q, *dq, *force, fn, *tau, saturated, cf)
-            fn_sum += fn
-            cf_sum += cf
-            fx_sum += force[0]
-            fy_sum += force[1]
-            fz_sum += force[2]
-            effort += sum((ti / li) ** 2 for ti, li in zip(tau, lim))
-            w = max(max(dq), -min(dq))
-            if w > w_max:
-                w_max = w
-            if not beyond:
-                beyond = any(qi < lo or qi > hi for qi, lo, hi in zip(q, lower, upper))
-            qa = np.array(q)
-            if avoid is not None:
-                collisions += cf > 0.0 or avoid.value_at(self.fk(qa)) >= 0.0
-            self.k = k
-            self.measurement = JointMeasurement(t, qa, np.array(dq), np.array(force), fn)
-        return PandaStepStats(k - k0, finite, (fx_sum, fy_sum, fz_sum), fn_sum, cf_sum, w_max, collisions, effort,
-                              beyond)
+            fn = normal_force(force)
+            rows.append((k * dt, *q, *dq, *force, fn, *tau, float(tau != c), cf))
+            if avoid is not None or prior is not None:
+                qa = np.array(q)
+                if avoid is not None:
+                    collisions += cf > 0.0 or avoid.value_at(self.fk(qa)) >= 0.0
+                if prior is not None:  # the next physics step's prior sees this reading
+                    self.k = k
+                    self.measurement = JointMeasurement(k * dt, qa, np.array(dq), np.array(force), fn)
+        self.k = k
+        if not rows:
+            return PandaStepStats(0, finite, (0.0, 0.0, 0.0), 0.0, 0.0, 0.0, collisions, 0.0, False)
+        block = np.array(rows)
+        self.trace[k0 + 1:k + 1] = block
+        L = self.layout
+        if prior is None:
+            last = block[-1]
+            self.measurement = JointMeasurement(float(last[0]), last[L["q"]].copy(), last[L["dq"]].copy(),
+                                                last[L["force"]].copy(), float(last[L["f_n"].start]))
+        q_rows = block[:, L["q"]]
+        force_sum = block[:, L["force"]].sum(axis=0)
+        return PandaStepStats(
+            len(rows), finite, (float(force_sum[0]), float(force_sum[1]), float(force_sum[2])),
+            float(block[:, L["f_n"].start].sum()), float(block[:, L["contact_f_n"].start].sum()),
+            float(np.abs(block[:, L["dq"]]).max()), collisions,
+            float(np.square(block[:, L["tau"]] / self.limit).sum()),
+            bool(np.any(q_rows < self.lower) or np.any(q_rows > self.upper)))
 
     def arrays(self) -> dict[str, np.ndarray]:
         """The trace so far as named arrays (views)."""
