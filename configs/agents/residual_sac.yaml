@@ -54,3 +54,12 @@ constrained_envs/FreeMotion-v0:
 constrained_envs/PayloadTracking-v0:
   <<: *residual_sac
   env_kwargs: {prior: slotine_li, residual_scale: 0.2}        # the adaptive controller of seed 004 (SPEC §3.2)
+constrained_envs/PandaWallPolish-v0:
+  <<: *residual_sac
+  env_kwargs: {prior: parra_vega_force, residual_scale: 0.2}  # the 7-joint Panda (configs/panda_baselines)
+constrained_envs/PandaFineMotion-v0:
+  <<: *residual_sac
+  env_kwargs: {prior: parra_vega_fine, residual_scale: 0.2}
+constrained_envs/PandaFreeMotion-v0:
+  <<: *residual_sac
+  env_kwargs: {prior: parra_vega_free, residual_scale: 0.2}
