@@ -46,3 +46,10 @@ def jdot_error(robot: RobotModel, q, dq, h: float = 1e-6) -> float:
     dJ = (robot.tool_jacobian(q + h * dq) - robot.tool_jacobian(q - h * dq)) / (2 * h)
     return max(float(np.abs(robot.tool_jdot_dq(q, dq) - dJ @ dq).max()),
                float(np.abs(robot.tool_jacobian_dot(q, dq) - dJ).max()))
+
+
+def tool_motion_error(robot: RobotModel, q, dq) -> float:
+    """max difference of ``tool_motion`` from the separate ``tool_position``, ``tool_jacobian``, ``tool_jacobian_dot``."""
+    p, J, dJ = robot.tool_motion(q, dq)
+    return max(float(np.abs(p - robot.tool_position(q)).max()), float(np.abs(J - robot.tool_jacobian(q)).max()),
+               float(np.abs(dJ - robot.tool_jacobian_dot(q, dq)).max()))

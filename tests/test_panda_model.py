@@ -17,6 +17,7 @@ from tests.robot_identities import (  # noqa: E402
     jdot_error,
     regressor_error,
     skew_error,
+    tool_motion_error,
 )
 
 DESC = load_description("panda")
@@ -77,6 +78,7 @@ def test_seam_identities(seed):
         assert christoffel_symmetry_error(ROBOT, q, dq, v) < 1e-9
         assert jacobian_error(ROBOT, q) < 1e-8
         assert jdot_error(ROBOT, q, dq) < 1e-7
+        assert tool_motion_error(ROBOT, q, dq) < 1e-12
 
 
 def test_mass_matrix_rate_is_c_plus_c_transpose():

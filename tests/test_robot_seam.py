@@ -16,6 +16,7 @@ from tests.robot_identities import (
     jdot_error,
     regressor_error,
     skew_error,
+    tool_motion_error,
 )
 
 PARAMS = ArmParams(l1=1.0, l2=0.8, lc1=0.42, lc2=0.57, m1=10.0, m2=7.0, I1=0.2, I2=0.1, b1=2.0, b2=1.5, g=9.81)
@@ -40,6 +41,7 @@ def test_planar_identities(robot, seed):
     assert christoffel_symmetry_error(robot, q, dq, v) < 1e-12
     assert jacobian_error(robot, q) < 1e-8
     assert jdot_error(robot, q, dq) < 1e-7
+    assert tool_motion_error(robot, q, dq) < 1e-15
 
 
 def test_planar_robot_equals_the_model_functions(robot):

@@ -100,7 +100,7 @@ def initial_theta(gains: Any, robot: RobotModel) -> np.ndarray:
 
 class PlanarConstraint:
     """A planar :class:`~constrained_envs.model.constraints.Constraint` with the joint-space interface of
-    :class:`~constrained_envs.robots.constraint.TaskPlane` (``geometry``, ``dJ_phi``, ``Q``, ``dQ``)."""
+    :class:`~constrained_envs.robots.constraint.TaskPlane` (``motion``, ``geometry``, ``dJ_phi``, ``Q``, ``dQ``)."""
 
     def __init__(self, constraint: Constraint) -> None:
         self.constraint = constraint
@@ -116,6 +116,13 @@ class PlanarConstraint:
         J_phi = n @ J
         return c.surface_value(p) + c.offset, J_phi, float((c.hessian(p) @ dp) @ dp + n @ robot.tool_jdot_dq(q, dq))
 
+    def motion(self, robot: RobotModel, q: np.ndarray, dq: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+        """``(φ', J_φ, dJ_φ/dt)`` from one kinematic pass (as :meth:`TaskPlane.motion`)."""
+        c = self.constraint
+        p, J, dJ = robot.tool_motion(q, dq)
+        n = c.gradient(p)
+        return c.surface_value(p) + c.offset, n @ J, (c.hessian(p) @ (J @ dq)) @ J + n @ dJ
+
     def dJ_phi(self, robot: RobotModel, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         c = self.constraint
         p = robot.tool_position(q)
@@ -124,6 +131,8 @@ class PlanarConstraint:
 
     Q = TaskPlane.Q
     dQ = TaskPlane.dQ
+    Q_times = TaskPlane.Q_times
+    dQ_times = TaskPlane.dQ_times
     independent_joints = TaskPlane.independent_joints
 
 

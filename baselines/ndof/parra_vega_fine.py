@@ -68,7 +68,7 @@ class ParraVegaFine(BaseController):
         self._th = initial_theta(g, robot)
         self._gam = diagonal(g.Gamma, len(self._th), "parra_vega_fine.Gamma")
         self._dt = float(context.dt)
-        self._sig: dict[str, np.ndarray] = {}
+        self._sig: tuple = ()
 
     def _stabiliser(self, phi: float, dphi: float) -> tuple[float, float]:
         """``(S_cs, u_cs)`` of eq. (29) (sliding) or eq. (27) (Baumgarte; S_cs NaN)."""
@@ -81,14 +81,13 @@ class ParraVegaFine(BaseController):
     def torque(self, measurement, reference) -> np.ndarray:
         g, r, c, robot = self.gains, reference, self.constraint, self.robot
         q, dq = np.asarray(measurement.q), np.asarray(measurement.dq)
-        phi, J, dJdq = c.geometry(robot, q, dq)  # growth surface (SPEC §2), φ' includes δ
-        dJ = c.dJ_phi(robot, q, dq)
-        Q, dQ = c.Q(J), c.dQ(J, dJ)
+        phi, J, dJ = c.motion(robot, q, dq)  # growth surface (SPEC §2), φ' includes δ
+        dJdq = float(dJ @ dq)
         dphi = float(J @ dq)
         ind = self._ind
-        e, de = q[ind] - r.q[ind], dq[ind] - r.dq[ind]
+        e, de = (q - r.q)[ind], (dq - r.dq)[ind]
         v = r.dq[ind] - g.alpha * e  # seed 000 eq. (16)
-        vr, ar = Q @ v, dQ @ v + Q @ (r.ddq[ind] - g.alpha * de)
+        vr, ar = c.Q_times(J, v), c.dQ_times(J, dJ, v) + c.Q_times(J, r.ddq[ind] - g.alpha * de)
         S = dq - vr
         th = self._th
         Yr = robot.regressor(q, dq, vr, ar)
@@ -98,17 +97,18 @@ class ParraVegaFine(BaseController):
         b = robot.regressor(q, dq, dq, np.zeros_like(q)) @ th  # Ĉ dq + B̂ dq + ĝ
         lam_c = (ucs - dJdq - float(x @ (u0 - b))) / float(J @ x)
         self._th = th - self._dt * self._gam * (Yr.T @ S)  # seed 000 eq. (19)
-        self._sig = {"delta_q_ind": e, "S": S, "phi_growth": np.array([phi]), "dphi_growth": np.array([dphi]),
-                     "S_cs": np.array([Scs]), "u_cs": np.array([ucs]), "lambda_c": np.array([lam_c])}
-        return u0 + J * lam_c
+        self._sig = (e, S, phi, dphi, Scs, ucs, lam_c)
+        return u0 + lam_c * J
 
     def signals(self) -> dict[str, float]:
         """Δq_ind, S, φ', dφ', S_cs, u_cs, λ_c (suffixed 1, 2, …) and θ̂ after this step."""
+        if not self._sig:
+            return {}
         out: dict[str, float] = {}
-        for key, values in self._sig.items():
-            out.update({f"{key}{i + 1}": float(v) for i, v in enumerate(values)})
-        if out:
-            out.update({f"{name}_hat": float(v) for name, v in zip(self.robot.theta_names, self._th)})
+        for key, values in zip(("delta_q_ind", "S", "phi_growth", "dphi_growth", "S_cs", "u_cs", "lambda_c"),
+                               self._sig):
+            out.update({f"{key}{i + 1}": float(v) for i, v in enumerate(np.atleast_1d(values))})
+        out.update({f"{name}_hat": float(v) for name, v in zip(self.robot.theta_names, self._th)})
         return out
 
 

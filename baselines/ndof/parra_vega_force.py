@@ -91,24 +91,19 @@ class ParraVegaForce(BaseController):
         self._dt = float(context.dt)
         self._z = np.zeros(n)
         self._s = _Surfaces(n - 1)
-        self._sig: dict[str, np.ndarray] = {}
-
-    def _geometry(self, q: np.ndarray, dq: np.ndarray):
-        """``J_φ, Q, dQ, J_φ⁺ᵀ, d(J_φ⁺ᵀ)/dt`` at (q, dq) (SPEC §2)."""
-        c, robot = self.constraint, self.robot
-        _, J, _ = c.geometry(robot, q, dq)
-        dJ = c.dJ_phi(robot, q, dq)
-        return J, c.Q(J), c.dQ(J, dJ), pinv_T(J), pinv_T_dot(J, dJ)
+        self._sig: tuple = ()
 
     def torque(self, measurement, reference) -> np.ndarray:
-        g, r, s = self.gains, reference, self._s
+        g, r, s, c = self.gains, reference, self._s, self.constraint
         t = measurement.t
         q, dq = np.asarray(measurement.q), np.asarray(measurement.dq)
         if s.t0 is None:
             s.t0 = t
-        J, Q, dQ, Jp, dJp = self._geometry(q, dq)
+        _, J, dJ = c.motion(self.robot, q, dq)  # constraint geometry (SPEC §2)
+        Jp, dJp = pinv_T(J), pinv_T_dot(J, dJ)
         ind = self._ind
-        e, de = q[ind] - r.q[ind], dq[ind] - r.dq[ind]  # seed 001 eq. (14)
+        e_full, de_full = q - r.q, dq - r.dq
+        e, de = e_full[ind], de_full[ind]  # seed 001 eq. (14), the independent joints
         Sp = de + g.alpha * e
         if t == s.t0:
             s.Sp0 = Sp
@@ -125,25 +120,23 @@ class ParraVegaForce(BaseController):
         vF = s.dF - SdF + g.gamma2 * s.int_F
         ap = r.ddq[ind] - g.alpha * de - g.kappa * Sdp - g.gamma1 * sat_p
         aF = (dlam if g.force_feedthrough else 0.0) + g.eta * SdF + g.gamma2 * sat_F
-        vr = Q @ vp - g.beta * Jp * vF
-        ar = dQ @ vp + Q @ ap - g.beta * (dJp * vF + Jp * aF)
+        vr = c.Q_times(J, vp) - (g.beta * vF) * Jp
+        ar = c.dQ_times(J, dJ, vp) + c.Q_times(J, ap) - g.beta * (vF * dJp + aF * Jp)
         S = dq - vr  # eq. (11)
         Yr = self.robot.regressor(q, dq, vr, ar)
         w_force = g.eta * s.dF + g.gamma2 * sat_F + g.eta * g.gamma2 * s.int_F
         lam_c = r.f_d - w_force
-        u = Yr @ self._th - self._kd * S + J * lam_c  # eq. (18)
+        u = Yr @ self._th - self._kd * S + lam_c * J  # eq. (18)
         Svp, SvF = Sqp + g.gamma1 * s.int_p, SqF + g.gamma2 * s.int_F
-        E = self._estimate(q, dq, Yr, S, J, Q, dQ, Jp, dJp, Svp, SvF, sat_p, sat_F, dlam + w_force)
+        E = self._estimate(q, dq, Yr, S, J, dJ, Jp, dJp, Svp, SvF, sat_p, sat_F, dlam + w_force)
         s.int_p = s.int_p + self._dt * sat_p
         s.int_F += self._dt * sat_F
         if not g.integrate_force_first:
             s.dF += self._dt * dlam
-        self._sig = {"S_p": Sp, "S_dp": Sdp, "S_qp": Sqp, "S_vp": Svp, "S": S, "delta_q_ind": e, "E": E,
-                     "S_qF": np.array([SqF]), "S_vF": np.array([SvF]), "force_error": np.array([dlam]),
-                     "lambda_c": np.array([lam_c])}
+        self._sig = (Sp, Sdp, Sqp, Svp, S, e, E, SqF, SvF, dlam, lam_c)
         return u
 
-    def _estimate(self, q, dq, Yr, S, J, Q, dQ, Jp, dJp, Svp, SvF, sat_p, sat_F, W) -> np.ndarray:
+    def _estimate(self, q, dq, Yr, S, J, dJ, Jp, dJp, Svp, SvF, sat_p, sat_F, W) -> np.ndarray:
         """Advance θ̂ by one step (eqs. 19, 37, 43); the eq.-(36) residual E (NaN for ``gradient``)."""
         g, th = self.gains, self._th
         grad = Yr.T @ S
@@ -151,7 +144,8 @@ class ParraVegaForce(BaseController):
             self._th = th - self._dt * self._gam * grad
             return np.full(len(S), math.nan)
         # dS on the ideal sliding mode (our reading of eq. 34) and Y_c of eq. (35), without gravity
-        a_s = dQ @ Svp + g.gamma1 * (Q @ sat_p) + g.beta * (dJp * SvF + g.gamma2 * Jp * sat_F)
+        c = self.constraint
+        a_s = c.dQ_times(J, dJ, Svp) + g.gamma1 * c.Q_times(J, sat_p) + g.beta * (dJp * SvF + g.gamma2 * Jp * sat_F)
         zero = np.zeros_like(q)
         Yc = self.robot.regressor(q, dq, S, a_s) - self.robot.regressor(q, dq, zero, zero)
         E = -self._kd * S - J * W - Yc @ th  # eq. (36): E = Y_w Δθ
@@ -161,11 +155,13 @@ class ParraVegaForce(BaseController):
 
     def signals(self) -> dict[str, float]:
         """Sliding variables (``S_qp1`` …, ``S_qF1``), force error, λ_c, E, and θ̂ after this step."""
+        if not self._sig:
+            return {}
+        names = ("S_p", "S_dp", "S_qp", "S_vp", "S", "delta_q_ind", "E", "S_qF", "S_vF", "force_error", "lambda_c")
         out: dict[str, float] = {}
-        for key, values in self._sig.items():
-            out.update({f"{key}{i + 1}": float(v) for i, v in enumerate(values)})
-        if out:
-            out.update({f"{name}_hat": float(v) for name, v in zip(self.robot.theta_names, self._th)})
+        for key, values in zip(names, self._sig):
+            out.update({f"{key}{i + 1}": float(v) for i, v in enumerate(np.atleast_1d(values))})
+        out.update({f"{name}_hat": float(v) for name, v in zip(self.robot.theta_names, self._th)})
         return out
 
 

@@ -69,6 +69,9 @@ class RobotModel(Protocol):
     def tool_jacobian_dot(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """``J̇(q, dq) = dJ/dt`` along ``dq`` (d×n), m/(rad s)."""
 
+    def tool_motion(self, q: np.ndarray, dq: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(p, J, J̇)`` at once (one kinematic pass where the implementation has one)."""
+
     def mass_matrix_at(self, q: np.ndarray, theta: np.ndarray) -> np.ndarray:
         """``M(q)`` of this arm with the parameter vector ``theta`` (an adaptive controller's Ĥ)."""
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
 
@@ -62,6 +63,11 @@ class TaskPlane:
         J = robot.tool_jacobian(q)
         return self.value_at(p) + self.offset, self._n @ J, float(self._n @ robot.tool_jdot_dq(q, dq))
 
+    def motion(self, robot: RobotModel, q: np.ndarray, dq: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+        """``(φ', J_φ, dJ_φ/dt)`` at ``(q, dq)`` from one kinematic pass (``J̇_φ dq = dJ_φ · dq``)."""
+        p, J, dJ = robot.tool_motion(q, dq)
+        return self.value_at(p) + self.offset, self._n @ J, self._n @ dJ
+
     def J_phi(self, robot: RobotModel, q: np.ndarray) -> np.ndarray:
         """``J_φ = nᵀ J(q)`` (n,), m/rad."""
         return self._n @ robot.tool_jacobian(q)
@@ -94,11 +100,35 @@ class TaskPlane:
         out[d] = -(dJ_phi[ind] * Jd - J_phi[ind] * dJd) / (Jd * Jd)
         return out
 
+    def Q_times(self, J_phi: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """``Q v`` (n,) for ``v`` (n−1,) without building Q: v in the independent rows,
+        ``−J_ind·v / J_dep`` in the dependent one."""
+        d, ind = self.dependent_joint, self.independent_joints(len(J_phi))
+        out = np.empty(len(J_phi))
+        out[ind] = v
+        out[d] = -float(J_phi[ind] @ v) / float(J_phi[d])
+        return out
+
+    def dQ_times(self, J_phi: np.ndarray, dJ_phi: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """``dQ v`` (n,) for ``v`` (n−1,): zero but in the dependent row."""
+        d, ind = self.dependent_joint, self.independent_joints(len(J_phi))
+        Jd, dJd = float(J_phi[d]), float(dJ_phi[d])
+        out = np.zeros(len(J_phi))
+        out[d] = -(float(dJ_phi[ind] @ v) * Jd - float(J_phi[ind] @ v) * dJd) / (Jd * Jd)
+        return out
+
     def independent_joints(self, n: int) -> np.ndarray:
-        """Indices of the n − 1 independent joints, in order."""
-        if not 0 <= self.dependent_joint < n:
-            raise ValueError(f"dependent_joint {self.dependent_joint} is not a joint of a {n}-joint arm")
-        return np.array([i for i in range(n) if i != self.dependent_joint])
+        """Indices of the n − 1 independent joints, in order (read-only)."""
+        return _independent(self.dependent_joint, n)
+
+
+@lru_cache(maxsize=64)
+def _independent(dependent: int, n: int) -> np.ndarray:
+    if not 0 <= dependent < n:
+        raise ValueError(f"dependent_joint {dependent} is not a joint of a {n}-joint arm")
+    out = np.array([i for i in range(n) if i != dependent])
+    out.flags.writeable = False
+    return out
 
 
 def pinv_T(J_phi: np.ndarray) -> np.ndarray:

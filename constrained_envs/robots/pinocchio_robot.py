@@ -57,6 +57,7 @@ class PinocchioRobot:
         self._zero = np.zeros(model.nv)
         self._n = model.nv
         self._eye = np.eye(model.nv)
+        self._lower = np.tril_indices(model.nv, -1)
         self._joint_names = tuple(model.names[i] for i in range(1, model.njoints))
         self.theta_names = tuple(f"{j}.{p}" for j in self._joint_names for p in BODY_PARAMETERS) + \
             tuple(f"{j}.b" for j in self._joint_names)
@@ -99,16 +100,20 @@ class PinocchioRobot:
 
     # --- dynamics ---------------------------------------------------------------------
     def mass_matrix(self, q: np.ndarray) -> np.ndarray:
-        M = pin.crba(self.model, self.data, np.asarray(q, dtype=float))
-        return np.triu(M) + np.triu(M, 1).T  # crba fills the upper triangle
+        return self._symmetric(pin.crba(self.model, self.data, np.asarray(q, dtype=float)))
+
+    def _symmetric(self, upper: np.ndarray) -> np.ndarray:
+        """A copy of CRBA's matrix with its lower triangle filled from the upper one (CRBA fills the upper)."""
+        M = upper.copy()
+        M[self._lower] = M.T[self._lower]
+        return M
 
     def mass_matrix_at(self, q: np.ndarray, theta: np.ndarray) -> np.ndarray:
         """``M(q)`` with the bodies of ``theta`` (a scratch model's inertias set, then CRBA)."""
         scratch = self._scratch
         for i in range(self._n):
             scratch.inertias[i + 1] = pin.Inertia.FromDynamicParameters(theta[10 * i:10 * i + 10])
-        M = pin.crba(scratch, self._scratch_data, np.asarray(q, dtype=float))
-        return np.triu(M) + np.triu(M, 1).T
+        return self._symmetric(pin.crba(scratch, self._scratch_data, np.asarray(q, dtype=float)))
 
     def coriolis_matrix(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         return pin.computeCoriolisMatrix(self.model, self.data, np.asarray(q, dtype=float),
@@ -158,6 +163,15 @@ class PinocchioRobot:
         pin.computeJointJacobiansTimeVariation(m, d, np.asarray(q, dtype=float), np.asarray(dq, dtype=float))
         pin.updateFramePlacements(m, d)
         return pin.getFrameJacobianTimeVariation(m, d, self._fid, _WORLD)[:3].copy()
+
+    def tool_motion(self, q: np.ndarray, dq: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(p, J, J̇)`` in one pass (``computeJointJacobiansTimeVariation`` computes both Jacobians)."""
+        m, d = self.model, self.data
+        pin.computeJointJacobiansTimeVariation(m, d, q, dq)
+        pin.updateFramePlacement(m, d, self._fid)
+        J = pin.getFrameJacobian(m, d, self._fid, _WORLD)[:3].copy()
+        dJ = pin.getFrameJacobianTimeVariation(m, d, self._fid, _WORLD)[:3].copy()
+        return d.oMf[self._fid].translation.copy(), J, dJ
 
     def tool_kinematics(self, q: np.ndarray, dq: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(p, J, J̇ dq)`` at once (one forward pass; what a controller needs per step)."""

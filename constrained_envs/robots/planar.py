@@ -89,6 +89,10 @@ class PlanarRobot:
     def tool_jdot_dq(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         return self.tool_jacobian_dot(q, dq) @ np.asarray(dq, dtype=float)
 
+    def tool_motion(self, q: np.ndarray, dq: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        k = tool_kinematics(self.l1, self.l2, float(q[0]), float(q[1]), float(dq[0]), float(dq[1]))
+        return np.array(k[0:2]), np.array(k[2:6]).reshape(2, 2), np.array(k[6:10]).reshape(2, 2)
+
     def tool_jacobian_dot(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         k = tool_kinematics(self.l1, self.l2, float(q[0]), float(q[1]), float(dq[0]), float(dq[1]))
         return np.array(k[6:10]).reshape(2, 2)
