@@ -207,9 +207,12 @@ def metrics_csv(results: Sequence[PandaResult]) -> str:
 
 def report(results: dict[str, PandaResult], judged: Sequence[tuple[PandaClaim, str, str]]) -> str:
     """REPORT.md: the claims table, the rules used and the runs."""
+    def cell(text: str) -> str:
+        return text.replace("|", "\\|")  # a table cell's own bars (|Δx|) escaped
+
     rows = ["| claim | source | rule | measured | verdict |", "| --- | --- | --- | --- | --- |"]
-    rows += [f"| {c.statement} | {c.source} | {c.rule.label} | {text} | **{v}** |" for c, text, v in judged]
-    rules = sorted({type(c.rule) for c, _, _ in judged}, key=lambda k: k.__name__)
+    rows += [f"| {c.statement} | {c.source} | {cell(c.rule.label)} | {cell(text)} | **{v}** |" for c, text, v in judged]
+    rules = dict(sorted({c.rule.label: type(c.rule).DESCRIPTION for c, _, _ in judged}.items()))
     runs = [f"- `{r.run.label}`: {r.run.task}, `{r.run.controller}`"
             + (f" (gain set {r.run.gain_set})" if r.run.gain_set else "")
             + (f", task overrides {r.run.overrides}" if r.run.overrides else "")
@@ -219,8 +222,8 @@ def report(results: dict[str, PandaResult], judged: Sequence[tuple[PandaClaim, s
         "Made by `constrained-reproduce-panda` (agents/experiments/reproduction/panda.py); every number is "
         "measured in the runs below (metrics.csv), every gain read from configs/panda_baselines/, every task "
         "value from configs/tasks/Panda*.yaml. The arm: configs/robots/panda.yaml (Gaz et al. 2019).", "",
-        *rows, "", "Rules:", "", *[f"- `{k.label if isinstance(k.label, str) else k.__name__}`: {k.DESCRIPTION}"
-                                  for k in rules], "", "Runs:", "", *runs, "",
+        *rows, "", "Rules:", "", *[f"- `{label}`: {text}" for label, text in rules.items()], "", "Runs:", "",
+        *runs, "",
         "![errors of the runs](panda_runs.png)", ""])
 
 
