@@ -98,3 +98,26 @@ def test_rgb_array_frame():
     env.close()
     assert frame.shape == (240, 320, 3) and frame.dtype == np.uint8
     assert len(np.unique(frame.reshape(-1, 3), axis=0)) > 20  # arm, wall, tool, background
+
+
+def test_action_zero_applies_the_prior_bit_for_bit():
+    """With a prior and action 0, every applied torque is clip(prior(measurement, reference)) exactly:
+    the PD prior is stateless, so it is recomputed from the trace's previous row."""
+    from baselines import make_controller
+    from constrained_envs.panda.context import JointMeasurement
+
+    env = PandaEnv("PandaFreeMotion", prior="pd", duration=0.1, record_trace=True)
+    env.reset(seed=0)
+    done = False
+    while not done:
+        *_, term, trunc, info = env.step(np.zeros(7, np.float32))
+        done = term or trunc
+    trace, pd = info["trace"], make_controller("pd", task="PandaFreeMotion")
+    pd.reset(env.controller_context())
+    limit = env.task.torque_limit
+    for k in range(len(trace["t"]) - 1):
+        m = JointMeasurement(float(trace["t"][k]), trace["q"][k], trace["dq"][k], trace["force"][k],
+                             float(trace["f_n"][k]))
+        expected = np.clip(pd.torque(m, env._loop.reference(k)), -limit, limit)
+        np.testing.assert_array_equal(trace["tau"][k + 1], expected)
+    env.close()
