@@ -24,6 +24,7 @@ from __future__ import annotations
 import argparse
 import csv
 import io
+import os
 import statistics
 import time
 from collections.abc import Callable
@@ -171,7 +172,9 @@ def bench_panda(quick: bool) -> list[Row]:
 
 def markdown(rows: list[Row], command: str) -> str:
     """The rows as a Markdown table, with the targets."""
-    lines = [f"Panda throughput (`{command}`; CPU time of one process, median of repeats). Targets: env ≥ "
+    load = ", ".join(f"{x:.1f}" for x in os.getloadavg())
+    lines = [f"Panda throughput (`{command}`; CPU time of one process, median of repeats; load average at the "
+             f"end {load} on {os.cpu_count()} cores). Targets: env ≥ "
              f"{ENV_TARGET:g} steps/s at 100 Hz with a 1 kHz prior, controllers ≤ {CONTROLLER_TARGET_US:g} µs/call.",
              "", "| group | name | task | metric | value | unit |", "| --- | --- | --- | --- | ---: | --- |"]
     lines += [f"| {r.group} | {r.name} | {r.task} | {r.metric} | {r.value:.4g} | {r.unit} |" for r in rows]
