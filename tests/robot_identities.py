@@ -49,7 +49,15 @@ def jdot_error(robot: RobotModel, q, dq, h: float = 1e-6) -> float:
 
 
 def tool_motion_error(robot: RobotModel, q, dq) -> float:
-    """max difference of ``tool_motion`` from the separate ``tool_position``, ``tool_jacobian``, ``tool_jacobian_dot``."""
+    """max difference of ``tool_motion`` from ``tool_position``, ``tool_jacobian`` and ``tool_jacobian_dot``."""
     p, J, dJ = robot.tool_motion(q, dq)
     return max(float(np.abs(p - robot.tool_position(q)).max()), float(np.abs(J - robot.tool_jacobian(q)).max()),
                float(np.abs(dJ - robot.tool_jacobian_dot(q, dq)).max()))
+
+
+def inverse_mass_and_bias_error(robot: RobotModel, q, dq, theta) -> float:
+    """max error of ``inverse_mass_and_bias_at`` against inv(M(θ)) and Y(q, dq, dq, 0) θ (relative to M⁻¹)."""
+    Minv, b = robot.inverse_mass_and_bias_at(q, dq, theta)
+    ref_inv = np.linalg.inv(robot.mass_matrix_at(q, theta))
+    ref_b = robot.regressor(q, dq, dq, np.zeros(robot.n)) @ theta
+    return max(float(np.abs(Minv - ref_inv).max() / np.abs(ref_inv).max()), float(np.abs(b - ref_b).max()))

@@ -12,10 +12,9 @@ import pytest
 from pydantic import BaseModel
 
 import constrained_envs  # noqa: F401  (registers the IDs)
-from constrained_envs import PANDA_TASK_NAMES
 from agents.run_config import HarnessKeys, RunConfig
 from baselines import controller_class, controller_names, load_gains, make_controller
-from constrained_envs import config_files
+from constrained_envs import PANDA_TASK_NAMES, config_files
 from constrained_envs.env import ConstrainedArmEnv
 from constrained_envs.env_options import MAX_PHYSICS_STEPS, check_env_kwargs
 from constrained_envs.scenarios import FIELDS, ScenarioBody, load_scenario

@@ -13,6 +13,7 @@ from constrained_envs.robots.description import inertia_matrix, load_description
 from constrained_envs.robots.pinocchio_robot import PinocchioRobot  # noqa: E402
 from tests.robot_identities import (  # noqa: E402
     christoffel_symmetry_error,
+    inverse_mass_and_bias_error,
     jacobian_error,
     jdot_error,
     regressor_error,
@@ -79,6 +80,7 @@ def test_seam_identities(seed):
         assert jacobian_error(ROBOT, q) < 1e-8
         assert jdot_error(ROBOT, q, dq) < 1e-7
         assert tool_motion_error(ROBOT, q, dq) < 1e-12
+        assert inverse_mass_and_bias_error(ROBOT, q, dq, 1.3 * ROBOT.theta()) < 1e-9
 
 
 def test_mass_matrix_rate_is_c_plus_c_transpose():

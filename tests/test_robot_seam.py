@@ -12,6 +12,7 @@ from constrained_envs.robots import PlanarRobot, RobotModel, inverse_dynamics
 from constrained_envs.tasks import make_task
 from tests.robot_identities import (
     christoffel_symmetry_error,
+    inverse_mass_and_bias_error,
     jacobian_error,
     jdot_error,
     regressor_error,
@@ -42,6 +43,7 @@ def test_planar_identities(robot, seed):
     assert jacobian_error(robot, q) < 1e-8
     assert jdot_error(robot, q, dq) < 1e-7
     assert tool_motion_error(robot, q, dq) < 1e-15
+    assert inverse_mass_and_bias_error(robot, q, dq, 1.3 * robot.theta()) < 1e-12
 
 
 def test_planar_robot_equals_the_model_functions(robot):

@@ -93,8 +93,8 @@ class ParraVegaFine(BaseController):
         Yr = robot.regressor(q, dq, vr, ar)
         u0 = Yr @ th - self._ks * S
         Scs, ucs = self._stabiliser(phi, dphi)
-        x = np.linalg.solve(robot.mass_matrix_at(q, th), J)  # Ĥ⁻¹ J_φᵀ
-        b = robot.regressor(q, dq, dq, np.zeros_like(q)) @ th  # Ĉ dq + B̂ dq + ĝ
+        Minv, b = robot.inverse_mass_and_bias_at(q, dq, th)  # Ĥ⁻¹ and Ĉ dq + B̂ dq + ĝ of θ̂
+        x = Minv @ J  # Ĥ⁻¹ J_φᵀ
         lam_c = (ucs - dJdq - float(x @ (u0 - b))) / float(J @ x)
         self._th = th - self._dt * self._gam * (Yr.T @ S)  # seed 000 eq. (19)
         self._sig = (e, S, phi, dphi, Scs, ucs, lam_c)

@@ -75,6 +75,10 @@ class RobotModel(Protocol):
     def mass_matrix_at(self, q: np.ndarray, theta: np.ndarray) -> np.ndarray:
         """``M(q)`` of this arm with the parameter vector ``theta`` (an adaptive controller's Ĥ)."""
 
+    def inverse_mass_and_bias_at(self, q: np.ndarray, dq: np.ndarray, theta: np.ndarray
+                                 ) -> tuple[np.ndarray, np.ndarray]:
+        """``(M⁻¹(q), C(q, dq) dq + g(q) + B dq)`` of this arm with the parameter vector ``theta``."""
+
     def with_theta(self, theta: np.ndarray) -> RobotModel:
         """The same arm with the parameter vector ``theta`` (a controller's estimate)."""
 

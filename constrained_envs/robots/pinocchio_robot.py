@@ -115,6 +115,16 @@ class PinocchioRobot:
             scratch.inertias[i + 1] = pin.Inertia.FromDynamicParameters(theta[10 * i:10 * i + 10])
         return self._symmetric(pin.crba(scratch, self._scratch_data, np.asarray(q, dtype=float)))
 
+    def inverse_mass_and_bias_at(self, q: np.ndarray, dq: np.ndarray, theta: np.ndarray
+                                 ) -> tuple[np.ndarray, np.ndarray]:
+        """``(M⁻¹, C dq + g + B dq)`` with the bodies and frictions of ``theta`` (the scratch model:
+        ``computeMinverse`` and RNEA at zero acceleration)."""
+        scratch, data, n = self._scratch, self._scratch_data, self._n
+        for i in range(n):
+            scratch.inertias[i + 1] = pin.Inertia.FromDynamicParameters(theta[10 * i:10 * i + 10])
+        Minv = self._symmetric(pin.computeMinverse(scratch, data, q))
+        return Minv, pin.rnea(scratch, data, q, dq, self._zero) + theta[10 * n:] * dq
+
     def coriolis_matrix(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         return pin.computeCoriolisMatrix(self.model, self.data, np.asarray(q, dtype=float),
                                          np.asarray(dq, dtype=float)).copy()

@@ -73,6 +73,9 @@ class PlanarRobot:
         c1, c12 = math.cos(float(q[0])), math.cos(float(q[0] + q[1]))
         return self.g * np.array([t4 * c1 + t5 * c12, t5 * c12])
 
+    def inverse_mass_and_bias_at(self, q: np.ndarray, dq: np.ndarray, theta) -> tuple[np.ndarray, np.ndarray]:
+        return np.linalg.inv(self.mass_matrix_at(q, theta)), self.regressor(q, dq, dq, np.zeros(2)) @ np.asarray(theta)
+
     def friction_matrix(self) -> np.ndarray:
         return np.diag(self.theta_values[5:7])
 

@@ -206,8 +206,8 @@ class PandaSimulation:
 
     # -------------------------------------------------------------- rendering
     def render(self, width: int = 320, height: int = 240, target: np.ndarray | None = None) -> np.ndarray:
-        """RGB image (height, width, 3) uint8 of arm, wall and tool from the side (20° off the wall plane, 25° down) (TinyRenderer,
-        headless); ``target`` (3,) is drawn as a small marker."""
+        """RGB image (height, width, 3) uint8 of arm, wall and tool seen from the side (20° off the wall
+        plane, 25° down; TinyRenderer, headless); ``target`` (3,) is drawn as a small marker."""
         kw = self._kw
         if target is not None:
             if not hasattr(self, "_marker"):
