@@ -20,9 +20,11 @@ COMMANDS = {
     "constrained-reproduce": "agents.cli.reproduce",
     "constrained-bench": "agents.cli.bench",
     "constrained-study": "agents.cli.study",
+    "constrained-reproduce-panda": "agents.cli.reproduce_panda",
 }
 #: The commands of this test module's scope (train has its own tests).
-OWN = ("constrained-evaluate", "constrained-compare", "constrained-reproduce", "constrained-bench")
+OWN = ("constrained-evaluate", "constrained-compare", "constrained-reproduce", "constrained-bench",
+       "constrained-reproduce-panda")
 #: pybullet prints this banner on stderr when it is imported (C code, not ours).
 PYBULLET_BANNER = "pybullet build time:"
 
