@@ -157,10 +157,8 @@ def _reference(cls: type[PandaTask], config: PandaTaskConfig) -> tuple[Reference
 
 
 class _SurfaceTask(PandaTask):
-    """A task on a vertical plane (:class:`PandaSurfaceConfig`)."""
-
-    #: Distance (m) of the reference plane in front of the real one (0: on it).
-    reference_offset: ClassVar[float] = 0.0
+    """A task on a vertical plane (:class:`PandaSurfaceConfig`); the reference lies :meth:`offset_of` m in
+    front of it (0: on it)."""
 
     @property
     def surface(self) -> TaskPlane:
@@ -202,6 +200,7 @@ class _SurfaceTask(PandaTask):
 
     @classmethod
     def offset_of(cls, config) -> float:
+        """Distance (m) of the reference plane in front of the real one."""
         return 0.0
 
 
