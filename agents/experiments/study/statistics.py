@@ -1,201 +1,194 @@
-"""Study statistics with rliable (Agarwal et al. 2021): IQM, stratified bootstrap CIs, P(improvement), profiles.
+"""Paired bootstrap statistics of a study: IQM, ratios, probability of improvement, p-values, Holm.
 
-Scores are *errors* (lower is better) in SI units. An episode's score is its
-headline metric, or the task's ``failure_value`` when the episode terminated
-early (collision, force limit, unstable, workspace) or the metric does not
-exist for it. Every policy is evaluated on the same episodes, so a policy's
-results form a cube ``[run, scenario, episode]``: agents have one run per
-training seed, a baseline (no training) has one run.
+Every policy of a task runs the same evaluation episodes, so one task's scores
+form arrays ``[run, scenario, episode]`` whose episode axis is shared by every
+row: agents have one run per training seed, a baseline (no training) one run.
+A *run mean* is a run's mean over a scenario's episodes.
 
-* **IQM** of a policy over a scenario group: for each scenario the
-  interquartile mean (``rliable.metrics.aggregate_iqm``) of its run scores (a
-  run score: the mean over that scenario's evaluation episodes), then the mean
-  over the group's scenarios: the trimming acts on runs within a scenario
-  (pooling runs of scenarios whose errors differ by 10^4 would let it pick
-  scenarios instead), and the mean is in the metric's units, so scenarios
-  with large errors dominate it; the ratio below is the scale-free summary. 95 % CI by rliable's stratified
-  bootstrap (``get_interval_estimates``, percentile method): over training
-  seeds (stratified by scenario) for agents; for a baseline, which has one
-  run, over its evaluation episodes (stratified by scenario). Never over
-  copies of one episode: a group whose episodes are all identical gets a
-  zero-width CI only if they really are identical.
-* **Ratio** to the prior: each run score divided by the prior's mean on the
-  same scenario (a prior-normalised score, as rliable normalises per task),
-  then the IQM over runs × scenarios; for one scenario this is IQM(agent) /
-  mean(prior). CI by rliable's independent stratified bootstrap of both
-  (an agent over seeds, a baseline row and the prior over their episodes).
-* **P(improvement)**: ``rliable.metrics.probability_of_improvement`` of the
-  agent over its prior on negated errors: the probability that a training seed
-  of the agent has a lower run score than the prior (Mann-Whitney), averaged
-  over the group's scenarios; CI over training seeds.
-* **Performance profiles**: the fraction of evaluation episodes with error
-  ≤ τ (``rliable.library.create_performance_profile`` on negated errors), CI
-  bands over training seeds.
+* **IQM** (interquartile mean, as ``rliable.metrics.aggregate_iqm``:
+  ``scipy.stats.trim_mean(·, 0.25)``) over training seeds of the run means;
+  for a baseline, its run mean. In the metric's SI unit.
+* **Joint resampling** (:class:`Resampler`): a resample draws the task's
+  shared episodes with replacement once — the same episode indices for every
+  row, so an agent and its reference are compared on the same episodes in
+  every resample (paired) — and each row's training seeds with replacement,
+  from a stream of its own (independent trainings). Episode draws are
+  multinomial weights over the episodes (the same for every scenario: episode
+  ``e`` of each scenario starts from the same reset seed).
+* **Percentile CI**: the 2.5 and 97.5 % empirical quantiles (no
+  interpolation, so an infinite draw such as "never matched" stays infinite)
+  of a statistic over the resamples (:class:`Estimate`); one-sided bootstrap **p-values**
+  ``(1 + #{draws on the null side}) / (B + 1)`` (:func:`p_not_below`,
+  :func:`p_not_above`, :func:`p_exceeds`): the smallest possible is
+  ``1 / (B + 1)``.
+* **Holm–Bonferroni** (:func:`holm`, ``statsmodels``' step-down) corrects a
+  family of p-values for the number of claims.
 
-rliable draws its bootstrap indices from NumPy's global RNG: every call here
-seeds it (``seed``) and restores the previous state, so the numbers are
-reproducible.
+All draws come from ``numpy.random.default_rng`` seeded by the caller's seed
+and the names of the task and row (CRC-32), so numbers do not depend on the
+order in which rows are analysed and are the same on every machine.
 """
 
 from __future__ import annotations
 
-import contextlib
 import math
-from collections.abc import Iterator, Sequence
-from dataclasses import dataclass
+import zlib
+from collections.abc import Sequence
+from dataclasses import dataclass, field
 
 import numpy as np
 
-#: Terminations that end an episode early (the episode scores the task's failure value).
-EARLY = ("collision", "force_limit", "unstable", "workspace")
+#: Two-sided level of every confidence interval and of the familywise error of the verdicts.
+ALPHA = 0.05
+#: Fraction trimmed from each end by the interquartile mean.
+TRIM = 0.25
+
+
+def iqm(x: np.ndarray, axis: int) -> np.ndarray:
+    """Interquartile mean along ``axis`` (``scipy.stats.trim_mean(x, 0.25)``, rliable's IQM)."""
+    from scipy.stats import trim_mean
+
+    return np.asarray(trim_mean(x, TRIM, axis=axis))
 
 
 @dataclass(frozen=True)
 class Estimate:
-    """A point estimate with its 95 % CI; ``basis`` says what the CI resamples."""
+    """A point estimate, its 95 % percentile-bootstrap CI and the draws it came from (same unit)."""
 
     value: float
     low: float
     high: float
-    basis: str
+    draws: np.ndarray = field(repr=False, compare=False)
+
+    @classmethod
+    def of(cls, value: float, draws: np.ndarray) -> Estimate:
+        """The estimate of ``value`` with the CI of its bootstrap ``draws`` (may hold ``inf``, not NaN)."""
+        draws = np.asarray(draws, dtype=float)
+        if np.isnan(draws).any() or math.isnan(value):
+            raise ValueError("a bootstrap statistic must not be NaN (0/0 or a missing value)")
+        low, high = np.quantile(draws, [ALPHA / 2, 1 - ALPHA / 2], method="inverted_cdf")
+        return cls(float(value), float(low), float(high), draws)
 
     def text(self, scale: float = 1.0, digits: int = 3) -> str:
         """``value [low, high]`` in ``scale`` units (e.g. 1e3 for mm)."""
-        def f(x: float) -> str:
-            return "n/a" if not math.isfinite(x) else f"{x * scale:.{digits}g}"
-
-        return f"{f(self.value)} [{f(self.low)}, {f(self.high)}]"
+        return f"{fmt(self.value * scale, digits)} [{fmt(self.low * scale, digits)}, {fmt(self.high * scale, digits)}]"
 
 
-def episode_scores(values: Sequence[float | None], terminations: Sequence[str], failure_value: float) -> np.ndarray:
-    """Per-episode errors: the metric, or ``failure_value`` for early terminations and missing values."""
-    out = np.empty(len(values))
-    for i, (v, term) in enumerate(zip(values, terminations, strict=True)):
-        bad = term in EARLY or v is None or not math.isfinite(float(v))
-        out[i] = failure_value if bad else float(v)
+def fmt(x: float, digits: int = 3) -> str:
+    """``x`` to ``digits`` significant digits; ``∞`` and ``n/a`` for non-finite values."""
+    if math.isnan(x):
+        return "n/a"
+    if math.isinf(x):
+        return "∞" if x > 0 else "-∞"
+    return f"{x:.{digits}g}"
+
+
+def _stream(seed: int, *names: str) -> np.random.Generator:
+    return np.random.default_rng([seed, *(zlib.crc32(n.encode()) for n in names)])
+
+
+class Resampler:
+    """``reps`` joint resamples of one task's shared episodes and of each row's training seeds."""
+
+    def __init__(self, n_episodes: int, reps: int, seed: int, task: str) -> None:
+        if n_episodes < 1 or reps < 1:
+            raise ValueError(f"a resampler needs >= 1 episode and >= 1 resample, got {n_episodes}, {reps}")
+        self.reps, self.seed, self.task = reps, seed, task
+        counts = _stream(seed, task, "episodes").multinomial(n_episodes, np.full(n_episodes, 1 / n_episodes),
+                                                             size=reps)
+        self.weights = counts / n_episodes  # [B, E], each row sums to 1
+
+    def seed_indices(self, row: str, runs: int) -> np.ndarray:
+        """``[B, runs]`` indices of ``row``'s training seeds (all 0 for a one-run baseline)."""
+        if runs == 1:
+            return np.zeros((self.reps, 1), dtype=int)
+        return _stream(self.seed, self.task, "seeds", row).integers(0, runs, size=(self.reps, runs))
+
+    def run_means(self, row: str, values: np.ndarray) -> np.ndarray:
+        """``[B, run, scenario]`` resampled run means of ``values [run, scenario, episode]`` (NaN-aware:
+        a run mean over the episodes that have a value; NaN where none has)."""
+        values = np.asarray(values, dtype=float)
+        if values.ndim != 3 or values.shape[2] != self.weights.shape[1]:
+            raise ValueError(f"{row}: values must be [run, scenario, {self.weights.shape[1]} episodes], got "
+                             f"{values.shape}")
+        present = ~np.isnan(values)
+        num = np.einsum("ske,be->bsk", np.where(present, values, 0.0), self.weights)
+        den = np.einsum("ske,be->bsk", present.astype(float), self.weights)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            means = num / den
+        means[den == 0] = np.nan
+        picks = self.seed_indices(row, values.shape[0])
+        return np.take_along_axis(means, picks[:, :, None], axis=1)
+
+
+def run_means(values: np.ndarray) -> np.ndarray:
+    """``[run, scenario]`` run means of ``values [run, scenario, episode]`` (NaN-aware; NaN where no
+    episode has a value)."""
+    values = np.asarray(values, dtype=float)
+    present = ~np.isnan(values)
+    count = present.sum(axis=2)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        out = np.where(present, values, 0.0).sum(axis=2) / count
+    out[count == 0] = np.nan
     return out
 
 
-@contextlib.contextmanager
-def _seeded(seed: int) -> Iterator[None]:
-    state = np.random.get_state()
-    np.random.seed(seed)
-    try:
-        yield
-    finally:
-        np.random.set_state(state)
+def wins(row: np.ndarray, reference: np.ndarray) -> np.ndarray:
+    """``[run, scenario, episode]``: 1 where ``row``'s error is below the one-run ``reference``'s on the same
+    episode, 0.5 on a tie, 0 above (the paired probability of improvement, ties counted half)."""
+    row, reference = np.asarray(row, dtype=float), np.asarray(reference, dtype=float)
+    if reference.shape[0] != 1 or reference.shape[1:] != row.shape[1:]:
+        raise ValueError(f"the reference must be one run on the same episodes: {row.shape} vs {reference.shape}")
+    return (row < reference).astype(float) + 0.5 * (row == reference)
 
 
-def _check(cube: np.ndarray) -> np.ndarray:
-    cube = np.asarray(cube, dtype=float)
-    if cube.ndim != 3 or 0 in cube.shape:
-        raise ValueError(f"a score cube is [run, scenario, episode] with no empty axis, got shape {cube.shape}")
-    if not np.all(np.isfinite(cube)):
-        raise ValueError("a score cube must be finite (missing episodes are not allowed)")
-    return cube
+def ratio(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a / b`` elementwise with ``0 / 0 = 1`` (two perfect scores) and ``a / 0 = inf``."""
+    a, b = np.broadcast_arrays(np.asarray(a, dtype=float), np.asarray(b, dtype=float))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        out = a / b
+    return np.where((a == 0) & (b == 0), 1.0, out)
 
 
-def _mean_of_scenario_iqms(m: np.ndarray) -> np.ndarray:
-    """Mean over the columns (scenarios) of each column's IQM over its rows (runs)."""
-    from rliable import metrics
-
-    return np.array([np.mean([metrics.aggregate_iqm(m[:, j]) for j in range(m.shape[1])])])
-
-
-def iqm(cube: np.ndarray, reps: int, seed: int) -> Estimate:
-    """Mean over scenarios of the IQM of the run scores, with its stratified-bootstrap 95 % CI (see the
-    module docstring)."""
-    from rliable import library as rly
-
-    cube = _check(cube)
-    if cube.shape[0] > 1:
-        matrix, basis, func = cube.mean(axis=2), f"{cube.shape[0]} training seeds", _mean_of_scenario_iqms
-    else:
-        matrix, basis = cube[0].T, f"{cube.shape[2]} episodes x {cube.shape[1]} scenario(s)"
-
-        def func(m: np.ndarray) -> np.ndarray:
-            return _mean_of_scenario_iqms(m.mean(axis=0, keepdims=True))
-    with _seeded(seed):
-        point, interval = rly.get_interval_estimates({"x": matrix}, func, reps=reps)
-    return Estimate(float(point["x"][0]), float(interval["x"][0, 0]), float(interval["x"][1, 0]), basis)
-
-
-def ratio(cube: np.ndarray, prior: np.ndarray, reps: int, seed: int) -> Estimate:
-    """IQM of the prior-normalised run scores (see the module docstring) with an independent
-    stratified-bootstrap 95 % CI."""
-    from rliable import library as rly
-    from rliable import metrics
-
-    cube, prior = _check(cube), _check(prior)
-    if prior.shape[0] != 1 or cube.shape[1] != prior.shape[1]:
-        raise ValueError(f"the prior must be one run on the same scenarios: {cube.shape} vs {prior.shape}")
-    # A one-run row (a baseline) resamples its own episodes too, as in :func:`iqm`.
-    x, y = (cube.mean(axis=2) if cube.shape[0] > 1 else cube[0].T), prior[0].T
-
-    def func(mx: np.ndarray, my: np.ndarray) -> np.ndarray:
-        runs = mx if cube.shape[0] > 1 else mx.mean(axis=0, keepdims=True)
-        return np.array([metrics.aggregate_iqm(runs / my.mean(axis=0, keepdims=True))])
-    with _seeded(seed):
-        point, interval = rly.get_interval_estimates({"r": [x, y]}, func, reps=reps)
-    return Estimate(float(point["r"][0]), float(interval["r"][0, 0]), float(interval["r"][1, 0]),
-                    f"{cube.shape[0]} seeds; prior over {prior.shape[2]} episodes")
-
-
-def improvement_probability(cube: np.ndarray, prior: np.ndarray, reps: int, seed: int) -> Estimate:
-    """P(a training seed's run score is lower than the prior's), averaged over scenarios, CI over seeds."""
-    from rliable import library as rly
-    from rliable import metrics
-
-    cube, prior = _check(cube), _check(prior)
-    x, y = -cube.mean(axis=2), -prior.mean(axis=2)
-
-    def func(mx: np.ndarray, my: np.ndarray) -> np.ndarray:
-        return np.array([metrics.probability_of_improvement(mx, my)])
-    with _seeded(seed):
-        point, interval = rly.get_interval_estimates({"p": [x, y]}, func, reps=reps)
-    return Estimate(float(point["p"][0]), float(interval["p"][0, 0]), float(interval["p"][1, 0]),
-                    f"{cube.shape[0]} training seeds")
-
-
-def episode_noise_share(cube: np.ndarray) -> np.ndarray:
-    """Per scenario: how much of the spread of run scores between training seeds episode sampling could explain.
-
-    A run score is the mean of its ``E`` evaluation episodes, so drawing other episodes of the scenario would
-    move it by a variance of about ``σ²_episodes / E`` (σ² of that run's episode scores, ddof 1). The share is
-    that variance, averaged over runs, divided by the variance of the run scores between training seeds (ddof
-    1). The CIs of :func:`iqm` and :func:`ratio` resample training seeds only, on the fixed episodes every
-    policy shares; a small share says they are not missing much by that. Well above 1 means the episodes, not
-    the seeds, set the spread. 0 when every episode of every run scores the same; ``inf`` when episodes vary but
-    the run scores do not. Needs ≥ 2 runs and ≥ 2 episodes (``ValueError``)."""
-    cube = _check(cube)
-    if cube.shape[0] < 2 or cube.shape[2] < 2:
-        raise ValueError(f"episode noise needs >= 2 runs and >= 2 episodes per scenario, got shape {cube.shape}")
-    within = cube.var(axis=2, ddof=1).mean(axis=0) / cube.shape[2]
-    between = cube.mean(axis=2).var(axis=0, ddof=1)
+def geometric_mean(x: np.ndarray, axis: int) -> np.ndarray:
+    """Geometric mean along ``axis`` (``exp`` of the mean ``log``; 0 and ``inf`` propagate)."""
     with np.errstate(divide="ignore", invalid="ignore"):
-        share = within / between
-    return np.where(within == 0.0, 0.0, share)
+        return np.exp(np.mean(np.log(x), axis=axis))
 
 
-def profile_matrix(cube: np.ndarray) -> np.ndarray:
-    """Rows to resample for a performance profile: training seeds × (scenario·episode), or, for one run,
-    episodes × scenarios."""
-    cube = _check(cube)
-    if cube.shape[0] > 1:
-        return cube.reshape(cube.shape[0], -1)
-    return cube[0].T
+def p_not_below(draws: np.ndarray, bound: float) -> float:
+    """One-sided bootstrap p-value of "the statistic is below ``bound``" (H0: it is ≥ ``bound``)."""
+    draws = np.asarray(draws)
+    return float((1 + np.count_nonzero(draws >= bound)) / (len(draws) + 1))
 
 
-def performance_profiles(cubes: dict[str, np.ndarray], taus: np.ndarray, reps: int, seed: int,
-                         ) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
-    """Fraction of episodes with error ≤ τ per policy, and its 95 % CI band (2 × len(taus))."""
-    from rliable import library as rly
-
-    scores = {k: -profile_matrix(c) for k, c in cubes.items()}
-    with _seeded(seed):
-        profiles, cis = rly.create_performance_profile(scores, -np.asarray(taus, dtype=float), reps=reps)
-    return profiles, cis
+def p_not_above(draws: np.ndarray, bound: float) -> float:
+    """One-sided bootstrap p-value of "the statistic is above ``bound``" (H0: it is ≤ ``bound``)."""
+    draws = np.asarray(draws)
+    return float((1 + np.count_nonzero(draws <= bound)) / (len(draws) + 1))
 
 
-__all__ = ["EARLY", "Estimate", "episode_noise_share", "episode_scores", "improvement_probability", "iqm",
-           "performance_profiles", "profile_matrix", "ratio"]
+def p_exceeds(excess: np.ndarray) -> float:
+    """One-sided bootstrap p-value of "``excess`` ≤ 0" (H0: it is > 0; a tie at 0 counts for H1)."""
+    excess = np.asarray(excess)
+    return float((1 + np.count_nonzero(excess > 0)) / (len(excess) + 1))
+
+
+def holm(p_values: Sequence[float], alpha: float = ALPHA) -> tuple[np.ndarray, np.ndarray]:
+    """Holm–Bonferroni step-down (``statsmodels.stats.multitest.multipletests``): ``(reject, adjusted p)``."""
+    from statsmodels.stats.multitest import multipletests
+
+    p = np.asarray(p_values, dtype=float)
+    if p.size == 0:
+        return np.zeros(0, dtype=bool), np.zeros(0)
+    reject, adjusted, _, _ = multipletests(p, alpha=alpha, method="holm")
+    return reject, adjusted
+
+
+def smallest_p(reps: int) -> float:
+    """The smallest two-sided bootstrap p-value ``reps`` resamples can give: ``2 / (B + 1)``."""
+    return 2.0 / (reps + 1)
+
+
+__all__ = ["ALPHA", "Estimate", "Resampler", "fmt", "geometric_mean", "holm", "iqm", "p_exceeds", "p_not_above",
+           "p_not_below", "ratio", "run_means", "smallest_p", "wins"]

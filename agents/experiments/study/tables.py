@@ -1,122 +1,187 @@
-"""The study's results as tidy tables: evaluation episodes, learning curves and trials of one output folder.
+"""A study's rows folder as tidy frames and, per task and row, arrays ``[run, scenario, episode]``.
 
-:func:`load_results` reads ``<out>/results.sqlite`` (evaluation episodes),
-every trial's ``curve.sqlite`` and ``<out>/study.sqlite`` (baseline curve
-levels, trial outcomes) into pandas frames with a ``family`` column (the row of
-the study's tables: a baseline name, ``<algo>`` or ``<algo>[<prior>]``), a
-``run`` column (the training seed; 0 for baselines), the scenario ``group``
-(``in_distribution`` / ``held_out``) and the headline ``score``
-(:func:`agents.experiments.study.statistics.episode_scores`).
+:func:`load_rows` reads the CSVs a study leaves in its rows folder
+(:mod:`agents.experiments.study.stores`): ``episodes.csv`` (evaluation
+episodes), ``curves.csv`` (learning-curve episodes), ``trials.csv``,
+``sessions.csv`` and, for a study with tuning, ``tuning.csv``. A missing file
+the study needs is a ``ValueError`` naming it. Each episode row gets its table
+*row* (a baseline's ``policy``: ``pd``, ``pd@paper``, ``pd@tuned``; a trial's
+``<family>`` or ``<family>[<prior>]``), its ``run`` (the training seed, 0 for
+a baseline), its scenario ``group``, its ``score``
+(:func:`agents.experiments.study.scoring.episode_score`: the capped headline
+error, the failure value for an early end) and ``failed`` (1 for an early end,
+else 0).
+
+:class:`TaskRows` holds a task's arrays on the episodes every row shares.
+Only complete runs enter (every evaluation episode of every scenario): the
+runs left out are listed in :attr:`TaskRows.incomplete`.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
 from agents.experiments.study.config import StudyConfig
-from agents.experiments.study.curves import curve_store
-from agents.experiments.study.evaluation import evaluation_scenarios
-from agents.experiments.study.statistics import episode_scores
+from agents.experiments.study.plan import evaluation_scenarios
+from agents.experiments.study.scoring import episode_score, is_failure
+from agents.experiments.study.stores import CURVES_CSV, SESSIONS_CSV, TRIALS_CSV, TUNING_CSV
 from agents.experiments.study.trials import plan_trials
+
+#: The safety columns kept beside the score (SI units: steps, m, N, N m per physics step).
+SAFETY_COLUMNS = ("collision_steps", "min_clearance", "force_max", "chattering")
+#: Derived per-episode columns: ``failed`` (ended early) and ``collided`` (any collision step).
+DERIVED = ("failed", "collided")
+VALUE_COLUMNS = ("score",) + DERIVED + SAFETY_COLUMNS
 
 
 @dataclass
-class StudyResults:
-    """Everything the report needs (frames described in the module docstring)."""
+class StudyRows:
+    """Everything a study left in its rows folder (frames described in the module docstring)."""
 
     study: StudyConfig
     episodes: pd.DataFrame
     curves: pd.DataFrame
-    baseline_curves: pd.DataFrame
     trials: pd.DataFrame
+    sessions: pd.DataFrame
+    tuning: pd.DataFrame
 
 
-def _score(df: pd.DataFrame, study: StudyConfig) -> pd.Series:
-    out = pd.Series(np.nan, index=df.index)
-    for task, g in df.groupby("task"):
-        plan = study.tasks[task]
-        values = [None if pd.isna(v) else float(v) for v in g[plan.headline]]
-        out.loc[g.index] = episode_scores(values, list(g["termination"]), plan.failure_value)
-    return out
+@dataclass
+class TaskRows:
+    """One task's evaluation arrays: ``values[row][column]`` is ``[run, scenario, episode]``."""
+
+    task: str
+    scenarios: list[str]
+    groups: dict[str, list[str]]
+    episodes: list[tuple[int, int]]
+    runs: dict[str, list[int]]
+    values: dict[str, dict[str, np.ndarray]]
+    incomplete: list[str] = field(default_factory=list)
+
+    def of(self, row: str, column: str = "score", scenarios: list[str] | None = None) -> np.ndarray:
+        """``[run, scenario, episode]`` of ``row`` (``KeyError`` naming the known rows)."""
+        if row not in self.values:
+            raise KeyError(f"{self.task}: no complete row {row!r}; rows: {sorted(self.values)}")
+        out = self.values[row][column]
+        if scenarios is None:
+            return out
+        return out[:, [self.scenarios.index(s) for s in scenarios], :]
 
 
-def _label_families(df: pd.DataFrame, study: StudyConfig) -> pd.DataFrame:
+def _read_csv(path: Path, required: bool, text: tuple[str, ...] = ()) -> pd.DataFrame:
+    if not path.is_file():
+        if required:
+            raise ValueError(f"{path} is missing: the study's report needs it (run the study first)")
+        return pd.DataFrame()
+    if path.stat().st_size == 0:
+        return pd.DataFrame()
+    return pd.read_csv(path, dtype={c: object for c in text}, keep_default_na=True)
+
+
+def _row_labels(df: pd.DataFrame, study: StudyConfig, source: str) -> pd.DataFrame:
+    """Add the table ``row`` and the ``run`` (training seed) of every policy label."""
     trials = {t.label: t for t in plan_trials(study)}
-    fam, run = [], []
+    rows, runs = [], []
     for policy, kind in zip(df["policy"], df["policy_kind"], strict=True):
         if kind == "baseline":
-            fam.append(policy)
-            run.append(0)
+            rows.append(policy)
+            runs.append(0)
+        elif policy in trials:
+            rows.append(trials[policy].row)
+            runs.append(trials[policy].seed)
         else:
-            t = trials[policy]
-            fam.append(t.family)
-            run.append(t.seed)
-    return df.assign(family=fam, run=run)
+            raise ValueError(f"{source}: policy {policy!r} is neither a baseline nor a trial of study "
+                             f"{study.name!r}")
+    return df.assign(row=rows, run=runs)
 
 
-def _group(df: pd.DataFrame, study: StudyConfig) -> pd.Series:
+def _scored(df: pd.DataFrame, study: StudyConfig) -> pd.DataFrame:
+    """Add ``score``, ``failed`` and ``collided`` (see the module docstring)."""
+    if df.empty:
+        return df.assign(score=[], failed=[], collided=[])
+    score = np.empty(len(df))
+    for task, g in df.groupby("task"):
+        if task not in study.tasks:
+            raise ValueError(f"rows of task {task!r}, which study {study.name!r} does not have")
+        plan = study.tasks[task]
+        score[df.index.get_indexer(g.index)] = [
+            episode_score(None if pd.isna(v) else float(v), str(t), plan.failure_value)
+            for v, t in zip(g[plan.headline], g["termination"], strict=True)]
+    failed = np.array([is_failure(str(t)) for t in df["termination"]], dtype=float)
+    collided = (df["collision_steps"].fillna(0).to_numpy(dtype=float) > 0).astype(float)
+    return df.assign(score=score, failed=failed, collided=collided)
+
+
+def _grouped(df: pd.DataFrame, study: StudyConfig) -> pd.DataFrame:
     lookup = {(task, s): g for task in study.tasks for g, names in evaluation_scenarios(study, task).items()
               for s in names}
-    return pd.Series([lookup.get((t, s)) for t, s in zip(df["task"], df["scenario"], strict=True)], index=df.index)
+    group = [lookup.get((t, s)) for t, s in zip(df["task"], df["scenario"], strict=True)]
+    return df.assign(group=group)[[g is not None for g in group]]
 
 
-def load_results(study: StudyConfig, out: str | Path) -> StudyResults:
-    """The study's frames from ``out`` (see the module docstring)."""
-    from agents.experiments.study.runner import baseline_curve_store, trial_store
-    from agents.results import EPISODES_CSV, read_episodes
+def load_rows(study: StudyConfig, folder: str | Path) -> StudyRows:
+    """The study's frames from its rows ``folder`` (see the module docstring)."""
+    from agents.results import EPISODES_CSV, STRING_COLUMNS, read_episodes
 
-    out = Path(out)
-    episodes = read_episodes(out / EPISODES_CSV)
-    if len(episodes):
-        episodes = _label_families(episodes, study)
-        episodes = episodes.assign(group=_group(episodes, study), score=_score(episodes, study))
-        episodes = episodes[episodes["group"].notna()]
-    frames = []
-    for trial in plan_trials(study):
-        run_dir = trial.run_dir(out)
-        if (run_dir / "curve.sqlite").exists():
-            with curve_store(run_dir) as store:
-                frames.append(store.frame())
-    frames = [f for f in frames if len(f)]
-    curves = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
+    folder = Path(folder)
+    if not (folder / EPISODES_CSV).is_file():
+        raise ValueError(f"{folder / EPISODES_CSV} is missing: run the study first")
+    episodes = read_episodes(folder / EPISODES_CSV)
+    if episodes.empty:
+        raise ValueError(f"{folder / EPISODES_CSV} holds no evaluation episode: run the study first")
+    episodes = _grouped(_scored(_row_labels(episodes, study, EPISODES_CSV), study), study)
+    curves = _read_csv(folder / CURVES_CSV, required=True, text=STRING_COLUMNS)
     if len(curves):
-        curves = _label_families(curves, study)
-        curves = curves.assign(score=_score(curves, study))
-    with baseline_curve_store(out) as store:
-        bcurves = store.frame()
-    if len(bcurves):
-        bcurves = bcurves.assign(family=bcurves["policy"], run=0, score=_score(bcurves, study))
-    with trial_store(out) as store:
-        trials = store.frame()
-    return StudyResults(study, episodes, curves, bcurves, trials)
+        curves = _scored(_row_labels(curves, study, CURVES_CSV), study)
+    trials = _read_csv(folder / TRIALS_CSV, required=True, text=("label", "family", "algo", "task", "prior",
+                                                                  "status", "resumed_from", "error"))
+    sessions = _read_csv(folder / SESSIONS_CSV, required=True)
+    tuning = _read_csv(folder / TUNING_CSV, required=study.tuning is not None,
+                       text=("method", "kind", "name", "task", "prior", "state", "intermediate", "params"))
+    return StudyRows(study, episodes.reset_index(drop=True), curves, trials, sessions, tuning)
 
 
-def cube(episodes: pd.DataFrame, family: str, task: str, scenarios: list[str]) -> np.ndarray | None:
-    """The ``[run, scenario, episode]`` score cube of ``family`` on ``task`` (``None`` if it has no rows).
-
-    Every run must have every scenario's episodes (``ValueError`` naming the gap otherwise)."""
-    rows = episodes[(episodes["family"] == family) & (episodes["task"] == task)
-                    & episodes["scenario"].isin(scenarios)]
-    if rows.empty:
-        return None
-    runs = sorted(rows["run"].unique())
-    keys = sorted({(int(s), int(e)) for s, e in zip(rows["seed"], rows["episode"], strict=True)})
+def task_rows(rows: StudyRows, task: str) -> TaskRows:
+    """``task``'s arrays of every row on the shared evaluation episodes (complete runs only)."""
+    study = rows.study
+    groups = evaluation_scenarios(study, task)
+    scenarios = [s for names in groups.values() for s in names]
+    keys = [(int(s), e) for s in study.evaluation.seeds for e in range(study.evaluation.episodes)]
     index = {k: i for i, k in enumerate(keys)}
-    out = np.full((len(runs), len(scenarios), len(keys)), np.nan)
-    r_index = {r: i for i, r in enumerate(runs)}
-    s_index = {s: i for i, s in enumerate(scenarios)}
-    for r, s, seed, ep, score in zip(rows["run"], rows["scenario"], rows["seed"], rows["episode"], rows["score"],
-                                     strict=True):
-        out[r_index[r], s_index[s], index[(int(seed), int(ep))]] = score
-    if np.isnan(out).any():
-        missing = int(np.isnan(out).sum())
-        raise ValueError(f"{family} on {task}: {missing} evaluation episodes missing (incomplete study: "
-                         "run it again to finish)")
+    df = rows.episodes[rows.episodes["task"] == task]
+    out = TaskRows(task, scenarios, groups, keys, {}, {})
+    for row, g in df.groupby("row", sort=True):
+        arrays, complete = {}, []
+        for run, r in g.groupby("run", sort=True):
+            cube = {c: np.full((len(scenarios), len(keys)), np.nan) for c in VALUE_COLUMNS}
+            filled = np.zeros((len(scenarios), len(keys)), dtype=bool)
+            s_i = [scenarios.index(s) for s in r["scenario"]]
+            e_i = [index.get((int(a), int(b)), -1) for a, b in zip(r["seed"], r["episode"], strict=True)]
+            keep = [i for i, e in enumerate(e_i) if e >= 0]
+            for c in VALUE_COLUMNS:
+                cube[c][[s_i[i] for i in keep], [e_i[i] for i in keep]] = r[c].to_numpy(dtype=float)[keep]
+            filled[[s_i[i] for i in keep], [e_i[i] for i in keep]] = True
+            if filled.all():
+                complete.append(int(run))
+                arrays[int(run)] = cube
+            else:
+                out.incomplete.append(f"{row} run {run}: {int(filled.sum())} of {filled.size} evaluation episodes")
+        if complete:
+            out.runs[row] = complete
+            out.values[row] = {c: np.stack([arrays[r][c] for r in complete]) for c in VALUE_COLUMNS}
+    planned: dict[str, list[int]] = {}
+    for t in plan_trials(study):
+        if t.task == task:
+            planned.setdefault(t.row, []).append(t.seed)
+    for row, seeds in planned.items():
+        missing = sorted(set(seeds) - set(out.runs.get(row, [])))
+        if missing:
+            out.incomplete.append(f"{row}: training seeds {missing} not (fully) evaluated")
     return out
 
 
-__all__ = ["StudyResults", "cube", "load_results"]
+__all__ = ["DERIVED", "SAFETY_COLUMNS", "StudyRows", "TaskRows", "VALUE_COLUMNS", "load_rows", "task_rows"]
