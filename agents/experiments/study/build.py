@@ -1,178 +1,153 @@
-"""Write a study's report from its output folder: summary.md, figures and CSV exports.
+"""Write a study's report from its rows folder: ``summary.md``, ``cost.md``, ``figures/`` and ``tables/``.
 
-``make_report(study, out)`` reads only what the run stored (so it can be
-re-made at any time, and a resumed study's report covers every session):
-``episodes.csv`` (evaluation episodes), ``curves.csv`` (every learning-curve
-episode of the trials and the baselines' curve episodes), ``trials.csv``,
-``sessions.csv``, ``cost.md`` (timing) and ``summary.md`` with ``figures/*.png``.
+``make_report(study, rows_folder)`` reads only the rows the study stored
+(:func:`~agents.experiments.study.tables.load_rows`), so it can be re-made at
+any time and covers every session. Every number is computed from the rows;
+the tables are also written as CSVs under ``tables/`` (and every figure's data
+beside it), so a reproduction compares data, not Markdown or PNG bytes.
+``summary.md`` holds results only (a rerun reproduces it); the timing is in
+``cost.md``.
 """
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
 from agents.atomic import atomic_write_text
-from agents.experiments.study.analysis import analyse_task
+from agents.experiments.study import report
+from agents.experiments.study.analysis import HELD_OUT, decide
+from agents.experiments.study.answers import task_answers
 from agents.experiments.study.config import StudyConfig
-from agents.experiments.study.evaluation import evaluation_scenarios
-from agents.experiments.study.figures import iqm_bars, learning_curves, profiles
-from agents.experiments.study.report import GROUP_TITLES, unit, write_summary
-from agents.experiments.study.statistics import episode_noise_share, iqm
-from agents.experiments.study.tables import StudyResults, cube, load_results
+from agents.experiments.study.cost import cost_lines
+from agents.experiments.study.figures import ablation_curves, learning_curves, ratio_data, ratio_plot
+from agents.experiments.study.findings import TaskFindings, analyse_task, scenario_columns
+from agents.experiments.study.statistics import ALPHA
+from agents.experiments.study.tables import StudyRows, load_rows, tuning_summary
 
-METHOD = [
-    "- Every policy runs the same evaluation episodes (`reset(seed = seed · 1000 + episode)`): the start state and "
-    "the scenario's values are drawn from that seed, so episodes differ and comparisons are paired.",
-    "- An episode's score is its headline error, or the task's `failure_value` if it ended early (collision, force "
-    "limit, unstable, workspace). A run score is the mean over the episodes of one scenario.",
-    "- IQM = for each scenario the interquartile mean of the run scores over runs (`rliable.metrics.aggregate_iqm`), "
-    "then the mean over the group's scenarios (in the metric's units: scenarios with large errors dominate it; "
-    "the ratio is the scale-free summary). 95 % CIs: "
-    "rliable's stratified bootstrap (percentile), over training seeds for agents and over evaluation episodes for "
-    "baselines (one run each). Ratios: each run score divided by the reference prior's mean on the same scenario, "
-    "then the IQM over runs × scenarios (a prior-normalised score; IQM(row) / mean(prior) for one scenario); "
-    "independent bootstrap of both (a baseline row over its episodes).",
-    "- P(better than ref.): `rliable.metrics.probability_of_improvement` on negated run scores: the probability that "
-    "a training seed has a lower error than the reference prior, averaged over scenarios; CI over training seeds.",
-    "- Learning curves: deterministic evaluations of each trial on fixed curve episodes of its training distribution; "
-    "median and interquartile range over seeds. Steps to a level: the first evaluation step from which the median "
-    "stays strictly below it to the end of the budget.",
-]
+#: Seed of every bootstrap of the report.
+BOOTSTRAP_SEED = 0
 
 
-def _per_scenario(results: StudyResults, analyses) -> list[str]:
-    lines = ["| task | scenario | group | row | IQM | episodes ended early |", "|---|---|---|---|---|---|"]
-    df = results.episodes
-    for a in analyses:
-        u, scale = unit(a.headline)
-        for g, names in evaluation_scenarios(results.study, a.task).items():
-            for s in names:
-                for row in a.rows:
-                    c = cube(df, row.family, a.task, [s])
-                    if c is None:
-                        continue
-                    est = iqm(c, results.study.bootstrap_reps, 0)
-                    rows = df[(df["family"] == row.family) & (df["task"] == a.task) & (df["scenario"] == s)]
-                    early = int((rows["termination"] != "time_limit").sum())
-                    lines.append(f"| {a.task} | `{s}` | {GROUP_TITLES[g]} | `{row.family}` | "
-                                 f"{est.text(scale)} {u} | {early}/{len(rows)} |")
+def design_lines(study: StudyConfig) -> list[str]:
+    """The study's design: agent families and tasks."""
+    lines = ["| family | algorithm | reward | budget [env steps] | training seeds | curve interval | tuning | "
+             "overrides |", "|---|---|---|---|---|---|---|---|"]
+    for family, p in study.agents.items():
+        lines.append(f"| `{family}` | `{p.algo}` | {p.reward} | {p.timesteps} | {len(p.seeds)} | {p.curve_interval} | "
+                     f"{p.tuning} | {', '.join(p.overrides) or '—'} |")
+    lines += ["", "| task | priors | headline | failure value | training | in-distribution | control | held-out |",
+              "|---|---|---|---|---|---|---|---|"]
+    for task, p in study.tasks.items():
+        u, scale = report.unit(p.headline)
+        lines.append(f"| {task} | {', '.join(f'`{x}`' for x in p.priors)} | `{p.headline}` | "
+                     f"{p.failure_value * scale:g} {u} | {', '.join(p.train_scenarios)} | "
+                     f"{', '.join(p.in_distribution)} | {p.control} | {', '.join(p.held_out)} |")
+    e = study.evaluation
+    lines += ["", f"Evaluation: {len(e.seeds)} seed(s) × {e.episodes} episodes = {len(e.seeds) * e.episodes} shared "
+                  f"episodes per scenario and policy. Learning curves: {study.curves.episodes} curve episodes "
+                  f"(reset seeds {study.curves.seed} · 1000 + e)."]
+    if study.tuning is not None:
+        t = study.tuning
+        lines.append(f"Tuning: {t.trials} Optuna trials per method and task (TPE, median pruner), each agent trial "
+                     f"trained for {t.budget_share:g} of its family's budget, objective on {t.episodes} episodes "
+                     f"(reset seeds {t.seed} · 1000 + e).")
     return lines
 
 
-def _cost(results: StudyResults, sessions: pd.DataFrame) -> list[str]:
-    """Core-minutes of training, learning curves and evaluation; wall time; overhead; trials per hour.
-
-    Overhead and trials per hour come from the recorded sessions' own totals (a trial trained in a session
-    that left no record, e.g. one killed before sessions were saved while running, is counted apart)."""
-    t = results.trials
-    done = t[t["status"].isin(["trained", "resumed"])] if len(t) else t
-    all_curve = float(done["curve_s"].sum()) if len(done) else 0.0
-    all_train = (float(done["cpu_s"].sum()) if len(done) else 0.0) - all_curve  # curves run inside
-    lines = [f"- trials trained: {len(done)}; training {all_train / 60:.1f} core-min (CPU time, learning "
-             f"curves excluded); learning-curve evaluations {all_curve / 60:.1f} min"]
-    if not len(sessions):
-        return lines + ["- no session recorded: no wall time, overhead or trials per hour"]
-    wall = float(sessions["wall_s"].sum())
-    cpus = float(sessions["num_cpus"].max())
-    curve = float(sessions["curve_s"].sum())
-    train = float(sessions["train_cpu_s"].sum()) - curve
-    eval_cpu = float(sessions["eval_cpu_s"].sum())
-    ray = float(sessions["ray_start_s"].sum())
-    n = int(sessions["trials_run"].sum())
-    idle = wall * cpus - train - curve - eval_cpu
-    lines += [f"- {len(sessions)} recorded session(s): wall {wall / 60:.1f} min on {cpus:g} CPUs "
-              f"({wall * cpus / 60:.1f} core-min available); {n} trials trained in them, "
-              f"{n / (wall / 3600):.1f} trials per hour",
-              f"- final evaluation {eval_cpu / 60:.1f} core-min; Ray start {ray:.1f} s",
-              f"- overhead as a fraction of training in those sessions: learning curves "
-              f"{curve / max(train, 1e-9):.1%}, final evaluation {eval_cpu / max(train, 1e-9):.1%}, Ray start, "
-              f"scheduling and idle or busy-elsewhere cores {idle / max(train, 1e-9):.1%}; total "
-              f"{(wall * cpus - train) / max(train, 1e-9):.1%}",
-              "- the idle share includes the tail of the run (fewer trials left than CPUs) and CPU taken "
-              "by other processes on the machine during the run"]
-    if len(done) > n:
-        lines.append(f"- {len(done) - n} trial(s) were trained in sessions that left no record (killed before "
-                     "the runner saved sessions as it went); their CPU time is in the first line only")
+def _primary_section(findings: list[TaskFindings]) -> list[str]:
+    lines = []
+    for f in findings:
+        lines += [f"### {f.task}", ""]
+        for scenario in scenario_columns(f.data):
+            title = scenario if scenario == HELD_OUT else \
+                f"`{scenario}` ({next(g for g, n in f.data.groups.items() if scenario in n).replace('_', '-')})"
+            lines += [f"#### {title}", ""] + report.primary_table(f, scenario) + [""]
     return lines
 
 
-def _episode_noise(results: StudyResults) -> list[str]:
-    """What the final evaluation's episode count buys: :func:`episode_noise_share` over agent cells."""
-    df = results.episodes
-    cells: list[tuple[float, str, str, str]] = []
-    counts: set[int] = set()
-    for task in results.study.tasks:
-        scenarios = [s for names in evaluation_scenarios(results.study, task).values() for s in names]
-        for family in sorted(df[(df["task"] == task) & (df["policy_kind"] == "agent")]["family"].unique()):
-            c = cube(df, family, task, scenarios)
-            if c is not None and c.shape[0] > 1 and c.shape[2] > 1:
-                counts.add(c.shape[2])
-                cells += [(float(v), family, task, s) for v, s in zip(episode_noise_share(c), scenarios,
-                                                                       strict=True)]
-    if not cells:
-        return ["- Episode sampling: no agent cell with >= 2 training seeds and >= 2 episodes per scenario"]
-    shares = np.array([c[0] for c in cells])
-    top = ", ".join(f"`{f}` on {t} `{s}` {v:.2g}" for v, f, t, s in sorted(cells, reverse=True)[:3])
-    per_run = f"{min(counts)}" if len(counts) == 1 else f"{min(counts)}-{max(counts)}"
-    return [f"- Episode sampling, which the CIs leave out (they resample training seeds on the episodes every "
-            f"policy shares): the variance a run score would have over other draws of its {per_run} episodes, as "
-            f"a share of the variance of run scores between training seeds, is a median "
-            f"{np.median(shares):.2g}, 90th percentile {np.quantile(shares, 0.9):.2g} over {len(cells)} cells "
-            f"(agent family × task × scenario), largest {top}; it scales as 1 / episodes per scenario"]
+def summary_lines(rows: StudyRows, findings: list[TaskFindings], claims: int) -> list[str]:
+    """Every line of ``summary.md``."""
+    study = rows.study
+    tuning = tuning_summary(rows)
+    headlines = {t: p.headline for t, p in study.tasks.items()}
+    lines = [f"# Study `{study.name}`", "", study.description.strip(), "", "## Answers", ""]
+    for f in findings:
+        lines += [f"### {f.task}", ""] + task_answers(f, study, tuning) + [""]
+    lines += ["## Design", ""] + design_lines(study) + [""]
+    lines += ["## Per scenario (primary results)", "",
+              "Error: IQM over training seeds of the run means [95 % CI]; ratios and P(better) against the own prior "
+              "and the best tuned controller on the same episodes; safety: means over seeds and episodes; "
+              "verdicts: see the method.", ""] + _primary_section(findings)
+    lines += ["## Held-out fault check", "",
+              "Each held-out fault against the no-fault control, for the controllers the agents are compared with "
+              "(paired: the same episodes).", ""]
+    for f in findings:
+        lines += [f"### {f.task}", ""] + report.fault_table(f) + [""]
+    lines += ["## Sample cost (learning curves on the training distribution)", ""] + report.sample_cost_table(findings)
+    lines += ["", "Figures: [learning curves](figures/learning_curves.png), [ablations](figures/ablation_curves.png), "
+                  "[ratios](figures/ratios.png) (each with its data as a CSV beside it).", ""]
+    lines += ["## Ablations", ""] + report.ablation_table(findings) + [""]
+    lines += ["## Baselines: paper, default and tuned gains", ""]
+    for f in findings:
+        lines += [f"### {f.task}", ""] + report.gains_table(f) + [""]
+    lines += ["## Tuning", ""] + report.tuning_table(tuning, headlines) + [""]
+    lines += ["## Method", ""] + report.method_lines(claims, study.bootstrap_reps, ALPHA) + [""]
+    lines += ["## Incomplete or failed", ""] + _incomplete(rows, findings)
+    lines += ["", "Cost of the run: [`cost.md`](cost.md)."]
+    return lines
 
 
-def make_report(study: StudyConfig, out: str | Path, *, title: str | None = None) -> Path:
-    """Write the report files of ``out`` (see the module docstring); returns ``summary.md``'s path."""
-    from agents.experiments.study.runner import session_store
-
-    out = Path(out)
-    results = load_results(study, out)
-    if results.episodes.empty:
-        raise ValueError(f"{out} holds no evaluation episodes of study {study.name!r}: run the study first")
-    analyses = [analyse_task(results, task) for task in study.tasks]
-    fig_dir = out / "figures"
-    fig_dir.mkdir(exist_ok=True)
-    learning_curves(results, analyses, fig_dir)
-    iqm_bars(analyses, fig_dir)
-    profiles(results, analyses, fig_dir)
-    with session_store(out) as store:
-        sessions = store.frame()
-    _export(results, sessions, out)
-    atomic_write_text(out / "cost.md", "\n".join([f"# Cost of study `{study.name}`", ""]
-                                                   + _cost(results, sessions)) + "\n")
-    header = [study.description.strip(), "",
-              f"{len(results.episodes)} evaluation episodes ({len(study.evaluation.seeds)} seeds × "
-              f"{study.evaluation.episodes} episode(s) per scenario and policy). Cells: IQM [95 % CI] of the "
-              "headline error and, in parentheses, its ratio to the row's reference prior [95 % CI]; setup, "
-              "sample cost and method below."]
-    setup = ["| algorithm | env steps | training seeds | curve interval [env steps] |", "|---|---|---|---|"]
-    setup += [f"| `{a}` | {p.timesteps} | {len(p.seeds)} | {p.curve_interval} |" for a, p in study.algorithms.items()]
-    setup += ["", "| task | priors | training scenario | in-distribution | held-out | failure value |",
-              "|---|---|---|---|---|---|"]
-    for task, plan in study.tasks.items():
-        u, scale = unit(plan.headline)
-        setup.append(f"| {task} | {', '.join(f'`{p}`' for p in plan.priors)} | "
-                     f"{', '.join(f'`{s}`' for s in plan.train_scenarios)} | "
-                     f"{', '.join(f'`{s}`' for s in plan.in_distribution)} | "
-                     f"{', '.join(f'`{s}`' for s in plan.held_out)} | {plan.failure_value * scale:g} {u} |")
-    setup += ["", f"Learning curves: {study.curves.episodes} fixed episodes of the training distribution "
-                  f"(reset seeds {study.curves.seed} · 1000 + e). Scenario definitions: "
-                  "`configs/scenarios/study.yaml`."]
-    failures = [f"- trial `{r['label']}` failed: {r['error']}" for r in results.trials.to_dict("records")
-                if r["status"] == "failed"] if len(results.trials) else []
-    return write_summary(out, analyses, title=title or f"Study `{study.name}`: RL vs adaptive control",
-                         header=header, setup=setup, per_scenario=_per_scenario(results, analyses),
-                         failures=failures, method=METHOD + _episode_noise(results))
+def _incomplete(rows: StudyRows, findings: list[TaskFindings]) -> list[str]:
+    out = [f"- {f.task}: {x}" for f in findings for x in f.data.incomplete + f.curves.curves.incomplete]
+    t = rows.trials
+    if len(t):
+        out += [f"- trial `{r['label']}` failed: {r['error']}" for r in t.to_dict("records") if r["status"] == "failed"]
+    return out or ["- none"]
 
 
-def _export(results: StudyResults, sessions: pd.DataFrame, out: Path) -> None:
-    curves = pd.concat([f for f in (results.curves, results.baseline_curves) if len(f)], ignore_index=True) \
-        if len(results.curves) or len(results.baseline_curves) else pd.DataFrame()
-    for name, df in (("curves.csv", curves), ("trials.csv", results.trials), ("sessions.csv", sessions)):
-        atomic_write_text(out / name, df.to_csv(index=False, float_format="%.17g") if len(df) else "")
+def table_frames(findings: list[TaskFindings]) -> dict[str, pd.DataFrame]:
+    """The report's tables as frames (written to ``tables/<name>.csv``)."""
+    cells, faults, gains = [], [], []
+    for f in findings:
+        for c in f.cells:
+            base = {"task": f.task, "scenario": c.scenario, "group": c.group, "row": c.row, "seeds": c.seeds,
+                    "error": c.error.value, "error_low": c.error.low, "error_high": c.error.high,
+                    "failures": c.failures.value, **{k: e.value for k, e in c.safety.items()}}
+            cells.append(base | {"reference": "", "reference_kind": ""})
+            for kind, cmp in c.comparisons.items():
+                cells.append(base | {"reference": cmp.reference, "reference_kind": kind, "ratio": cmp.ratio.value,
+                                     "ratio_low": cmp.ratio.low, "ratio_high": cmp.ratio.high,
+                                     "p_better": cmp.improvement.value if cmp.improvement else math.nan,
+                                     "p": cmp.p, "p_adjusted": cmp.p_adjusted, "verdict": cmp.verdict})
+        faults += [{"task": f.task, "controller": x.controller, "scenario": x.scenario,
+                    "difference": x.difference.value, "low": x.difference.low, "high": x.difference.high,
+                    "ratio": x.ratio.value, "measurable": x.measurable} for x in f.faults]
+        gains += [{"task": f.task, "row": r, "scenario": s, "error": e.value, "low": e.low, "high": e.high}
+                  for r, by in f.gains.items() for s, e in by.items()]
+    return {"cells": pd.DataFrame(cells), "faults": pd.DataFrame(faults), "gains": pd.DataFrame(gains),
+            "ratios": ratio_data(findings)}
 
 
-__all__ = ["make_report"]
+def make_report(study: StudyConfig, rows_folder: str | Path) -> Path:
+    """Write the report files of ``rows_folder`` (see the module docstring); returns ``summary.md``'s path."""
+    folder = Path(rows_folder)
+    rows = load_rows(study, folder)
+    findings = [analyse_task(rows, task, BOOTSTRAP_SEED) for task in study.tasks]
+    claims = decide([c for f in findings for c in f.cells])
+    figures = folder / "figures"
+    figures.mkdir(exist_ok=True)
+    learning_curves(findings, figures)
+    ablation_curves(findings, figures)
+    ratio_plot(findings, figures)
+    tables = folder / "tables"
+    tables.mkdir(exist_ok=True)
+    for name, frame in (table_frames(findings) | {"tuning": tuning_summary(rows)}).items():
+        atomic_write_text(tables / f"{name}.csv", frame.to_csv(index=False, float_format="%.10g"))
+    atomic_write_text(folder / "cost.md", "\n".join(cost_lines(rows)) + "\n")
+    return atomic_write_text(folder / "summary.md", "\n".join(summary_lines(rows, findings, claims)).rstrip() + "\n")
+
+
+__all__ = ["BOOTSTRAP_SEED", "design_lines", "make_report", "summary_lines", "table_frames"]

@@ -13,8 +13,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-import numpy as np
-
 from agents.experiments.study.analysis import HELD_OUT, Cell, TaskStats, cell, compare
 from agents.experiments.study.config import StudyConfig
 from agents.experiments.study.learning import CurveAnalysis, task_curves

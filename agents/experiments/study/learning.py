@@ -114,8 +114,15 @@ class CurveAnalysis:
     def __init__(self, curves: Curves, episodes: int, reps: int, seed: int) -> None:
         self.curves = curves
         self.resampler = Resampler(episodes, reps, seed, f"{curves.task}/curves")
+        self._curves: dict[str, CurveStats] = {}
 
     def curve(self, row: str) -> CurveStats:
+        """``row``'s curve and band (cached)."""
+        if row not in self._curves:
+            self._curves[row] = self._curve(row)
+        return self._curves[row]
+
+    def _curve(self, row: str) -> CurveStats:
         values = self.curves.agents[row]
         point, draws = iqm(run_means(values), 0), iqm(self.resampler.run_means(row, values), 1)
         low, high = np.quantile(draws, [0.025, 0.975], axis=0, method="inverted_cdf")
@@ -162,5 +169,5 @@ def still_improving(slope: Estimate) -> str:
     return "flat"
 
 
-__all__ = ["SLOPE_MARGIN", "TOLERANCE", "CurveAnalysis", "CurveStats", "Curves", "match_steps", "still_improving", "task_curves",
-           "window"]
+__all__ = ["SLOPE_MARGIN", "TOLERANCE", "CurveAnalysis", "CurveStats", "Curves", "match_steps", "still_improving",
+           "task_curves", "window"]

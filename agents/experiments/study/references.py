@@ -15,9 +15,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-import pandas as pd
-
 from agents.experiments.study.tables import StudyRows
 
 
@@ -75,25 +72,4 @@ def _by_curves(rows: StudyRows, task: str) -> BestController:
                                                     "on the learning-curve episodes")
 
 
-def tuning_summary(rows: StudyRows) -> pd.DataFrame:
-    """Per tuned method: the default's objective (trial 0), the best objective and its trial, trials
-    complete / pruned / failed, CPU core-minutes (empty for a study without tuning)."""
-    t = rows.tuning
-    if t.empty:
-        return pd.DataFrame()
-    out = []
-    for method, g in t.groupby("method", sort=False):
-        done = g[g["state"] == "COMPLETE"]
-        first = g[g["number"] == 0]
-        default = float(first["value"].iloc[0]) if len(first) and first["state"].iloc[0] == "COMPLETE" else np.nan
-        top = done.sort_values(["value", "number"]).iloc[0] if len(done) else None
-        out.append({"method": method, "kind": g["kind"].iloc[0], "name": g["name"].iloc[0], "task": g["task"].iloc[0],
-                    "prior": g["prior"].iloc[0], "default": default,
-                    "best": float(top["value"]) if top is not None else np.nan,
-                    "best_trial": int(top["number"]) if top is not None else -1,
-                    "complete": len(done), "pruned": int((g["state"] == "PRUNED").sum()),
-                    "failed": int((g["state"] == "FAIL").sum()), "cpu_min": float(g["cpu_s"].fillna(0).sum()) / 60})
-    return pd.DataFrame(out)
-
-
-__all__ = ["BestController", "best_tuned_controller", "residual_reference", "tuning_summary"]
+__all__ = ["BestController", "best_tuned_controller", "residual_reference"]

@@ -184,4 +184,26 @@ def task_rows(rows: StudyRows, task: str) -> TaskRows:
     return out
 
 
-__all__ = ["DERIVED", "SAFETY_COLUMNS", "StudyRows", "TaskRows", "VALUE_COLUMNS", "load_rows", "task_rows"]
+def tuning_summary(rows: StudyRows) -> pd.DataFrame:
+    """Per tuned method: the default's objective (trial 0), the best objective and its trial, trials
+    complete / pruned / failed, CPU core-minutes (empty for a study without tuning)."""
+    t = rows.tuning
+    if t.empty:
+        return pd.DataFrame()
+    out = []
+    for method, g in t.groupby("method", sort=False):
+        done = g[g["state"] == "COMPLETE"]
+        first = g[g["number"] == 0]
+        default = float(first["value"].iloc[0]) if len(first) and first["state"].iloc[0] == "COMPLETE" else np.nan
+        top = done.sort_values(["value", "number"]).iloc[0] if len(done) else None
+        out.append({"method": method, "kind": g["kind"].iloc[0], "name": g["name"].iloc[0], "task": g["task"].iloc[0],
+                    "prior": g["prior"].iloc[0], "default": default,
+                    "best": float(top["value"]) if top is not None else np.nan,
+                    "best_trial": int(top["number"]) if top is not None else -1,
+                    "complete": len(done), "pruned": int((g["state"] == "PRUNED").sum()),
+                    "failed": int((g["state"] == "FAIL").sum()), "cpu_min": float(g["cpu_s"].fillna(0).sum()) / 60})
+    return pd.DataFrame(out)
+
+
+__all__ = ["DERIVED", "SAFETY_COLUMNS", "StudyRows", "TaskRows", "VALUE_COLUMNS", "load_rows", "task_rows",
+           "tuning_summary"]

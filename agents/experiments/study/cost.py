@@ -1,0 +1,75 @@
+"""``cost.md``: the core-minutes of each stage of a study (tuning, training, learning curves, evaluation,
+overhead) from its ``sessions.csv``, ``trials.csv`` and ``tuning.csv``.
+
+* **tuning**: the CPU time of every told tuning trial (``tuning.csv``
+  ``cpu_s``); the sessions' ``tune_cpu_s`` also counts trials of batches that
+  were interrupted and run again;
+* **training**: the CPU time of every trained or resumed trial (``trials.csv``
+  ``cpu_s``) less its learning-curve evaluations (``curve_s``, which run
+  inside the trial's process on one thread);
+* **learning curves**: ``curve_s`` of the same trials;
+* **evaluation**: the sessions' ``eval_cpu_s`` (final evaluation episodes and
+  the baselines' curve levels);
+* **overhead**: the core-minutes the sessions had (``wall_s · num_cpus``)
+  less what their units of work used (``train_cpu_s + eval_cpu_s +
+  tune_cpu_s``): Ray start, scheduling, the tail of a run with fewer units
+  than cores, and cores taken by other processes of the machine.
+"""
+
+from __future__ import annotations
+
+import pandas as pd
+
+from agents.experiments.study.tables import StudyRows
+
+TRAINED = ("trained", "resumed")
+
+
+def _sum(df: pd.DataFrame, column: str) -> float:
+    return float(df[column].fillna(0).sum()) if len(df) and column in df else 0.0
+
+
+def stage_minutes(rows: StudyRows) -> dict[str, float]:
+    """Core-minutes per stage (see the module docstring) and the sessions' wall minutes."""
+    t = rows.trials
+    done = t[t["status"].isin(TRAINED)] if len(t) else t
+    s = rows.sessions
+    available = float((s["wall_s"] * s["num_cpus"]).sum()) if len(s) else 0.0
+    used = _sum(s, "train_cpu_s") + _sum(s, "eval_cpu_s") + _sum(s, "tune_cpu_s")
+    return {"tuning": _sum(rows.tuning, "cpu_s") / 60, "tuning (sessions)": _sum(s, "tune_cpu_s") / 60,
+            "training": (_sum(done, "cpu_s") - _sum(done, "curve_s")) / 60,
+            "learning curves": _sum(done, "curve_s") / 60,
+            "evaluation": _sum(s, "eval_cpu_s") / 60, "available": available / 60,
+            "overhead": (available - used) / 60, "wall": _sum(s, "wall_s") / 60}
+
+
+def cost_lines(rows: StudyRows) -> list[str]:
+    """The lines of ``cost.md``."""
+    m = stage_minutes(rows)
+    lines = [f"# Cost of study `{rows.study.name}`", "",
+             "Core-minutes per stage (CPU time of the units of work; see "
+             "`agents/experiments/study/cost.py` for where each number comes from).", "",
+             "| stage | core-min | share of the available |", "|---|---|---|"]
+    for stage in ("tuning", "training", "learning curves", "evaluation", "overhead"):
+        share = m[stage] / m["available"] if m["available"] > 0 else float("nan")
+        lines.append(f"| {stage} | {m[stage]:.1f} | {share:.1%} |")
+    n = len(rows.sessions)
+    cpus = float(rows.sessions["num_cpus"].max()) if n else 0.0
+    lines += ["", f"- {n} session(s): wall {m['wall']:.1f} min on up to {cpus:g} CPUs, {m['available']:.1f} core-min "
+                  "available",
+              f"- tuning as the sessions counted it (interrupted batches run again included): "
+              f"{m['tuning (sessions)']:.1f} core-min"]
+    t = rows.trials
+    if len(t):
+        done = t[t["status"].isin(TRAINED)]
+        lines += ["", "| family | trials trained | training core-min | curve core-min |", "|---|---|---|---|"]
+        for family, g in done.groupby("family"):
+            train = (_sum(g, "cpu_s") - _sum(g, "curve_s")) / 60
+            lines.append(f"| `{family}` | {g['label'].nunique()} | {train:.1f} | {_sum(g, 'curve_s') / 60:.1f} |")
+        failed = int((t["status"] == "failed").sum())
+        if failed:
+            lines.append(f"\n- {failed} failed trial attempt(s) (their CPU time is not recorded)")
+    return lines
+
+
+__all__ = ["cost_lines", "stage_minutes"]
