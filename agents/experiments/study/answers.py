@@ -31,7 +31,7 @@ from agents.experiments.study.analysis import HELD_OUT, Cell, Comparison
 from agents.experiments.study.config import StudyConfig
 from agents.experiments.study.findings import AgentRow, TaskFindings
 from agents.experiments.study.learning import TOLERANCE, still_improving
-from agents.experiments.study.report import unit, verdict_text
+from agents.experiments.study.report import percent, unit, verdict_text
 from agents.experiments.study.statistics import ALPHA, fmt
 
 TARGET_FACTOR = 5.0
@@ -141,9 +141,15 @@ def shortfalls(f: TaskFindings, study: StudyConfig, tuning: pd.DataFrame) -> lis
             continue
         slope = f.curves.end_slope(a.row) if a.row in f.curves.curves.agents else None
         budget = slope is not None and still_improving(slope) == "still improving"
-        budget_text = "no curve" if slope is None else f"end slope {slope.text(100, 2)} % ({still_improving(slope)})"
+        budget_text = "no curve" if slope is None else f"end slope {percent(slope)} ({still_improving(slope)})"
         tuned, tuning_text = _tuning_evidence(study, tuning, a, f.task)
         for s in failed:
+            c = _cell(f, a.row, s).comparisons["best"]
+            unsafe = [g.spec.name for g in c.guards if not g.holds(ALPHA)]
+            if c.ratio.high < 1 and unsafe:
+                out.append(f"- `{a.row}` under `{s}`: the error is lower (×{c.ratio.text()}); the verdict fails on "
+                           f"safety: {', '.join(unsafe)} not shown within the margin.")
+                continue
             reward, reward_text = _reward_evidence(f, a, s)
             causes = [n for n, on in (("reward", reward), ("budget", budget), ("tuning", tuned)) if on]
             verdict = ", ".join(causes) if causes else "none of the three (the gap is the method's, as far as this " \
@@ -166,9 +172,11 @@ def target(f: TaskFindings) -> list[str]:
         state = "**met with confidence**" if sure else "**met (point estimates only)**" if point else "**not met**"
         faults = [s for s in f.data.groups["held_out"] if (x := _cell(f, a.row, s).comparisons.get("best"))
                   and x.improvement and x.ratio.value <= 1 / TARGET_FACTOR and x.improvement.value >= TARGET_P]
+        caveat = "" if c.verdict == "better" or not (point or sure) else \
+            f" Its held-out verdict is nevertheless {verdict_text(c)}."
         out.append(f"- `{a.row}`: {state} — held-out ratio ×{r.text()} (target ≤ ×{1 / TARGET_FACTOR:g}), P(better) "
                    f"{p.text(digits=2)} (target ≥ {TARGET_P:g}); single faults meeting it: "
-                   f"{', '.join(f'`{s}`' for s in faults) or 'none'}.")
+                   f"{', '.join(f'`{s}`' for s in faults) or 'none'}.{caveat}")
     return out or ["- no residual row with a held-out comparison"]
 
 

@@ -5,9 +5,11 @@ overhead) from its ``sessions.csv``, ``trials.csv`` and ``tuning.csv``.
   ``cpu_s``); the sessions' ``tune_cpu_s`` also counts trials of batches that
   were interrupted and run again;
 * **training**: the CPU time of every trained or resumed trial (``trials.csv``
-  ``cpu_s``) less its learning-curve evaluations (``curve_s``, which run
-  inside the trial's process on one thread);
-* **learning curves**: ``curve_s`` of the same trials;
+  ``cpu_s``), its learning-curve evaluations included (they run inside the
+  trial's process);
+* **learning curves**: of that, the time spent in learning-curve evaluations
+  (``curve_s``). It is *wall* time, so on a loaded machine an upper bound of
+  their CPU time: it is shown beside training, not subtracted from it;
 * **evaluation**: the sessions' ``eval_cpu_s`` (final evaluation episodes and
   the baselines' curve levels);
 * **overhead**: the core-minutes the sessions had (``wall_s · num_cpus``)
@@ -23,6 +25,12 @@ import pandas as pd
 from agents.experiments.study.tables import StudyRows
 
 TRAINED = ("trained", "resumed")
+#: The rows of the stage table: stage and how it is measured.
+STAGES = (("tuning", "CPU of the told tuning trials (`tuning.csv`)"),
+          ("training", "CPU of the trials' processes, learning curves included (`trials.csv` `cpu_s`)"),
+          ("learning curves", "of training: wall time of the curve evaluations (`trials.csv` `curve_s`)"),
+          ("evaluation", "CPU of the evaluation episodes and baseline curve levels (`sessions.csv`)"),
+          ("overhead", "the sessions' wall × CPUs less the CPU of their units of work"))
 
 
 def _sum(df: pd.DataFrame, column: str) -> float:
@@ -37,8 +45,7 @@ def stage_minutes(rows: StudyRows) -> dict[str, float]:
     available = float((s["wall_s"] * s["num_cpus"]).sum()) if len(s) else 0.0
     used = _sum(s, "train_cpu_s") + _sum(s, "eval_cpu_s") + _sum(s, "tune_cpu_s")
     return {"tuning": _sum(rows.tuning, "cpu_s") / 60, "tuning (sessions)": _sum(s, "tune_cpu_s") / 60,
-            "training": (_sum(done, "cpu_s") - _sum(done, "curve_s")) / 60,
-            "learning curves": _sum(done, "curve_s") / 60,
+            "training": _sum(done, "cpu_s") / 60, "learning curves": _sum(done, "curve_s") / 60,
             "evaluation": _sum(s, "eval_cpu_s") / 60, "available": available / 60,
             "overhead": (available - used) / 60, "wall": _sum(s, "wall_s") / 60}
 
@@ -49,10 +56,10 @@ def cost_lines(rows: StudyRows) -> list[str]:
     lines = [f"# Cost of study `{rows.study.name}`", "",
              "Core-minutes per stage (CPU time of the units of work; see "
              "`agents/experiments/study/cost.py` for where each number comes from).", "",
-             "| stage | core-min | share of the available |", "|---|---|---|"]
-    for stage in ("tuning", "training", "learning curves", "evaluation", "overhead"):
+             "| stage | core-min | share of the available | measured as |", "|---|---|---|---|"]
+    for stage, how in STAGES:
         share = m[stage] / m["available"] if m["available"] > 0 else float("nan")
-        lines.append(f"| {stage} | {m[stage]:.1f} | {share:.1%} |")
+        lines.append(f"| {stage} | {m[stage]:.1f} | {share:.1%} | {how} |")
     n = len(rows.sessions)
     cpus = float(rows.sessions["num_cpus"].max()) if n else 0.0
     lines += ["", f"- {n} session(s): wall {m['wall']:.1f} min on up to {cpus:g} CPUs, {m['available']:.1f} core-min "
@@ -62,10 +69,11 @@ def cost_lines(rows: StudyRows) -> list[str]:
     t = rows.trials
     if len(t):
         done = t[t["status"].isin(TRAINED)]
-        lines += ["", "| family | trials trained | training core-min | curve core-min |", "|---|---|---|---|"]
+        lines += ["", "| family | trials trained | training core-min (curves included) | curve wall-min |",
+                  "|---|---|---|---|"]
         for family, g in done.groupby("family"):
-            train = (_sum(g, "cpu_s") - _sum(g, "curve_s")) / 60
-            lines.append(f"| `{family}` | {g['label'].nunique()} | {train:.1f} | {_sum(g, 'curve_s') / 60:.1f} |")
+            lines.append(f"| `{family}` | {g['label'].nunique()} | {_sum(g, 'cpu_s') / 60:.1f} | "
+                         f"{_sum(g, 'curve_s') / 60:.1f} |")
         failed = int((t["status"] == "failed").sum())
         if failed:
             lines.append(f"\n- {failed} failed trial attempt(s) (their CPU time is not recorded)")

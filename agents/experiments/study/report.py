@@ -87,6 +87,14 @@ def fault_table(f: TaskFindings) -> list[str]:
     return lines
 
 
+def percent(e: Estimate) -> str:
+    """A relative change as ``+1.2 % [-0.3, +2.5]`` (one decimal: round-off shows as ±0.0)."""
+    def f(x: float) -> str:
+        return fmt(x) if not math.isfinite(x) else f"{100 * x:+.1f}"
+
+    return f"{f(e.value)} % [{f(e.low)}, {f(e.high)}]"
+
+
 def _steps(e: Estimate | None) -> str:
     if e is None:
         return "—"
@@ -109,7 +117,7 @@ def sample_cost_table(findings: list[TaskFindings]) -> list[str]:
             slope = f.curves.end_slope(a.row)
             budget = int(f.curves.curves.steps[a.row][-1])
             lines.append(f"| {f.task} | `{a.row}` | {budget} | {_steps(match.get('prior'))} | "
-                         f"{_steps(match.get('best'))} | {slope.text(100, 2)} % | {still_improving(slope)} |")
+                         f"{_steps(match.get('best'))} | {percent(slope)} | {still_improving(slope)} |")
     return lines
 
 
@@ -201,4 +209,4 @@ def method_lines(claims: int, reps: int, alpha: float) -> list[str]:
 
 
 __all__ = ["REFERENCE_TITLES", "UNITS", "ablation_table", "fault_table", "gains_table", "method_lines",
-           "primary_table", "sample_cost_table", "tuning_table", "unit", "verdict_text"]
+           "percent", "primary_table", "sample_cost_table", "tuning_table", "unit", "verdict_text"]
