@@ -144,7 +144,8 @@ def make_report(study: StudyConfig, rows_folder: str | Path) -> Path:
     ratio_plot(findings, figures)
     tables = folder / "tables"
     tables.mkdir(exist_ok=True)
-    for name, frame in (table_frames(findings) | {"tuning": tuning_summary(rows)}).items():
+    tuning = tuning_summary(rows).drop(columns=["cpu_min"], errors="ignore")  # timing lives in cost.md
+    for name, frame in (table_frames(findings) | {"tuning": tuning}).items():
         atomic_write_text(tables / f"{name}.csv", frame.to_csv(index=False, float_format="%.10g"))
     atomic_write_text(folder / "cost.md", "\n".join(cost_lines(rows)) + "\n")
     return atomic_write_text(folder / "summary.md", "\n".join(summary_lines(rows, findings, claims)).rstrip() + "\n")

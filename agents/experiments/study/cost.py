@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import pandas as pd
 
-from agents.experiments.study.tables import StudyRows
+from agents.experiments.study.tables import StudyRows, tuning_summary
 
 TRAINED = ("trained", "resumed")
 #: The rows of the stage table: stage and how it is measured.
@@ -66,6 +66,11 @@ def cost_lines(rows: StudyRows) -> list[str]:
                   "available",
               f"- tuning as the sessions counted it (interrupted batches run again included): "
               f"{m['tuning (sessions)']:.1f} core-min"]
+    tuning = tuning_summary(rows)
+    if len(tuning):
+        lines += ["", "| tuned method | trials | CPU core-min |", "|---|---|---|"]
+        lines += [f"| `{r['method']}` | {r['complete'] + r['pruned'] + r['failed']} | {r['cpu_min']:.1f} |"
+                  for r in tuning.to_dict("records")]
     t = rows.trials
     if len(t):
         done = t[t["status"].isin(TRAINED)]

@@ -147,17 +147,17 @@ def gains_table(f: TaskFindings) -> list[str]:
 
 
 def tuning_table(summary: pd.DataFrame, headlines: dict[str, str]) -> list[str]:
-    """Per tuned method: objective of the default (trial 0) and of the best trial, trials by state, CPU."""
+    """Per tuned method: objective of the default (trial 0) and of the best trial, trials by state (the CPU
+    time is in ``cost.md``: timing is not a result)."""
     if summary.empty:
         return ["The study has no tuning."]
     lines = ["| method | default objective (trial 0) | best objective (trial) | best / default | complete | "
-             "pruned | failed | CPU [core-min] |", "|---|---|---|---|---|---|---|---|"]
+             "pruned | failed |", "|---|---|---|---|---|---|---|"]
     for r in summary.to_dict("records"):
         u, scale = unit(headlines[r["task"]])
         rel = r["best"] / r["default"] if r["default"] and not math.isnan(r["default"]) else float("nan")
         lines.append(f"| `{r['method']}` | {fmt(r['default'] * scale)} {u} | {fmt(r['best'] * scale)} {u} "
-                     f"({r['best_trial']}) | ×{fmt(rel)} | {r['complete']} | {r['pruned']} | {r['failed']} | "
-                     f"{r['cpu_min']:.1f} |")
+                     f"({r['best_trial']}) | ×{fmt(rel)} | {r['complete']} | {r['pruned']} | {r['failed']} |")
     return lines
 
 
