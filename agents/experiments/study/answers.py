@@ -29,7 +29,7 @@ import pandas as pd
 
 from agents.experiments.study.analysis import HELD_OUT, Cell, Comparison
 from agents.experiments.study.config import StudyConfig
-from agents.experiments.study.findings import AgentRow, TaskFindings
+from agents.experiments.study.findings import AgentRow, TaskFindings, held_out_summary, scenario_columns
 from agents.experiments.study.learning import TOLERANCE, still_improving
 from agents.experiments.study.report import percent, unit, verdict_text
 from agents.experiments.study.statistics import ALPHA, fmt
@@ -73,7 +73,7 @@ def residual_answers(f: TaskFindings) -> list[str]:
     """Per residual row and held-out fault (and the aggregate): against the best tuned controller."""
     out = []
     for a in (a for a in f.agents if a.prior is not None):
-        for scenario in f.data.groups["held_out"] + [HELD_OUT]:
+        for scenario in [s for s in scenario_columns(f.data) if s == HELD_OUT or s in f.data.groups["held_out"]]:
             c = _cell(f, a.row, scenario).comparisons.get("best")
             if c is None:
                 continue
@@ -163,7 +163,8 @@ def target(f: TaskFindings) -> list[str]:
     """Whether a residual row meets the target across the held-out faults (and on which single faults)."""
     out = []
     for a in (a for a in f.agents if a.prior is not None):
-        c = _cell(f, a.row, HELD_OUT).comparisons.get("best") if f.data.groups["held_out"] else None
+        where = held_out_summary(f.data)
+        c = _cell(f, a.row, where).comparisons.get("best") if where else None
         if c is None or c.improvement is None:
             continue
         r, p = c.ratio, c.improvement
@@ -183,7 +184,8 @@ def target(f: TaskFindings) -> list[str]:
 def task_answers(f: TaskFindings, study: StudyConfig, tuning: pd.DataFrame) -> list[str]:
     """The answer section of one task."""
     u, scale = unit(f.headline)
-    ref = _cell(f, f.best.row, HELD_OUT).error.text(scale) if f.data.groups["held_out"] else "n/a"
+    where = held_out_summary(f.data)
+    ref = _cell(f, f.best.row, where).error.text(scale) if where else "n/a"
     return ([f"Best tuned analytical controller: `{f.best.row}` ({f.best.basis}); held-out error {ref} {u}.", "",
              "**Does residual RL beat it?**", ""] + residual_answers(f)
             + ["", "**Does pure RL match it?**", ""] + pure_answers(f)

@@ -87,8 +87,11 @@ def summary_lines(rows: StudyRows, findings: list[TaskFindings], claims: int) ->
     for f in findings:
         lines += [f"### {f.task}", ""] + report.fault_table(f) + [""]
     lines += ["## Sample cost (learning curves on the training distribution)", ""] + report.sample_cost_table(findings)
-    lines += ["", "Figures: [learning curves](figures/learning_curves.png), [ablations](figures/ablation_curves.png), "
-                  "[ratios](figures/ratios.png) (each with its data as a CSV beside it).", ""]
+    links = [("learning curves", "learning_curves")] + ([("ablations", "ablation_curves")]
+                                                        if any(f.ablations for f in findings) else [])
+    links.append(("per-scenario ratios", "ratios"))
+    lines += ["", "Figures: " + ", ".join(f"[{t}](figures/{n}.png)" for t, n in links)
+              + " (each with its data as a CSV beside it).", ""]
     lines += ["## Ablations", ""] + report.ablation_table(findings) + [""]
     lines += ["## Baselines: paper, default and tuned gains", ""]
     for f in findings:

@@ -82,8 +82,14 @@ def agent_rows(study: StudyConfig, task: str, best: str) -> list[AgentRow]:
 
 
 def scenario_columns(data: TaskRows) -> list[str]:
-    """The scenarios of the primary table, then the held-out aggregate."""
-    return data.scenarios + ([HELD_OUT] if data.groups["held_out"] else [])
+    """The scenarios of the primary table, then the held-out aggregate (with two or more held-out faults)."""
+    return data.scenarios + ([HELD_OUT] if len(data.groups["held_out"]) >= 2 else [])
+
+
+def held_out_summary(data: TaskRows) -> str | None:
+    """Where the held-out answer is read: the aggregate, the only held-out fault, or ``None`` (no fault)."""
+    faults = data.groups["held_out"]
+    return HELD_OUT if len(faults) >= 2 else faults[0] if faults else None
 
 
 def fault_checks(stats: TaskStats, controllers: list[str]) -> list[FaultCheck]:
@@ -190,4 +196,4 @@ def analyse_task(rows: StudyRows, task: str, seed: int = 0) -> TaskFindings:
 
 
 __all__ = ["Ablation", "AgentRow", "FaultCheck", "TaskFindings", "ablation_pairs", "agent_rows", "analyse_task",
-           "fault_checks", "scenario_columns"]
+           "fault_checks", "held_out_summary", "scenario_columns"]
