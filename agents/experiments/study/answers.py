@@ -188,7 +188,8 @@ def task_answers(f: TaskFindings, study: StudyConfig, tuning: pd.DataFrame) -> l
     ref = _cell(f, f.best.row, where).error.text(scale) if where else "n/a"
     return ([f"Best tuned analytical controller: `{f.best.row}` ({f.best.basis}); held-out error {ref} {u}.", "",
              "**Does residual RL beat it?**", ""] + residual_answers(f)
-            + ["", "**Does pure RL match it?**", ""] + pure_answers(f)
+            + ["", f"**Does pure RL match it?** (the error ratio's 95 % CI ends at or below {1 + TOLERANCE:g})", ""]
+            + pure_answers(f)
             + ["", "**What explains each shortfall?**", ""] + shortfalls(f, study, tuning)
             + ["", f"**Target** (≥ {TARGET_FACTOR:g}× lower held-out error than the best tuned controller, "
                    f"P(better) ≥ {TARGET_P:g}):", ""] + target(f))

@@ -179,6 +179,9 @@ def analyse_task(rows: StudyRows, task: str, seed: int = 0) -> TaskFindings:
     study = rows.study
     data = task_rows(rows, task)
     best = best_tuned_controller(rows, task)
+    if best.row not in data.values:
+        raise ValueError(f"{task}: the best tuned controller {best.row} is not fully evaluated yet "
+                         f"({[x for x in data.incomplete if x.startswith(best.row)]}): run the study to finish it")
     stats = TaskStats(data, study.bootstrap_reps, seed)
     planned = agent_rows(study, task, best.row)
     agents = [a for a in planned if a.row in data.values]

@@ -14,7 +14,11 @@ A *run mean* is a run's mean over a scenario's episodes.
   every resample (paired) — and each row's training seeds with replacement,
   from a stream of its own (independent trainings). Episode draws are
   multinomial weights over the episodes (the same for every scenario: episode
-  ``e`` of each scenario starts from the same reset seed).
+  ``e`` of each scenario starts from the same reset seed). Resampling both
+  factors of this crossed design (training seeds × episodes) is the two-way
+  "pigeonhole" bootstrap (Owen 2007, Ann. Appl. Stat. 1(2)), mildly
+  conservative: it counts each factor's variance, seed-only resampling would
+  leave out the episodes'.
 * **Percentile CI**: the 2.5 and 97.5 % empirical quantiles (no
   interpolation, so an infinite draw such as "never matched" stays infinite)
   of a statistic over the resamples (:class:`Estimate`); one-sided bootstrap **p-values**
