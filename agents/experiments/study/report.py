@@ -194,7 +194,8 @@ def method_lines(claims: int, reps: int, alpha: float) -> list[str]:
         f"margin\" is small: failures and collisions as the fraction of episodes, minimum clearance, peak normal "
         f"force and chattering as means over seeds (not IQMs); margins: {margins}. The p-value of *better* is the "
         "largest of the ratio's and the guards' (an intersection-union test); of *worse*, the ratio's alone.",
-        f"- **Multiplicity.** The claims are every agent row × scenario (and the held-out aggregate) × reference: "
+        f"- **Multiplicity.** The claims are every agent row × scenario (and the held-out aggregate, with two or "
+        f"more faults) × reference: "
         f"**{claims} simultaneous claims**, corrected together by Holm–Bonferroni on the two-sided bootstrap "
         f"p-values (familywise error ≤ {alpha:.0%}). The intervals shown are the unadjusted 95 % ones; the verdicts "
         f"use the adjusted p-values (p_adj): *better* / *worse* where p_adj < {alpha}, else *unresolved*. Baseline "
