@@ -3,14 +3,14 @@
 from __future__ import annotations
 
 import pytest
-from agents.experiments.study.tasks import TrialOutcome
 
 from agents.experiments.study.display import Display
 from agents.experiments.study.trials import Trial
+from agents.experiments.study.work import TrialOutcome
 
-SAC_A = Trial("sac", "WallPolish", None, 0, 1000, 100)
-SAC_B = Trial("sac", "WallPolish", None, 1, 1000, 100)
-PPO = Trial("ppo", "WallPolish", None, 0, 2000, 100)
+SAC_A = Trial("sac", "sac", "WallPolish", None, 0, 1000, 100)
+SAC_B = Trial("sac", "sac", "WallPolish", None, 1, 1000, 100)
+PPO = Trial("ppo", "ppo", "WallPolish", None, 0, 2000, 100)
 
 
 def _display() -> Display:

@@ -91,7 +91,8 @@ def test_the_report_is_reproducible(tmp_path, study, report):
 
 def test_cost_md_adds_up_the_stages(report):
     text = (report / "cost.md").read_text()
-    assert "| training | 11.0 |" in text  # 11 trials x 60 CPU s
+    assert "| training | 10.1 |" in text  # 11 trials x (60 - 5) CPU s
+    assert "| learning curves | 0.9 |" in text  # 11 trials x 5 CPU s of curves
     assert "| tuning | 3.1 |" in text  # 2 trials x (60 + 30 + 1.5 + 1.5) s
     assert "| evaluation | 2.0 |" in text
     assert "| overhead | 43.9 |" in text  # 1800 s x 2 CPUs - (660 + 120 + 186) s

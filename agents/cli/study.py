@@ -31,7 +31,7 @@ from agents.cli.errors import Parser, at_least, check_not_committed, exits_on_ba
 
 #: The report files of a study folder (what is committed besides the rows' own files).
 REPORT_FILES = ("summary.md", "cost.md", "study.yaml", "episodes.csv", "curves.csv", "trials.csv", "sessions.csv",
-                "tuning.csv", "tuning.sqlite", "tuned/*.yaml", "figures/*.png", "figures/*.csv")
+                "tuning.csv", "tuning.sqlite", "tuned/*.yaml", "figures/*.png", "figures/*.csv", "tables/*.csv")
 #: Files and CSV columns that hold timing, not results (left out of the reproduction check).
 TIMING_FILES = ("cost.md", "trials.csv", "sessions.csv", "tuning.sqlite")
 TIMING_COLUMNS = ("wall_clock_s", "cpu_s")

@@ -61,4 +61,4 @@ tuning: {trials: 24, batch: 4, budget_share: 0.25, episodes: 8, seed: 7000, repo
          sampler_seed: 0}
 evaluation: {seeds: [0, 1, 2, 3, 4], episodes: 4}
 curves: {seed: 900, episodes: 10}
-bootstrap_reps: 2000
+bootstrap_reps: 10000

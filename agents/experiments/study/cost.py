@@ -5,11 +5,9 @@ overhead) from its ``sessions.csv``, ``trials.csv`` and ``tuning.csv``.
   ``cpu_s``); the sessions' ``tune_cpu_s`` also counts trials of batches that
   were interrupted and run again;
 * **training**: the CPU time of every trained or resumed trial (``trials.csv``
-  ``cpu_s``), its learning-curve evaluations included (they run inside the
-  trial's process);
-* **learning curves**: of that, the time spent in learning-curve evaluations
-  (``curve_s``). It is *wall* time, so on a loaded machine an upper bound of
-  their CPU time: it is shown beside training, not subtracted from it;
+  ``cpu_s``) less its learning-curve evaluations (``curve_cpu_s``), which run
+  inside the trial's process;
+* **learning curves**: that evaluation CPU time (``curve_cpu_s``);
 * **evaluation**: the sessions' ``eval_cpu_s`` (final evaluation episodes and
   the baselines' curve levels);
 * **overhead**: the core-minutes the sessions had (``wall_s · num_cpus``)
@@ -27,8 +25,8 @@ from agents.experiments.study.tables import StudyRows, tuning_summary
 TRAINED = ("trained", "resumed")
 #: The rows of the stage table: stage and how it is measured.
 STAGES = (("tuning", "CPU of the told tuning trials (`tuning.csv`)"),
-          ("training", "CPU of the trials' processes, learning curves included (`trials.csv` `cpu_s`)"),
-          ("learning curves", "of training: wall time of the curve evaluations (`trials.csv` `curve_s`)"),
+          ("training", "CPU of the trials' processes less their learning curves (`trials.csv` `cpu_s - curve_cpu_s`)"),
+          ("learning curves", "CPU of the trials' curve evaluations (`trials.csv` `curve_cpu_s`)"),
           ("evaluation", "CPU of the evaluation episodes and baseline curve levels (`sessions.csv`)"),
           ("overhead", "the sessions' wall × CPUs less the CPU of their units of work"))
 
@@ -45,7 +43,8 @@ def stage_minutes(rows: StudyRows) -> dict[str, float]:
     available = float((s["wall_s"] * s["num_cpus"]).sum()) if len(s) else 0.0
     used = _sum(s, "train_cpu_s") + _sum(s, "eval_cpu_s") + _sum(s, "tune_cpu_s")
     return {"tuning": _sum(rows.tuning, "cpu_s") / 60, "tuning (sessions)": _sum(s, "tune_cpu_s") / 60,
-            "training": _sum(done, "cpu_s") / 60, "learning curves": _sum(done, "curve_s") / 60,
+            "training": (_sum(done, "cpu_s") - _sum(done, "curve_cpu_s")) / 60,
+            "learning curves": _sum(done, "curve_cpu_s") / 60,
             "evaluation": _sum(s, "eval_cpu_s") / 60, "available": available / 60,
             "overhead": (available - used) / 60, "wall": _sum(s, "wall_s") / 60}
 
@@ -74,11 +73,12 @@ def cost_lines(rows: StudyRows) -> list[str]:
     t = rows.trials
     if len(t):
         done = t[t["status"].isin(TRAINED)]
-        lines += ["", "| family | trials trained | training core-min (curves included) | curve wall-min |",
+        lines += ["", "| family | trials trained | training core-min | learning-curve core-min |",
                   "|---|---|---|---|"]
         for family, g in done.groupby("family"):
-            lines.append(f"| `{family}` | {g['label'].nunique()} | {_sum(g, 'cpu_s') / 60:.1f} | "
-                         f"{_sum(g, 'curve_s') / 60:.1f} |")
+            curves = _sum(g, "curve_cpu_s")
+            lines.append(f"| `{family}` | {g['label'].nunique()} | {(_sum(g, 'cpu_s') - curves) / 60:.1f} | "
+                         f"{curves / 60:.1f} |")
         failed = int((t["status"] == "failed").sum())
         if failed:
             lines.append(f"\n- {failed} failed trial attempt(s) (their CPU time is not recorded)")

@@ -110,6 +110,7 @@ class LearningCurveCallback(BaseCallback):
         self._next = 0
         self._env = None
         self.seconds = 0.0  # wall time spent evaluating
+        self.cpu_seconds = 0.0  # process CPU time spent evaluating
 
     def _init_callback(self) -> None:
         n = self.model.num_timesteps
@@ -138,7 +139,7 @@ class LearningCurveCallback(BaseCallback):
             if self.on_point is not None:
                 self.on_point(step)
             return
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         if self._env is None:
             self._env = self.make_env()
         rows = model_rows(self.model, self._env, label=self.label, env_id=self.env_id, seed=self.seed,
@@ -148,6 +149,7 @@ class LearningCurveCallback(BaseCallback):
                 store.insert({"step": step, **row})
         self._done_steps.add(step)
         self.seconds += time.perf_counter() - t0
+        self.cpu_seconds += time.process_time() - c0
         if self.on_point is not None:
             self.on_point(step)
 

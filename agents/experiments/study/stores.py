@@ -31,7 +31,7 @@ TUNED_DIR = "tuned"
 #: Curve rows of every trial and baseline: the policy label identifies the trial (or baseline).
 STUDY_CURVE_KEY = ("policy", "task", "step", "seed", "episode")
 TRIAL_COLUMNS = ("label", "family", "algo", "task", "prior", "seed", "timesteps", "status", "num_timesteps",
-                 "wall_s", "cpu_s", "curve_s", "resumed_from", "error", "finished_at")
+                 "wall_s", "cpu_s", "curve_s", "curve_cpu_s", "resumed_from", "error", "finished_at")
 TRIAL_TEXT = ("label", "family", "algo", "task", "prior", "status", "resumed_from", "error")
 SESSION_COLUMNS = ("started_at", "wall_s", "ray_start_s", "num_cpus", "trials_run", "trials_failed", "train_cpu_s",
                    "curve_s", "eval_cpu_s", "tune_cpu_s", "rows_written")

@@ -31,7 +31,9 @@ from agents.experiments.study.trials import Trial, trial_run_config
 
 @dataclass(frozen=True)
 class TrialOutcome:
-    """What :func:`train_trial` did: ``status`` is ``trained``, ``resumed`` or ``complete`` (nothing to do)."""
+    """What :func:`train_trial` did: ``status`` is ``trained``, ``resumed`` or ``complete`` (nothing to do);
+    ``cpu_s`` the trial's process CPU seconds, learning curves included; ``curve_s`` / ``curve_cpu_s``
+    the wall / CPU seconds its learning curves took."""
 
     label: str
     status: str
@@ -40,6 +42,7 @@ class TrialOutcome:
     cpu_s: float
     curve_s: float
     resumed_from: str | None
+    curve_cpu_s: float = 0.0
 
 
 def _one_thread() -> None:
@@ -95,7 +98,7 @@ def train_trial(trial: Trial, study: StudyConfig, out: str, tuned: dict[str, Any
     result = train(config, run_dir, resume=resume, extra_callbacks=[curve])
     return TrialOutcome(trial.label, "resumed" if resume else "trained", int(result.num_timesteps),
                         time.perf_counter() - t0, time.process_time() - c0, curve.seconds,
-                        None if result.resumed_from is None else str(result.resumed_from))
+                        None if result.resumed_from is None else str(result.resumed_from), curve.cpu_seconds)
 
 
 #: RunConfig fields that record where and with what a run was made, not what it trains.
