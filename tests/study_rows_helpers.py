@@ -144,10 +144,11 @@ def write_rows(folder: Path, study: StudyConfig) -> Path:
     _write(folder / "curves.csv", ("step",) + CSV_COLUMNS, curve_rows(study))
     trials = [{"label": t.label, "family": t.family, "algo": t.algo, "task": t.task, "prior": t.prior, "seed": t.seed,
                "timesteps": t.timesteps, "status": "trained", "num_timesteps": t.timesteps, "wall_s": 70.0,
-               "cpu_s": 60.0, "curve_s": 6.0, "curve_cpu_s": 5.0, "finished_at": 1.0 + i} for i, t in enumerate(plan_trials(study))]
+               "cpu_s": 60.0, "curve_s": 6.0, "curve_cpu_s": 5.0, "finished_at": 1.0 + i}
+              for i, t in enumerate(plan_trials(study))]
     _write(folder / "trials.csv", ("label", "family", "algo", "task", "prior", "seed", "timesteps", "status",
-                                   "num_timesteps", "wall_s", "cpu_s", "curve_s", "curve_cpu_s", "resumed_from", "error",
-                                   "finished_at"), trials)
+                                   "num_timesteps", "wall_s", "cpu_s", "curve_s", "curve_cpu_s", "resumed_from",
+                                   "error", "finished_at"), trials)
     _write(folder / "sessions.csv", ("started_at", "wall_s", "ray_start_s", "num_cpus", "trials_run", "trials_failed",
                                      "train_cpu_s", "curve_s", "eval_cpu_s", "tune_cpu_s", "rows_written"),
            [{"started_at": 1.0, "wall_s": 1800.0, "ray_start_s": 5.0, "num_cpus": 2.0, "trials_run": len(trials),
