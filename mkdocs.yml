@@ -68,6 +68,7 @@ nav:
       - FineMotion: environments/fine-motion.md
       - FreeMotion: environments/free-motion.md
       - PayloadTracking: environments/payload-tracking.md
+      - Franka Panda (3-D): environments/panda.md
       - Scenarios: environments/scenarios.md
   - Controllers:
       - controllers/index.md
@@ -93,6 +94,7 @@ nav:
   - Results:
       - results/index.md
       - Paper reproduction: results/reproduce/REPORT.md
+      - Panda reproduction: results/panda/REPORT.md
       - Scenarios: results/scenarios/summary.md
       - Main job: results/compare/summary.md
       - Throughput: benchmarks.md
@@ -102,6 +104,7 @@ nav:
       - Tasks: reference/tasks.md
       - Scenarios: reference/scenarios.md
       - Model: reference/model.md
+      - Robots and the Panda: reference/robots.md
       - Simulation: reference/sim.md
       - Baselines: reference/baselines.md
       - Agents: reference/agents.md

@@ -96,7 +96,7 @@ def test_rgb_array_frame():
     env.reset(seed=0)
     frame = env.render()
     env.close()
-    assert frame.shape == (240, 320, 3) and frame.dtype == np.uint8
+    assert frame.shape == (*env.render_size[::-1], 3) and frame.dtype == np.uint8
     assert len(np.unique(frame.reshape(-1, 3), axis=0)) > 20  # arm, wall, tool, background
 
 

@@ -46,7 +46,8 @@ PyBullet does not enforce them under torque control), ``unstable``
 ## Arguments
 ``task``, ``sim_hz`` (1000), ``control_hz`` (100), ``prior`` (a controller
 name or object), ``residual_scale`` (0.2 with a prior), ``render_mode``
-(``"rgb_array"``), ``record_trace``, and any field of
+(``"rgb_array"``), ``render_width`` and ``render_height`` (pixels, as the
+planar env's), ``record_trace``, and any field of
 ``configs/tasks/<task>.yaml``. Scenarios are not supported yet (``scenario``
 other than ``None`` is a ``ValueError``).
 
@@ -66,6 +67,8 @@ from gymnasium import spaces
 from constrained_envs.controllers import resolve_prior
 from constrained_envs.env_options import (
     DEFAULT_CONTROL_HZ,
+    DEFAULT_RENDER_HEIGHT,
+    DEFAULT_RENDER_WIDTH,
     DEFAULT_SIM_HZ,
     check_options,
     episode_steps,
@@ -83,13 +86,15 @@ OBS_BASE = 37
 
 
 class PandaEnv(gym.Env):
-    __doc__ = __doc__
+    """The 7-joint Franka Panda in constrained motion: the sections of this module's docstring (Description,
+    Action Space, Observation Space, Rewards, Starting State, Episode End, Arguments, Version History)."""
     metadata = {"render_modes": ["rgb_array"], "render_fps": 25}
 
     def __init__(self, task: str | PandaTask = "PandaWallPolish", *, sim_hz: int = DEFAULT_SIM_HZ,
                  control_hz: int = DEFAULT_CONTROL_HZ, prior: str | Controller | None = None,
-                 residual_scale: float | None = None, render_mode: str | None = None, record_trace: bool = False,
-                 scenario: Any = None, **task_overrides: Any) -> None:
+                 residual_scale: float | None = None, render_mode: str | None = None,
+                 render_width: int = DEFAULT_RENDER_WIDTH, render_height: int = DEFAULT_RENDER_HEIGHT,
+                 record_trace: bool = False, scenario: Any = None, **task_overrides: Any) -> None:
         if scenario is not None:
             raise ValueError("PandaEnv.scenario: scenarios are not supported on the Panda tasks yet; got "
                              f"{scenario!r:.60}")
@@ -97,7 +102,9 @@ class PandaEnv(gym.Env):
             raise ValueError("PandaEnv.render_mode must be 'rgb_array' or None, got 'human'")
         self.task = task if isinstance(task, PandaTask) else make_panda_task(task, **task_overrides)
         options = check_options(sim_hz=sim_hz, control_hz=control_hz, residual_scale=residual_scale,
-                                render_mode=render_mode, record_trace=record_trace)
+                                render_mode=render_mode, render_width=render_width, render_height=render_height,
+                                record_trace=record_trace)
+        self.render_size = (options.render_width, options.render_height)
         self.sim_hz, self.control_hz = options.sim_hz, options.control_hz
         self.substeps = self.sim_hz // self.control_hz
         self.dt = 1.0 / self.sim_hz
@@ -193,7 +200,7 @@ class PandaEnv(gym.Env):
 
     def render(self):
         if self.render_mode == "rgb_array":
-            return self.sim.render(target=self._loop.reference(self._loop.k).x)
+            return self.sim.render(*self.render_size, target=self._loop.reference(self._loop.k).x)
         return None
 
     def close(self) -> None:

@@ -60,6 +60,7 @@ def results_index(results: Path = RESULTS) -> str:
              "(see [Getting started](../getting-started.md)).", "",
              "| what | page | made by |", "| --- | --- | --- |"]
     fixed = [("the papers' claims, reproduced or not", "reproduce/REPORT.md", "`constrained-reproduce`"),
+             ("the papers' claims on the 7-joint Panda", "panda/REPORT.md", "`constrained-reproduce-panda`"),
              ("every baseline under every scenario suite", "scenarios/summary.md", "`constrained-evaluate` "
               "(the command is in the page)"),
              ("the main job: baselines and agents", "compare/summary.md", "`bash scripts/main.sh`")]
