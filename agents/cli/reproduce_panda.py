@@ -6,8 +6,8 @@ Writes ``metrics.csv``, ``REPORT.md``, ``panda_runs.png`` and ``panda_frame.png`
 (default a fresh ``runs/reproduce_panda/<UTC time>``; see
 :mod:`agents.experiments.reproduction.panda`), then says, file by file, whether the committed
 ``results/panda/`` is reproduced (``<out>/reproduction.md``). Only ``--update-committed`` writes
-into the committed folder. Paths are relative to the current directory. Needs the ``panda`` extra. Bad input exits with status 2 and one line
-``error: ...``.
+into the committed folder. Paths are relative to the current directory. Needs the ``panda`` extra.
+Bad input exits with status 2 and one line ``error: ...``.
 """
 
 from __future__ import annotations
