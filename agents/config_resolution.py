@@ -29,6 +29,7 @@ import constrained_envs
 from agents.factory import (
     RESERVED_KEYS,
     RESIDUAL_ALGOS,
+    SBX_ALGOS,
     algo_class,
     check_env_id,
     check_hyperparameters,
@@ -161,7 +162,7 @@ def resolve_config(algo: str, env_id: str, options: RunOptions | None = None) ->
         else min(CHECKPOINT_FREQ_CAP, total),
         torch_threads=options.torch_threads, vec_env=options.vec_env, eval_scenario=eval_scenario,
         config_file=str(path), overrides=overrides, sb3_defaults=constructor_defaults(cls, hyper, RESERVED_KEYS),
-        versions=library_versions(),
+        versions=library_versions(jax=algo in SBX_ALGOS),
     ))
 
 

@@ -1,10 +1,17 @@
-"""Build SB3 agents and their (vectorised, optionally normalised) envs by algorithm name.
+"""Build SB3 and SBX agents and their (vectorised, optionally normalised) envs by algorithm name.
 
-Algorithms: ``sac``, ``ppo`` (plain SB3 on the pure-RL env) and
-``residual_sac``, ``residual_ppo`` (the env with ``prior=<controller>``, the
-policy initialised to output the prior: :mod:`agents.residual`). Hyperparameter
-keys are checked against the SB3 constructor and policy signatures, so a typo
-is a ``ValueError`` naming it, before any env or file is made.
+Algorithms: ``sac``, ``ppo`` (plain SB3 on the pure-RL env), ``residual_sac``,
+``residual_ppo`` (the env with ``prior=<controller>``, the policy initialised
+to output the prior: :mod:`agents.residual`), and ``sbx_sac``,
+``residual_sbx_sac``: the same SAC through SBX (JAX, :mod:`agents.sbx_agents`),
+several times faster per gradient step here. Hyperparameter keys are checked
+against the constructor and policy signatures of the algorithm's class, so a
+typo is a ``ValueError`` naming it, before any env or file is made.
+
+Training envs are built with ``info="lean"`` (our envs: ``info`` holds only
+what learners read, so the ``VecEnv``'s per-step deep copy of the infos is
+cheap; :class:`~constrained_envs.env.ConstrainedArmEnv`), evaluation envs
+with the full ``info``.
 """
 
 from __future__ import annotations
@@ -23,15 +30,20 @@ from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv,
 import constrained_envs  # noqa: F401  (registers the env IDs)
 from agents.residual import ResidualSAC, init_residual_policy
 from agents.sb3_introspection import parameter_names
+from agents.threads import set_jax_threads, set_torch_threads
 
-#: Algorithm name -> SB3 class.
-ALGOS: dict[str, type[BaseAlgorithm]] = {
+#: Algorithm name -> its class; an SBX one as ``"module:name"``, imported on first use (JAX loads in ~5 s).
+ALGOS: dict[str, type[BaseAlgorithm] | str] = {
     "sac": SAC,
     "ppo": PPO,
     "residual_sac": ResidualSAC,
     "residual_ppo": PPO,
+    "sbx_sac": "agents.sbx_agents:SbxSAC",
+    "residual_sbx_sac": "agents.sbx_agents:ResidualSbxSAC",
 }
-RESIDUAL_ALGOS = frozenset({"residual_sac", "residual_ppo"})
+RESIDUAL_ALGOS = frozenset({"residual_sac", "residual_ppo", "residual_sbx_sac"})
+#: The algorithms that run on JAX (SBX).
+SBX_ALGOS = frozenset({"sbx_sac", "residual_sbx_sac"})
 #: Constructor arguments the harness sets itself (never from a config).
 RESERVED_KEYS = frozenset({"env", "seed", "tensorboard_log", "verbose", "_init_setup_model"})
 #: Constructor arguments whose value may be a schedule string ``lin_<initial value>`` (zoo convention).
@@ -43,11 +55,28 @@ VEC_ENVS = {"dummy": DummyVecEnv, "subproc": SubprocVecEnv}
 
 
 def algo_class(algo: str) -> type[BaseAlgorithm]:
-    """SB3 class of ``algo`` (the error lists the known names)."""
+    """Class of ``algo`` (the error lists the known names); an SBX class is imported here."""
     try:
-        return ALGOS[algo]
+        cls = ALGOS[algo]
     except KeyError:
         raise ValueError(f"unknown algorithm {algo!r}; known: {sorted(ALGOS)}") from None
+    if isinstance(cls, str):
+        import importlib  # noqa: PLC0415
+
+        module, _, name = cls.partition(":")
+        cls = getattr(importlib.import_module(module), name)
+    return cls
+
+
+def activations(algo: str) -> dict[str, Any]:
+    """``policy_kwargs.activation_fn`` names -> what ``algo``'s policy takes (torch classes; flax functions
+    for SBX)."""
+    if algo in SBX_ALGOS:
+        from agents.sbx_agents import ACTIVATIONS as FLAX_ACTIVATIONS  # noqa: PLC0415
+
+        return FLAX_ACTIVATIONS
+    algo_class(algo)
+    return ACTIVATIONS
 
 
 def is_residual(algo: str) -> bool:
@@ -84,8 +113,8 @@ def check_hyperparameters(algo: str, hyperparameters: Mapping[str, Any]) -> None
             f"unknown policy_kwargs key(s) {unknown} for {algo} {policy}; allowed: {sorted(policy_allowed)}"
         )
     act = policy_kwargs.get("activation_fn")
-    if act is not None and act not in ACTIVATIONS:
-        raise ValueError(f"policy_kwargs.activation_fn must be one of {sorted(ACTIVATIONS)}, got {act!r}")
+    if act is not None and act not in activations(algo):
+        raise ValueError(f"policy_kwargs.activation_fn must be one of {sorted(activations(algo))}, got {act!r}")
 
 
 def check_normalize(normalize: bool | Mapping[str, Any]) -> dict[str, Any] | None:
@@ -101,6 +130,11 @@ def check_normalize(normalize: bool | Mapping[str, Any]) -> dict[str, Any] | Non
     if unknown:
         raise ValueError(f"unknown normalize key(s) {unknown}; allowed: {sorted(allowed)}")
     return dict(normalize)
+
+
+def is_ours(env_id: str) -> bool:
+    """Whether ``env_id`` is one of this package's envs (which take ``info=``)."""
+    return env_id in constrained_envs.ENV_IDS
 
 
 def make_env(env_id: str, **env_kwargs: Any) -> gym.Env:
@@ -127,17 +161,22 @@ def make_training_env(
     gamma: float = 0.99,
     eval_env: bool = False,
     vec_env: str = "dummy",
+    lean_info: bool | None = None,
 ) -> VecEnv:
     """Monitored ``VecEnv`` of ``n_envs`` copies, in ``VecNormalize`` if ``normalize`` is not ``None``.
 
     ``eval_env=True`` builds the evaluation twin: ``VecNormalize`` with
     ``training=False, norm_reward=False`` (its statistics are synced from the
-    training env by ``EvalCallback``).
+    training env by ``EvalCallback``). ``lean_info`` (``None``: the training env
+    lean, the evaluation twin full) passes ``info="lean"`` to our envs unless
+    ``env_kwargs`` set ``info`` themselves; other env IDs get nothing.
     """
     check_env_id(env_id)
     if vec_env not in VEC_ENVS:
         raise ValueError(f"vec_env must be one of {sorted(VEC_ENVS)}, got {vec_env!r}")
     kwargs = dict(env_kwargs)
+    if (not eval_env if lean_info is None else lean_info) and is_ours(env_id):
+        kwargs.setdefault("info", "lean")
     venv = make_vec_env(make_env, n_envs=n_envs, seed=seed, env_kwargs={"env_id": env_id, **kwargs},
                         vec_env_cls=VEC_ENVS[vec_env] if n_envs > 1 else DummyVecEnv)
     if normalize is None:
@@ -148,8 +187,8 @@ def make_training_env(
     return VecNormalize(venv, **nkw)
 
 
-def constructor_kwargs(hyperparameters: Mapping[str, Any]) -> dict[str, Any]:
-    """Config values -> SB3 objects: schedules, ``train_freq`` tuple, activation classes."""
+def constructor_kwargs(hyperparameters: Mapping[str, Any], algo: str) -> dict[str, Any]:
+    """Config values -> SB3 objects: schedules, ``train_freq`` tuple, ``algo``'s activations."""
     kwargs = dict(hyperparameters)
     kwargs.setdefault("policy", "MlpPolicy")
     for key in SCHEDULE_KEYS:
@@ -160,7 +199,7 @@ def constructor_kwargs(hyperparameters: Mapping[str, Any]) -> dict[str, Any]:
     if kwargs.get("policy_kwargs"):
         pk = dict(kwargs["policy_kwargs"])
         if "activation_fn" in pk:
-            pk["activation_fn"] = ACTIVATIONS[pk["activation_fn"]]
+            pk["activation_fn"] = activations(algo)[pk["activation_fn"]]
         kwargs["policy_kwargs"] = pk
     return kwargs
 
@@ -179,12 +218,16 @@ def make_model(
     """A fresh ``algo`` model on ``env``; residual algorithms start at the prior.
 
     ``torch_threads`` (default 1, SPEC §7: one process per core) is applied
-    with ``torch.set_num_threads``; ``None`` leaves torch's setting alone.
+    with ``torch.set_num_threads`` and, for an SBX algorithm, to JAX
+    (:func:`agents.threads.set_jax_threads`: 1 thread, or XLA's default);
+    ``None`` leaves both alone.
     """
-    check_hyperparameters(algo, hyperparameters)
     if torch_threads is not None:
-        th.set_num_threads(int(torch_threads))
-    kwargs = constructor_kwargs(hyperparameters)
+        set_torch_threads(torch_threads)
+        if algo in SBX_ALGOS:
+            set_jax_threads(torch_threads)  # before SBX's first JAX op
+    check_hyperparameters(algo, hyperparameters)
+    kwargs = constructor_kwargs(hyperparameters, algo)
     kwargs.setdefault("device", device)
     model = algo_class(algo)(env=env, seed=seed, tensorboard_log=tensorboard_log, verbose=verbose, **kwargs)
     if is_residual(algo):
@@ -212,11 +255,14 @@ def _schedule(key: str, value: Any) -> Any:
 __all__ = [
     "ALGOS",
     "RESIDUAL_ALGOS",
+    "SBX_ALGOS",
+    "activations",
     "algo_class",
     "check_env_id",
     "check_hyperparameters",
     "check_normalize",
     "constructor_kwargs",
+    "is_ours",
     "is_residual",
     "make_env",
     "make_model",

@@ -14,11 +14,16 @@ prototype that started worse than the prior and cost 20–25k steps. What worked
 * SAC warm-up actions sampled from this near-zero policy instead of uniformly
   (:class:`ResidualSAC`).
 
+The same holds for SBX's SAC (JAX; :mod:`agents.sbx_agents`), whose actor has
+the same two output layers.
+
 Only the last layers change: the hidden layers keep their random init, so
 the gradients of the zeroed layers are non-zero and learning proceeds.
 """
 
 from __future__ import annotations
+
+import sys
 
 import numpy as np
 import torch as th
@@ -32,15 +37,14 @@ SAC_LOG_STD_BIAS = -3.0
 PPO_LOG_STD = -2.0
 
 
-class ResidualSAC(SAC):
-    """SAC whose warm-up (``num_timesteps < learning_starts``) samples the policy.
+class PolicySampledWarmUp:
+    """Mixin for an SB3 (or SBX) off-policy algorithm: the warm-up samples the policy.
 
     SB3 samples uniformly in the action space before ``learning_starts``
     (:meth:`OffPolicyAlgorithm._sample_action`); for a residual agent that is
     up to ``residual_scale · limit`` of random torque. Here the warm-up fills
     the replay buffer with the initial, near-zero stochastic policy instead
     (SPEC §7); gradient steps still start after ``learning_starts``.
-    Saved models load with ``ResidualSAC.load`` (or ``SAC.load``).
     """
 
     def _sample_action(
@@ -48,6 +52,11 @@ class ResidualSAC(SAC):
     ) -> tuple[np.ndarray, np.ndarray]:
         # learning_starts=0 makes the parent take its "sample the policy" branch.
         return super()._sample_action(0, action_noise, n_envs)
+
+
+class ResidualSAC(PolicySampledWarmUp, SAC):
+    """SAC whose warm-up (``num_timesteps < learning_starts``) samples the policy
+    (:class:`PolicySampledWarmUp`). Saved models load with ``ResidualSAC.load`` (or ``SAC.load``)."""
 
 
 def init_residual_policy(model: BaseAlgorithm, log_std: float | None = None) -> None:
@@ -58,6 +67,11 @@ def init_residual_policy(model: BaseAlgorithm, log_std: float | None = None) -> 
     policy's ``log_std_init``, which the config sets). In place, before any
     gradient step (optimiser state is untouched).
     """
+    if _is_sbx(model):  # JAX parameters: agents.sbx_agents
+        from agents.sbx_agents import init_residual_sbx_actor  # noqa: PLC0415
+
+        init_residual_sbx_actor(model, log_std)
+        return
     with th.no_grad():
         if isinstance(model, SAC):
             _init_sac_actor(model, log_std)
@@ -65,6 +79,12 @@ def init_residual_policy(model: BaseAlgorithm, log_std: float | None = None) -> 
             _init_ppo_policy(model, log_std)
         else:
             raise ValueError(f"residual initialisation supports SAC and PPO, not {type(model).__name__}")
+
+
+def _is_sbx(model: BaseAlgorithm) -> bool:
+    """Whether ``model`` is an SBX (JAX) algorithm; without ``sbx`` imported it cannot be one."""
+    sbx_common = sys.modules.get("sbx.common.off_policy_algorithm")
+    return sbx_common is not None and isinstance(model, sbx_common.OffPolicyAlgorithmJax)
 
 
 def _init_sac_actor(model: SAC, log_std: float | None) -> None:
@@ -89,6 +109,10 @@ def _init_ppo_policy(model: PPO, log_std: float | None) -> None:
 
 def initial_log_std(model: BaseAlgorithm) -> float:
     """The policy's current log-std for a zero latent (a check for tests and logs)."""
+    if _is_sbx(model):
+        from agents.sbx_agents import actor_output_layers  # noqa: PLC0415
+
+        return float(np.mean(actor_output_layers(model)[1]["bias"]))
     with th.no_grad():
         if isinstance(model, SAC):
             actor = model.policy.actor
@@ -96,4 +120,4 @@ def initial_log_std(model: BaseAlgorithm) -> float:
         return float(model.policy.log_std.mean())
 
 
-__all__ = ["PPO_LOG_STD", "SAC_LOG_STD_BIAS", "ResidualSAC", "init_residual_policy", "initial_log_std"]
+__all__ = ["PPO_LOG_STD", "SAC_LOG_STD_BIAS", "PolicySampledWarmUp", "ResidualSAC", "init_residual_policy", "initial_log_std"]

@@ -63,15 +63,22 @@ def constructor_defaults(cls: type[BaseAlgorithm], hyper: Mapping[str, Any], res
     return out
 
 
-def library_versions() -> dict[str, str]:
-    """Versions of Python and of the libraries a run depends on."""
+def library_versions(jax: bool = False) -> dict[str, str]:
+    """Versions of Python and of the libraries a run depends on; ``jax``: also SBX's (sbx-rl, jax, flax,
+    optax), read from the installed distributions without importing them."""
+    from importlib.metadata import version  # noqa: PLC0415
+
     import gymnasium  # noqa: PLC0415
     import numpy  # noqa: PLC0415
     import stable_baselines3  # noqa: PLC0415
     import torch  # noqa: PLC0415
 
-    return {"python": sys.version.split()[0], "stable_baselines3": str(stable_baselines3.__version__),
-            "torch": str(torch.__version__), "gymnasium": str(gymnasium.__version__), "numpy": str(numpy.__version__)}
+    out = {"python": sys.version.split()[0], "stable_baselines3": str(stable_baselines3.__version__),
+           "torch": str(torch.__version__), "gymnasium": str(gymnasium.__version__), "numpy": str(numpy.__version__)}
+    if jax:
+        out.update({name: version(dist) for name, dist in (("sbx", "sbx-rl"), ("jax", "jax"), ("flax", "flax"),
+                                                            ("optax", "optax"))})
+    return out
 
 
 __all__ = ["constructor_defaults", "library_versions", "parameter_names", "rollout_size", "round_up"]

@@ -132,7 +132,12 @@ class ConstrainedArmEnv(gym.Env):
     ``sim_hz``), ``prior`` (controller name or instance), ``residual_scale``
     (fraction of the torque limit in [0, 1], default 0.2 with a prior),
     ``render_mode`` (``"rgb_array"`` or ``"human"``), ``record_trace`` (a bool:
-    keep the physics-rate trace in the last ``info["trace"]``), and any task
+    keep the physics-rate trace in the last ``info["trace"]``), ``info``
+    (``"full"``, the default: every step's ``info`` holds the privileged state
+    above; ``"lean"``, for training: only ``termination`` and ``reward_terms``,
+    with ``episode_metrics``, ``scenario`` and the trace in the last ``info`` and
+    ``scenario`` in the reset info as before, so a ``VecEnv``'s per-step deep copy of the
+    infos stays cheap; the trajectory is the same either way), and any task
     field of ``configs/tasks/<task>.yaml`` (``duration``, ``model_error``,
     ``arm``, ``contact``, ``reward``, …). Every argument is validated
     (:mod:`constrained_envs.env_options`, the task's schema): a bad one is a
@@ -194,7 +199,8 @@ class ConstrainedArmEnv(gym.Env):
 
     ## Version History
     * v0: initial release; ``scenario`` perturbations (the default changes nothing); the
-      episode length is the task's duration alone (no registered ``TimeLimit``).
+      episode length is the task's duration alone (no registered ``TimeLimit``); ``info="lean"``
+      for training.
     """
 
     metadata = {"render_modes": RenderModes(RENDER_MODES), "render_fps": 25}
@@ -209,6 +215,7 @@ class ConstrainedArmEnv(gym.Env):
         residual_scale: float | None = None,
         render_mode: str | None = None,
         record_trace: bool = False,
+        info: str = "full",
         scenario: str | dict | Scenario | list | tuple | None = None,
         **task_overrides: Any,
     ) -> None:
@@ -216,12 +223,13 @@ class ConstrainedArmEnv(gym.Env):
         if isinstance(task, Task) and task_overrides:
             raise ValueError(f"task overrides {sorted(task_overrides)} need a task name, not a Task object")
         options = check_options(sim_hz=sim_hz, control_hz=control_hz, residual_scale=residual_scale,
-                                render_mode=render_mode, record_trace=record_trace)
+                                render_mode=render_mode, record_trace=record_trace, info=info)
         self.sim_hz, self.control_hz = options.sim_hz, options.control_hz
         self.substeps = self.sim_hz // self.control_hz
         self.dt = 1.0 / self.sim_hz
         self.render_mode = options.render_mode
         self.record_trace = options.record_trace
+        self.lean_info = options.info == "lean"
         self.prior = resolve_prior(prior, self.task.name)
         self.residual_scale = resolved_residual_scale(options.residual_scale, self.prior is not None)
         self.max_steps = episode_steps(self.task.config.duration, self.sim_hz, self.control_hz)
@@ -302,7 +310,8 @@ class ConstrainedArmEnv(gym.Env):
         ref = self.reference.at(0)
         kin = self._kinematics(m, ref)
         kin_true = self._kinematics(self._loop.true_measurement, ref) if episode.in_loop else kin
-        info = self._info(kin_true, ref, {"scenario": self.scenario_info()})
+        info = {"scenario": self.scenario_info()} if self.lean_info else \
+            self._info(kin_true, ref, {"scenario": self.scenario_info()})
         return self._observation((m.fx, m.fz), m.normal_force, kin, ref), info
 
     def step(self, action):
@@ -327,9 +336,13 @@ class ConstrainedArmEnv(gym.Env):
         reward = float(sum(terms.values()))
         terminated = reason is not None
         truncated = not terminated and self._steps >= self.max_steps
-        info = self._info(kin_true, ref, {"reward_terms": terms, "contact_normal_force": st.contact_normal_force / n,
-                                          "normal_force_step_mean": f_n})
-        info["termination"] = reason
+        if self.lean_info:  # what learners and Monitor read
+            info = {"termination": reason, "reward_terms": terms}
+        else:
+            info = self._info(kin_true, ref, {"reward_terms": terms,
+                                              "contact_normal_force": st.contact_normal_force / n,
+                                              "normal_force_step_mean": f_n})
+            info["termination"] = reason
         self._return += reward
         if terminated or truncated:
             self._end_episode(info, reason)

@@ -26,6 +26,8 @@ DEFAULT_CONTROL_HZ = 100
 #: Residual authority with a prior (fraction of the torque limit) when none is given.
 DEFAULT_RESIDUAL_SCALE = 0.2
 RENDER_MODES = ("rgb_array", "human")
+#: What ``step`` puts into ``info``: everything (``full``, the default) or what learners read (``lean``).
+INFO_MODES = ("full", "lean")
 #: Longest episode in physics steps (an hour at 1 kHz; the trace grows to one row of ~100 bytes per step).
 MAX_PHYSICS_STEPS = 3_600_000
 
@@ -44,13 +46,14 @@ class RenderModes(tuple):
 class EnvOptions(StrictModel):
     """``sim_hz`` and ``control_hz`` (Hz, integers; ``control_hz`` divides ``sim_hz``),
     ``residual_scale`` (fraction of the torque limit, ``None`` = none given),
-    ``render_mode`` and ``record_trace``."""
+    ``render_mode``, ``record_trace`` and ``info`` (one of :data:`INFO_MODES`)."""
 
     sim_hz: integer(100, 100_000, unit="Hz")
     control_hz: integer(1, 100_000, unit="Hz")
     residual_scale: real(0.0, 1.0, nullable=True)
     render_mode: choice(None, *RENDER_MODES)
     record_trace: Bool
+    info: choice(*INFO_MODES)
 
     @model_validator(mode="after")
     def _control_divides_physics(self) -> EnvOptions:
@@ -114,7 +117,8 @@ def episode_steps(duration: float, sim_hz: int, control_hz: int) -> int:
 
 
 #: The env's own keyword arguments (every other ``gym.make`` keyword is a task field).
-ENV_ARGUMENTS = ("sim_hz", "control_hz", "prior", "residual_scale", "render_mode", "record_trace", "scenario")
+ENV_ARGUMENTS = ("sim_hz", "control_hz", "prior", "residual_scale", "render_mode", "record_trace", "info",
+                 "scenario")
 
 
 def check_env_kwargs(task: str, kwargs: Mapping[str, Any]) -> None:
@@ -139,13 +143,14 @@ def check_env_kwargs(task: str, kwargs: Mapping[str, Any]) -> None:
     given = {k: kwargs[k] if k in kwargs else signature[k].default for k in ENV_ARGUMENTS}
     spec = make_task(task, **{k: v for k, v in kwargs.items() if k not in ENV_ARGUMENTS})
     options = check_options(**{k: given[k] for k in ("sim_hz", "control_hz", "residual_scale", "render_mode",
-                                                      "record_trace")})
+                                                      "record_trace", "info")})
     prior = resolve_prior(given["prior"], spec.name)
     resolved_residual_scale(options.residual_scale, prior is not None)
     episode_steps(spec.config.duration, options.sim_hz, options.control_hz)
     load_scenarios(given["scenario"])
 
 
-__all__ = ["DEFAULT_CONTROL_HZ", "DEFAULT_RESIDUAL_SCALE", "DEFAULT_SIM_HZ", "ENV_ARGUMENTS", "MAX_PHYSICS_STEPS",
+__all__ = ["DEFAULT_CONTROL_HZ", "DEFAULT_RESIDUAL_SCALE", "DEFAULT_SIM_HZ", "ENV_ARGUMENTS", "INFO_MODES",
+           "MAX_PHYSICS_STEPS",
            "RENDER_MODES", "EnvOptions", "RenderModes", "check_action", "check_env_kwargs", "check_options",
            "episode_steps", "resolved_residual_scale"]
