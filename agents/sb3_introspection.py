@@ -1,4 +1,5 @@
-"""What the SB3 classes say about themselves: constructor parameters and defaults, rollout size, versions.
+"""What the SB3 (and SBX) classes say about themselves: constructor parameters and defaults, rollout size,
+update-to-data ratio, versions.
 
 Read with :func:`inspect.signature`, so a config is checked against the SB3
 version installed (:func:`agents.factory.check_hyperparameters`) and a run
@@ -11,6 +12,7 @@ import inspect
 import math
 import sys
 from collections.abc import Collection, Mapping
+from fractions import Fraction
 from typing import Any
 
 from stable_baselines3.common.base_class import BaseAlgorithm
@@ -35,6 +37,22 @@ def rollout_size(cls: type[BaseAlgorithm], hyper: Mapping[str, Any], n_envs: int
         raise ValueError(f"train_freq must be an integer number of steps or [n, \"step\"] (an exact resume "
                          f"needs a fixed rollout), got {freq!r}")
     return int(freq) * n_envs
+
+
+def update_to_data(cls: type[BaseAlgorithm], hyper: Mapping[str, Any], n_envs: int) -> Fraction:
+    """Gradient steps per env step of an off-policy algorithm: ``gradient_steps / (train_freq · n_envs)``.
+
+    SB3 and SBX collect ``train_freq`` steps of each of the ``n_envs`` envs, then
+    take ``gradient_steps`` gradient steps (``-1``: as many as env steps
+    collected, UTD 1). ``ValueError`` for an on-policy algorithm (PPO has no
+    replay: its updates per rollout are ``n_epochs · n_steps · n_envs / batch_size``).
+    """
+    if issubclass(cls, OnPolicyAlgorithm):
+        raise ValueError(f"{cls.__name__} is on-policy: the update-to-data ratio is an off-policy notion")
+    defaults = {p.name: p.default for p in inspect.signature(cls.__init__).parameters.values()}
+    rollout = rollout_size(cls, hyper, n_envs)
+    steps = int(hyper.get("gradient_steps", defaults["gradient_steps"]))
+    return Fraction(1) if steps == -1 else Fraction(steps, rollout)
 
 
 def round_up(n: int, chunk: int) -> int:
@@ -81,4 +99,5 @@ def library_versions(jax: bool = False) -> dict[str, str]:
     return out
 
 
-__all__ = ["constructor_defaults", "library_versions", "parameter_names", "rollout_size", "round_up"]
+__all__ = ["constructor_defaults", "library_versions", "parameter_names", "rollout_size", "round_up",
+           "update_to_data"]

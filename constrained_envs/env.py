@@ -134,10 +134,11 @@ class ConstrainedArmEnv(gym.Env):
     ``render_mode`` (``"rgb_array"`` or ``"human"``), ``record_trace`` (a bool:
     keep the physics-rate trace in the last ``info["trace"]``), ``info``
     (``"full"``, the default: every step's ``info`` holds the privileged state
-    above; ``"lean"``, for training: only ``termination`` and ``reward_terms``,
-    with ``episode_metrics``, ``scenario`` and the trace in the last ``info`` and
-    ``scenario`` in the reset info as before, so a ``VecEnv``'s per-step deep copy of the
-    infos stays cheap; the trajectory is the same either way), and any task
+    above; ``"lean"``, for training: only ``termination``, with
+    ``episode_metrics``, ``scenario`` and the trace in the last ``info`` and
+    ``scenario`` in the reset info as before, so that a ``VecEnv``'s per-step
+    deep copy of the infos stays cheap: the 22 entries and ``reward_terms`` cost
+    20–40 µs of a ~200 µs step; the trajectory is the same either way), and any task
     field of ``configs/tasks/<task>.yaml`` (``duration``, ``model_error``,
     ``arm``, ``contact``, ``reward``, …). Every argument is validated
     (:mod:`constrained_envs.env_options`, the task's schema): a bad one is a
@@ -337,7 +338,7 @@ class ConstrainedArmEnv(gym.Env):
         terminated = reason is not None
         truncated = not terminated and self._steps >= self.max_steps
         if self.lean_info:  # what learners and Monitor read
-            info = {"termination": reason, "reward_terms": terms}
+            info = {"termination": reason}
         else:
             info = self._info(kin_true, ref, {"reward_terms": terms,
                                               "contact_normal_force": st.contact_normal_force / n,

@@ -27,6 +27,7 @@ TINY = {  # a few hundred steps of each algorithm
     "ppo": {"n_steps": 64, "batch_size": 32, "n_epochs": 2, "policy_kwargs": {"net_arch": [16, 16]}},
 }
 TINY["residual_sac"], TINY["residual_ppo"] = TINY["sac"], TINY["ppo"]
+TINY["sbx_sac"] = TINY["residual_sbx_sac"] = TINY["sac"]
 
 
 def _episode(env, act, seed=0):
@@ -213,8 +214,25 @@ def test_every_config_entry_resolves(algo, env_id):
     if "sac" in algo:
         assert cfg.hyperparameters["ent_coef"] == "auto_0.01"
         assert cfg.hyperparameters["policy_kwargs"]["net_arch"] == [64, 64]
-    else:
-        assert cfg.n_timesteps % cfg.hyperparameters["n_steps"] == 0
+    else:  # whole rollouts of n_steps in each of the n_envs envs
+        assert cfg.n_timesteps % (cfg.hyperparameters["n_steps"] * cfg.n_envs) == 0
+
+
+@pytest.mark.parametrize("algo", ["ppo", "residual_ppo"])
+def test_ppo_is_vectorised_and_rounds_to_whole_rollouts(algo, tmp_path):
+    from agents.training import train
+
+    cfg = resolve_config(algo, WALL, RunOptions(n_timesteps=5000))
+    assert cfg.n_envs == 32 and cfg.vec_env == "dummy" and cfg.hyperparameters["batch_size"] == 2048
+    assert cfg.n_timesteps == 8192  # 5000 rounded up to rollouts of 128 steps x 32 envs
+    small = resolve_config(algo, WALL, RunOptions(
+        n_timesteps=40, n_envs=4, checkpoint_freq=32, eval_freq=32,
+        overrides=["n_steps=8", "batch_size=16", "n_epochs=1", "env_kwargs.duration=0.3",
+                   "policy_kwargs.net_arch=[8]", *(["env_kwargs.prior=pd"] if algo.startswith("residual") else [])]))
+    assert small.n_timesteps == 64
+    result = train(small, tmp_path / "run")
+    assert result.complete and result.num_timesteps == 64  # exactly the recorded total
+    assert sorted(p.name for p in (tmp_path / "run" / "checkpoints").glob("*.zip")) == ["rl_model_32_steps.zip"]
 
 
 def test_config_priors_follow_the_tasks():

@@ -32,7 +32,7 @@ ROOT = Path(__file__).resolve().parents[1]
 WALL = "constrained_envs/WallPolish-v0"
 FAST = ["env_kwargs.duration=0.3", "policy_kwargs.net_arch=[16,16]"]
 SAC_FAST = ["learning_starts=50", "batch_size=32"]
-PPO_FAST = ["n_steps=100", "batch_size=50", "n_epochs=2"]
+PPO_FAST = ["n_envs=1", "n_steps=100", "batch_size=50", "n_epochs=2"]  # one env: rollouts of 100 steps
 
 
 

@@ -27,7 +27,7 @@ _spec.loader.exec_module(train)
 FAST = ["--eval-freq", "100", "--checkpoint-freq", "100", "--no-progress-bar",
         "--set", "env_kwargs.duration=0.3", "--set", "policy_kwargs.net_arch=[16,16]"]
 SAC_FAST = ["--set", "learning_starts=50", "--set", "batch_size=32"]
-PPO_FAST = ["--set", "n_steps=100", "--set", "batch_size=50", "--set", "n_epochs=2"]
+PPO_FAST = ["--set", "n_envs=1", "--set", "n_steps=100", "--set", "batch_size=50", "--set", "n_epochs=2"]
 
 
 def _run(tmp_path, algo, *extra, timesteps=300, name="run"):

@@ -8,13 +8,20 @@
 #
 # scripts/train.py rounds n_timesteps up to a multiple of n_steps * n_envs (SB3
 # collects whole rollouts), so the total trained equals the recorded n_timesteps.
+#
+# Vectorised (issue 19): 32 envs in one process (DummyVecEnv; subprocess envs were
+# 20-25 % worse per CPU here) with rollouts of n_steps * n_envs = 128 * 32 = 4096 env
+# steps and minibatches of 2048: >= 4x the env steps per CPU-second of the former
+# default (1 env, n_steps 2048, batch_size 64; docs/benchmarks.md). Per env step that
+# is 32x fewer gradient steps (10 epochs * 4096 / 2048 = 20 per 4096 steps, was 320
+# per 2048): the study's learning curves show what that costs.
 
 default: &ppo
   n_timesteps: 300000     # SPEC §7: PPO needs >= 300k steps for a fair comparison
   policy: MlpPolicy
-  n_envs: 1               # SPEC §7: 1.1k-1.3k steps/s with 1 env, 1.7k with 2 (on 2 cores)
-  n_steps: 2048
-  batch_size: 64
+  n_envs: 32              # one process, DummyVecEnv (see above); the old default was 1
+  n_steps: 128            # per env: rollouts of 128 * 32 = 4096 env steps (was 2048 * 1)
+  batch_size: 2048        # was 64: a large minibatch is what makes the vector envs pay
   n_epochs: 10
   learning_rate: 3.0e-4
   gamma: 0.99             # matches the env's terminal penalty horizon

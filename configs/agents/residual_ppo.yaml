@@ -10,13 +10,16 @@
 # honoured by SB3's PPO policy, but the mean layer keeps SB3's orthogonal init
 # (gain 0.01: small, not zero), so the zoo agent starts near, not at, the prior.
 # `-params callback:"'agents.callbacks.ResidualInitCallback'"` zeroes it too.
+#
+# Vectorised like ppo.yaml (32 envs in one process, rollouts of 128 * 32 = 4096 env
+# steps, minibatches of 2048; the old default was 1 env, n_steps 2048, batch_size 64).
 
 default: &residual_ppo
   n_timesteps: 100000     # SPEC §7 measured 30k (force RMS 6.65 -> 4.1 N); PPO runs ~10x faster than SAC
   policy: MlpPolicy
-  n_envs: 1
-  n_steps: 2048
-  batch_size: 64
+  n_envs: 32              # one process, DummyVecEnv (see ppo.yaml)
+  n_steps: 128            # rollouts of 4096 env steps
+  batch_size: 2048
   n_epochs: 10
   learning_rate: 3.0e-4
   gamma: 0.99
