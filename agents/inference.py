@@ -11,6 +11,14 @@ per-call walk is skipped, and distribution validation is off; on exit the
 policy's own ``set_training_mode``, its previous mode and torch's validation
 default are restored, so training that continues afterwards (the learning
 curves evaluate mid-training) is untouched.
+
+SBX models (JAX, :mod:`agents.sbx_agents`) need no fast path: their
+``predict`` never walks modules (SBX's policy skips ``set_training_mode``) and
+runs one jitted call, about what SB3's costs inside :func:`fast_predict`
+(``constrained-bench``'s ``inference`` rows, measured in the same rounds; a
+jitted call on the actor's parameters alone, bypassing SBX's ``predict``,
+saved 0–25 % in a separate measurement). :func:`fast_predict` accepts an SBX
+model and changes nothing of its actions.
 """
 
 from __future__ import annotations

@@ -1,6 +1,7 @@
-"""constrained-bench (agents/cli/bench.py): its documented columns, and where it writes (no timing assertions)."""
+"""constrained-bench (agents/cli/bench.py, agents/experiments/bench): its documented columns, where it
+writes, and that only --update-committed after a complete run touches the committed files (no timing
+assertions)."""
 
-import argparse
 import csv
 import shutil
 import subprocess
@@ -10,60 +11,104 @@ from pathlib import Path
 import pytest
 
 from agents.cli import bench
+from agents.experiments.bench import report
+from agents.experiments.bench.rows import COLUMNS, Row
+from agents.experiments.bench.training import SETUPS, TrainingSetup, training_rate
 
 ROOT = Path(__file__).resolve().parents[1]
-COMMITTED = (bench.COMMITTED_CSV, bench.COMMITTED_DOC)
+COMMITTED = (report.COMMITTED_CSV, report.COMMITTED_DOC)
 
 
-def test_quick_run_writes_partial_outputs_and_leaves_the_committed_files_untouched(tmp_path):
-    """Run from a copy of the committed bench files: the copies and the originals keep their bytes."""
+def _copy_committed(tmp_path):
     for rel in COMMITTED:
         (tmp_path / rel).parent.mkdir(parents=True, exist_ok=True)
         shutil.copyfile(ROOT / rel, tmp_path / rel)
-    before = {rel: (tmp_path / rel).read_bytes() for rel in COMMITTED}
+    return {rel: (tmp_path / rel).read_bytes() for rel in COMMITTED}
+
+
+def test_quick_run_writes_its_own_folder_and_leaves_the_committed_files_untouched(tmp_path):
+    """Run from a copy of the committed bench files: the copies and the originals keep their bytes."""
+    before = _copy_committed(tmp_path)
     originals = {rel: (ROOT / rel).read_bytes() for rel in COMMITTED}
     cmd = [sys.executable, "-m", "agents.cli.bench", "--quick", "--no-training", "--tasks", "FreeMotion",
            "--controllers", "pd"]
     subprocess.run(cmd, check=True, capture_output=True, timeout=300, cwd=tmp_path)
     assert {rel: (tmp_path / rel).read_bytes() for rel in COMMITTED} == before
     assert {rel: (ROOT / rel).read_bytes() for rel in COMMITTED} == originals
-    with (tmp_path / bench.PARTIAL_DIR / "bench.csv").open() as f:
+    (run,) = (tmp_path / "runs" / "bench").iterdir()  # a fresh runs/bench/<UTC time>
+    with (run / "bench.csv").open() as f:
         rows = list(csv.DictReader(f))
-    assert tuple(rows[0]) == bench.COLUMNS
+    assert tuple(rows[0]) == COLUMNS
     metrics = {(r["group"], r["metric"]) for r in rows}
     assert ("physics", "physics_steps_per_s") in metrics
     assert ("env", "overhead_ratio") in metrics
     assert ("controller", "us_per_call") in metrics
     assert ("construction", "rss_per_env") in metrics
     assert all(float(r["value"]) > 0 for r in rows if r["metric"] != "rss_per_env")
-    page = (tmp_path / bench.PARTIAL_DIR / "benchmarks.md").read_text()
-    assert "Machine:" in page
+    page = (run / "benchmarks.md").read_text()
+    assert "Machine:" in page and "sbx-rl" in page
     assert "`constrained-bench --quick --no-training --tasks FreeMotion --controllers pd` (a quick or partial run)" \
         in page
 
 
-def _args(*argv: str) -> argparse.Namespace:
-    return bench.build_parser().parse_args(list(argv))
-
-
-@pytest.mark.parametrize("argv, where", [
-    ((), "committed"),
-    (("--tasks", *bench.TASK_NAMES), "committed"),  # every task named is still complete
-    (("--quick",), "partial"),
-    (("--tasks", "FreeMotion"), "partial"),
-    (("--controllers", "pd"), "partial"),
-    (("--no-training",), "partial"),
-    (("--out", "elsewhere"), "out"),
-    (("--quick", "--out", "elsewhere"), "out"),
+@pytest.mark.parametrize("argv, message", [
+    (["--quick", "--update-committed"], "needs a complete run"),
+    (["--tasks", "FreeMotion", "--update-committed"], "needs a complete run"),
+    (["--no-training", "--update-committed"], "needs a complete run"),
+    (["--quick", "--out", "results/bench"], "only --update-committed writes there"),
+    (["--quick", "--out", "docs"], "only --update-committed writes there"),
 ])
-def test_only_a_complete_run_defaults_to_the_committed_files(argv, where):
-    expected = {"committed": COMMITTED,
-                "partial": (bench.PARTIAL_DIR / "bench.csv", bench.PARTIAL_DIR / "benchmarks.md"),
-                "out": (Path("elsewhere/bench.csv"), Path("elsewhere/benchmarks.md"))}[where]
-    assert bench.output_paths(_args(*argv)) == expected
+def test_partial_runs_never_reach_the_committed_files(tmp_path, monkeypatch, capsys, argv, message):
+    """Refused before anything is measured (the bench would take minutes), nothing written."""
+    before = _copy_committed(tmp_path)
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(bench, "run_rows", lambda options: pytest.fail("measured despite a refused option"))
+    assert bench.main(argv) == 2
+    assert message in capsys.readouterr().err
+    assert {rel: (tmp_path / rel).read_bytes() for rel in COMMITTED} == before
+    assert not (tmp_path / "runs").exists()
+
+
+def test_update_committed_after_a_complete_run_copies_its_files(tmp_path, monkeypatch):
+    _copy_committed(tmp_path)
+    monkeypatch.chdir(tmp_path)
+    row = Row("env", "x", "WallPolish", "m", 1.5, "1/s", 1)
+    monkeypatch.setattr(bench, "run_rows", lambda options: [row])
+    assert bench.main(["--update-committed", "--out", "runs/full"]) == 0
+    for rel, name in zip(COMMITTED, ("bench.csv", "benchmarks.md")):
+        assert (tmp_path / rel).read_text() == (tmp_path / "runs" / "full" / name).read_text()
+    assert "| env | x | WallPolish | m | 1.5 | 1/s | 1 |" in (tmp_path / report.COMMITTED_DOC).read_text()
+
+
+@pytest.mark.parametrize("argv, complete", [
+    ((), True),
+    (("--tasks", *bench.TASK_NAMES), True),  # every task named is still complete
+    (("--quick",), False),
+    (("--tasks", "FreeMotion"), False),
+    (("--controllers", "pd"), False),
+    (("--no-training",), False),
+])
+def test_only_everything_at_full_length_is_complete(argv, complete):
+    assert bench.options_of(bench.build_parser().parse_args(list(argv))).complete() is complete
+
+
+def test_training_setups_compare_with_the_old_defaults():
+    names = {s.name for s in SETUPS}
+    assert all(s.baseline in names for s in SETUPS if s.baseline is not None)
+    assert {s.baseline for s in SETUPS} - {None} == {"sac_today", "residual_sac_today", "ppo_today",
+                                                     "residual_ppo_today"}
+    assert all(not s.lean_info for s in SETUPS if s.name.endswith("_today"))  # today's envs: the full info
+
+
+def test_training_rate_times_whole_rollouts_of_the_configured_setup(monkeypatch):
+    setup = TrainingSetup("tiny", "sbx_sac", ("n_envs=2", "train_freq=4", "gradient_steps=2", "learning_starts=16",
+                                              "batch_size=16", "policy_kwargs.net_arch=[8]",
+                                              "env_kwargs.duration=0.2"), 24)
+    rate, shape = training_rate(setup, quick=False)
+    assert rate > 0 and shape == {"n_envs": 2, "rollout_env_steps": 8, "update_to_data": 0.25}
 
 
 def test_committed_page_header_is_what_a_complete_run_writes():
-    header = bench.render_markdown([], "constrained-bench", complete=True).splitlines()[:3]
-    committed = (ROOT / bench.COMMITTED_DOC).read_text().splitlines()[:3]
+    header = report.render_markdown([], "constrained-bench --update-committed", complete=True).splitlines()[:3]
+    committed = (ROOT / report.COMMITTED_DOC).read_text().splitlines()[:3]
     assert committed == header
