@@ -1,12 +1,15 @@
-"""SB3 agents for the constrained-motion envs: factories, residual set-up, run directories.
+"""SB3 and SBX agents for the constrained-motion envs: factories, residual set-up, run directories.
 
-* :mod:`agents.factory` — ``sac``, ``ppo``, ``residual_sac``, ``residual_ppo``
-  models and their (normalised) vectorised envs, with hyperparameter checks;
+* :mod:`agents.factory` — ``sac``, ``ppo``, ``residual_sac``, ``residual_ppo``,
+  ``sbx_sac``, ``residual_sbx_sac`` models and their (normalised) vectorised
+  envs, with hyperparameter checks;
 * :mod:`agents.residual` — start a residual agent exactly at its prior (SPEC §7);
+* :mod:`agents.sbx_agents` — SAC through SBX (JAX): residual start, save/load keeping its random streams;
+* :mod:`agents.threads` — one torch and JAX thread per process;
 * :mod:`agents.run_config` — the run-config schema (``config.yaml``);
 * :mod:`agents.zoo_config` — rl-baselines3-zoo files and ``--set`` overrides;
 * :mod:`agents.config_resolution` — :func:`resolve_config` with :class:`RunOptions`;
-* :mod:`agents.sb3_introspection` — SB3 signatures, rollout size, library versions;
+* :mod:`agents.sb3_introspection` — SB3 signatures, rollout size, update-to-data ratio, library versions;
 * :mod:`agents.run_dir` — the run directory layout and its files;
 * :mod:`agents.loading` — :func:`load_agent` / :func:`make_eval_env` for evaluation;
 * :mod:`agents.callbacks` — atomic, resumable checkpoints and evaluations;
@@ -26,6 +29,7 @@ from typing import Any
 _EXPORTS = {
     "ALGOS": "agents.factory",
     "RESIDUAL_ALGOS": "agents.factory",
+    "SBX_ALGOS": "agents.factory",
     "algo_class": "agents.factory",
     "make_env": "agents.factory",
     "make_model": "agents.factory",

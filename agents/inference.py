@@ -14,10 +14,11 @@ curves evaluate mid-training) is untouched.
 
 SBX models (JAX, :mod:`agents.sbx_agents`) need no fast path: their
 ``predict`` never walks modules (SBX's policy skips ``set_training_mode``) and
-runs one jitted call, about what SB3's costs inside :func:`fast_predict`
-(``constrained-bench``'s ``inference`` rows, measured in the same rounds; a
-jitted call on the actor's parameters alone, bypassing SBX's ``predict``,
-saved 0–25 % in a separate measurement). :func:`fast_predict` accepts an SBX
+runs one jitted call: 126 µs per call against SB3 SAC's 230 µs plain and
+117 µs inside :func:`fast_predict` in the committed ``constrained-bench`` run
+(``inference`` rows; a loaded machine, 64–126 vs 79–140 µs in quieter
+rounds); a jitted call on the actor's parameters alone, bypassing SBX's
+``predict``, saved 0–25 % in a separate measurement, not worth a second path. :func:`fast_predict` accepts an SBX
 model and changes nothing of its actions.
 """
 

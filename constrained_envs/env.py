@@ -101,7 +101,7 @@ class ConstrainedArmEnv(gym.Env):
     horizon of the reward's ``discount`` γ (0.99 in every task's YAML), so
     ending an episode early never pays (SPEC §7). The task computes the terms
     (:meth:`~constrained_envs.tasks.Task.reward_terms`); each is in
-    ``info["reward_terms"]``.
+    ``info["reward_terms"]`` (with the full ``info``).
 
     ## Starting State
     The task's start (e.g. WallPolish: in contact, 0.2 m behind the reference

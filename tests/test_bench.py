@@ -109,6 +109,11 @@ def test_training_rate_times_whole_rollouts_of_the_configured_setup(monkeypatch)
 
 
 def test_committed_page_header_is_what_a_complete_run_writes():
-    header = report.render_markdown([], "constrained-bench --update-committed", complete=True).splitlines()[:3]
-    committed = (ROOT / report.COMMITTED_DOC).read_text().splitlines()[:3]
-    assert committed == header
+    committed = (ROOT / report.COMMITTED_DOC).read_text().splitlines()
+    command = committed[2].split("`")[1]
+    argv = command.split()[1:]
+    assert command.startswith("constrained-bench ") and "--update-committed" in argv
+    assert bench.options_of(bench.build_parser().parse_args(argv)).complete()
+    header = report.render_markdown([], command, complete=True).splitlines()
+    assert committed[:3] == header[:3]
+    assert committed[4:len(header)] == header[4:]  # the explanation, after the machine line

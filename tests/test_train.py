@@ -230,6 +230,7 @@ def test_command_line_subprocess(tmp_path):
 @pytest.mark.slow
 @pytest.mark.parametrize(("conf", "extra"), [
     ("sac.yaml", []),
+    ("sbx_sac.yaml", []),  # plain zoo runs it with SB3's SAC: every key is one of both
     ("residual_sac.yaml", ["--env-kwargs", "prior:'pd'", "residual_scale:0.2",
                            "-params", "learning_starts:0", "callback:'agents.callbacks.ResidualInitCallback'"]),
 ])
@@ -247,7 +248,8 @@ def test_rl_zoo3_trains_on_our_config(tmp_path, conf, extra):
     from stable_baselines3 import SAC
 
     model = SAC.load(zips[0], device="cpu")
-    assert model.num_timesteps == 300 and model.ent_coef == "auto_0.01"
+    rollout = 64 if conf == "sbx_sac.yaml" else 1  # 8 envs x train_freq 8
+    assert model.num_timesteps == -(-300 // rollout) * rollout and model.ent_coef == "auto_0.01"
     assert model.policy.actor.latent_pi[0].out_features == 64
     if conf.startswith("residual"):  # ResidualInitCallback ran: log-std bias -3 (300 Adam steps move it < 0.1)
         assert (model.policy.actor.log_std.bias < -2.8).all()

@@ -11,8 +11,9 @@
 #
 # Vectorised (issue 19): 32 envs in one process (DummyVecEnv; subprocess envs were
 # 20-25 % worse per CPU here) with rollouts of n_steps * n_envs = 128 * 32 = 4096 env
-# steps and minibatches of 2048: >= 4x the env steps per CPU-second of the former
-# default (1 env, n_steps 2048, batch_size 64; docs/benchmarks.md). Per env step that
+# steps and minibatches of 2048: 3.6x the env steps per CPU-second of the former
+# default (1 env, n_steps 2048, batch_size 64) in docs/benchmarks.md, on a loaded
+# machine (4.3x in a quieter paired run; target 4x). Per env step that
 # is 32x fewer gradient steps (10 epochs * 4096 / 2048 = 20 per 4096 steps, was 320
 # per 2048): the study's learning curves show what that costs.
 

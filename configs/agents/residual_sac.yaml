@@ -8,7 +8,8 @@
 # policy_kwargs.log_std_init (-3; SB3's non-gSDE SAC actor ignores that key, we
 # use it), and the learning_starts warm-up samples that near-zero policy instead
 # of uniform random actions. A fresh agent's first deterministic episode
-# reproduces the prior's return exactly.
+# reproduces the prior's return exactly. The same agent through SBX (JAX), 11.5x the
+# env steps per CPU-second here: residual_sbx_sac.yaml (--algo residual_sbx_sac).
 #
 # rl-baselines3-zoo has no residual algorithm: run this file with `--algo sac`
 #   python -m rl_zoo3.train --algo sac --env constrained_envs/WallPolish-v0 \

@@ -15,6 +15,9 @@
 #   python scripts/train.py --algo sac --env constrained_envs/WallPolish-v0
 #   python -m rl_zoo3.train --algo sac --env constrained_envs/WallPolish-v0 \
 #       --gym-packages constrained_envs --conf-file configs/agents/sac.yaml
+#
+# The same SAC through SBX (JAX), with 8 envs at 1/8 gradient step per env step:
+# sbx_sac.yaml (--algo sbx_sac), 14x the env steps per CPU-second (docs/benchmarks.md).
 
 default: &sac
   n_timesteps: 100000     # SPEC §7: 30k steps learned nothing; >= 100k for a fair comparison

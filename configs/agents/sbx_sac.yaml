@@ -15,7 +15,7 @@
 #   gradient_steps / (train_freq * n_envs) = 8 / (8 * 8) = 1/8:
 # every 8 steps of the 8 envs (64 env steps) SBX runs 8 gradient steps in one jitted loop.
 # Measured on WallPolish (steps per CPU-second, docs/benchmarks.md): SB3's SAC at UTD 1 with
-# 1 env is the old default (sac.yaml); SBX with these settings is >= 7x faster. A lower UTD
+# 1 env is the old default (sac.yaml); SBX with these settings ran 14x its rate. A lower UTD
 # learns less per env step: the study's learning curves show what it costs.
 # Change it with --set gradient_steps=N (UTD = N/64) or n_envs / train_freq; totals are
 # rounded up to whole rollouts of train_freq * n_envs env steps.
