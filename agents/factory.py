@@ -29,6 +29,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv,
 
 import constrained_envs  # noqa: F401  (registers the env IDs)
 from agents.residual import ResidualSAC, init_residual_policy
+from agents.resume_state import EpisodeReplay
 from agents.sb3_introspection import parameter_names
 from agents.threads import set_jax_threads, set_torch_threads
 
@@ -177,8 +178,9 @@ def make_training_env(
     kwargs = dict(env_kwargs)
     if (not eval_env if lean_info is None else lean_info) and is_ours(env_id):
         kwargs.setdefault("info", "lean")
+    # EpisodeReplay records each env's episode so a checkpoint can rebuild it (an exact resume)
     venv = make_vec_env(make_env, n_envs=n_envs, seed=seed, env_kwargs={"env_id": env_id, **kwargs},
-                        vec_env_cls=VEC_ENVS[vec_env] if n_envs > 1 else DummyVecEnv)
+                        vec_env_cls=VEC_ENVS[vec_env] if n_envs > 1 else DummyVecEnv, wrapper_class=EpisodeReplay)
     if normalize is None:
         return venv
     nkw = {"gamma": gamma, **normalize}

@@ -14,11 +14,9 @@ trial's ``step`` (env steps trained). Rows are written by the trial's own
 process, one file per run directory (a shared file system is enough on a
 cluster), so an interrupted trial keeps its curve up to the checkpoint it
 resumes from; points after it come from the resumed training (a key written
-twice is kept once). A resumed trial is not bit for bit the uninterrupted
-one: the checkpoint restores the model, its optimiser, the replay buffer and
-the normalisation statistics, not the training envs' mid-episode state or the
-random streams (measured: a PPO trial resumed at 196,608 of 251,904 steps
-gave other curve points from the next one on).
+twice is kept once). A resumed trial gives the uninterrupted trial's curve
+bit for bit on the same machine: the checkpoint restores the training envs'
+mid-episode state and the random streams too (:mod:`agents.resume_state`).
 """
 
 from __future__ import annotations
@@ -74,6 +72,25 @@ def episode_row(info: Mapping[str, Any], *, policy: str, kind: str, env_id: str,
     return row
 
 
+def model_rows(model: Any, env: Any, *, label: str, env_id: str, seed: int, episodes: int) -> list[dict[str, Any]]:
+    """Result rows of ``model``'s deterministic policy on episodes ``reset(seed = seed · 1000 + e)``,
+    ``e < episodes``, of ``env`` (observations normalised with the model's training statistics, if any)."""
+    normalizer = model.get_vec_normalize_env()
+
+    def act(obs: np.ndarray) -> np.ndarray:
+        if normalizer is not None:
+            obs = normalizer.normalize_obs(obs)
+        return model.predict(obs, deterministic=True)[0]
+
+    rows = []
+    with fast_predict(model):
+        for e in range(episodes):
+            info, wall = run_episode(env, act, episode_seed(seed, e))
+            rows.append(episode_row(info, policy=label, kind="agent", env_id=env_id, seed=seed, episode=e,
+                                    wall=wall))
+    return rows
+
+
 class LearningCurveCallback(BaseCallback):
     """Evaluate the policy on the curve episodes every ``interval`` env steps (see the module docstring).
 
@@ -93,6 +110,7 @@ class LearningCurveCallback(BaseCallback):
         self._next = 0
         self._env = None
         self.seconds = 0.0  # wall time spent evaluating
+        self.cpu_seconds = 0.0  # process CPU time spent evaluating
 
     def _init_callback(self) -> None:
         n = self.model.num_timesteps
@@ -121,27 +139,20 @@ class LearningCurveCallback(BaseCallback):
             if self.on_point is not None:
                 self.on_point(step)
             return
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         if self._env is None:
             self._env = self.make_env()
-        normalizer = self.model.get_vec_normalize_env()
-        policy = self.model
-
-        def act(obs: np.ndarray) -> np.ndarray:
-            if normalizer is not None:
-                obs = normalizer.normalize_obs(obs)
-            return policy.predict(obs, deterministic=True)[0]
-
-        with curve_store(self.run_dir) as store, fast_predict(policy):
-            for e in range(self.episodes):
-                info, wall = run_episode(self._env, act, episode_seed(self.seed, e))
-                row = episode_row(info, policy=self.label, kind="agent", env_id=self.env_id, seed=self.seed,
-                                  episode=e, wall=wall)
+        rows = model_rows(self.model, self._env, label=self.label, env_id=self.env_id, seed=self.seed,
+                          episodes=self.episodes)
+        with curve_store(self.run_dir) as store:
+            for row in rows:
                 store.insert({"step": step, **row})
         self._done_steps.add(step)
         self.seconds += time.perf_counter() - t0
+        self.cpu_seconds += time.process_time() - c0
         if self.on_point is not None:
             self.on_point(step)
 
 
-__all__ = ["CURVE_COLUMNS", "CURVE_FILE", "LearningCurveCallback", "curve_store", "episode_row", "run_episode"]
+__all__ = ["CURVE_COLUMNS", "CURVE_FILE", "LearningCurveCallback", "curve_store", "episode_row", "model_rows",
+           "run_episode"]

@@ -6,8 +6,11 @@ is the remaining env steps of every unfinished trial at its algorithm's
 measured seconds per env step (from this session's running and finished
 trials; an algorithm not yet measured counts at the slowest measured rate, and
 the status line names it, since that ETA is then an overestimate), divided by
-the CPUs. Rendered with ``rich`` (a live table on a terminal, one
-line per change otherwise); ``enabled=False`` prints nothing.
+the CPUs; a running trial's own ETA is its remaining env steps at its own
+measured rate. Rendered with ``rich`` (a live table on a terminal, one
+line per change otherwise); ``enabled=False`` prints nothing. The board is a
+Ray actor handle or any object with ``snapshot()`` (the main job polls its
+training subprocesses' progress files: :mod:`agents.experiments.compare.training`).
 """
 
 from __future__ import annotations
@@ -45,6 +48,7 @@ class Display:
         self.done: set[str] = set()
         self.failed: set[str] = set()
         self.evals_total = self.evals_done = 0
+        self.tuning_asked = self.tuning_finished = 0
         self.rates: dict[str, list[float]] = {}  # algo -> measured seconds per env step
         self.t0 = time.perf_counter()
         self._live = None
@@ -69,6 +73,13 @@ class Display:
 
     def eval_done(self) -> None:
         self.evals_done += 1
+
+    def tuning_total(self, n: int) -> None:
+        """``n`` more tuning trials were asked."""
+        self.tuning_asked += n
+
+    def tuning_done(self) -> None:
+        self.tuning_finished += 1
 
     def trial_done(self, trial: Trial, outcome: Any) -> None:
         self.done.add(trial.label)
@@ -104,6 +115,29 @@ class Display:
                 unmeasured.add(t.algo)
         return remaining / self.cpus, sorted(unmeasured)
 
+    def trial_eta(self, label: str, running: dict[str, dict[str, float]]) -> float | None:
+        """Seconds until running trial ``label`` is trained, at its own rate this session (``None``
+        before it has reported a step)."""
+        s = running.get(label, {})
+        trained = s.get("steps", 0.0) - s.get("start_steps", 0.0)
+        if trained <= 0 or label not in self.trials:
+            return None
+        rate = (s["t"] - s["t0"]) / trained
+        return max(self.trials[label].timesteps - s["steps"], 0.0) * rate
+
+    def run_progress(self, label: str, running: dict[str, dict[str, float]]) -> None:
+        """A running trial reported steps: without a live table, one line with its ETA and the total."""
+        if not self.enabled or self._live is not None or label not in self.trials:
+            return
+        own, (total, _) = self.trial_eta(label, running), self.eta(running)
+        steps = int(running.get(label, {}).get("steps", 0))
+        text = f"  {label}: {steps}/{self.trials[label].timesteps} env steps"
+        if own is not None:
+            text += f", ETA {own / 60:.1f} min"
+        if total is not None:
+            text += f"; all trials ETA ≈ {total / 60:.0f} min"
+        self._console.print(text)
+
     def _unfinished(self) -> dict[str, Trial]:
         return {k: t for k, t in self.trials.items() if k not in self.done and k not in self.failed}
 
@@ -121,6 +155,8 @@ class Display:
     def _snapshot(self) -> dict[str, dict[str, float]]:
         if self.board is None:
             return {}
+        if not hasattr(self.board.snapshot, "remote"):  # a plain board in this process
+            return self.board.snapshot()
         import ray
 
         return ray.get(self.board.snapshot.remote())
@@ -131,9 +167,10 @@ class Display:
         eta_text = "ETA n/a" if eta is None else f"ETA ≈ {eta / 60:.0f} min"
         if assumed:
             eta_text += f" (not measured yet, counted at the slowest rate: {', '.join(assumed)})"
-        return (f"trials {c['done']} done, {c['running']} running, {c['pending']} pending, {c['failed']} failed; "
-                f"evaluations {self.evals_done}/{self.evals_total}; {time.perf_counter() - self.t0:.0f} s; "
-                f"{eta_text}")
+        tuning = f"tuning {self.tuning_finished}/{self.tuning_asked} asked; " if self.tuning_asked else ""
+        return (f"{tuning}trials {c['done']} done, {c['running']} running, {c['pending']} pending, "
+                f"{c['failed']} failed; evaluations {self.evals_done}/{self.evals_total}; "
+                f"{time.perf_counter() - self.t0:.0f} s; {eta_text}")
 
     def _table(self, running: dict[str, dict[str, float]]):
         from rich.table import Table
@@ -142,9 +179,12 @@ class Display:
         table.add_column("status")
         table.add_column("trial")
         table.add_column("steps", justify="right")
+        table.add_column("ETA", justify="right")
         for label, s in sorted(running.items()):
             if label not in self.done and label not in self.failed and label in self.trials:
-                table.add_row("running", label, f"{int(s.get('steps', 0))}/{self.trials[label].timesteps}")
+                eta = self.trial_eta(label, running)
+                table.add_row("running", label, f"{int(s.get('steps', 0))}/{self.trials[label].timesteps}",
+                              "n/a" if eta is None else f"{eta / 60:.1f} min")
         table.caption = self.status_line(running)
         return table
 
