@@ -39,7 +39,7 @@ from agents.run_options import CHECKPOINT_FREQ_CAP, EVAL_FREQ_CAP, RunOptions
 
 #: The algorithms of :data:`agents.factory.ALGOS` (named here so that ``--help`` imports no torch;
 #: tests/test_train.py checks that they agree).
-ALGO_NAMES = ("sac", "ppo", "residual_sac", "residual_ppo")
+ALGO_NAMES = ("sac", "ppo", "residual_sac", "residual_ppo", "sbx_sac", "residual_sbx_sac")
 
 #: The run options' defaults (shown in --help; an option not given keeps its default).
 DEFAULTS = RunOptions()

@@ -39,7 +39,8 @@ def default_out() -> Path:
 
 
 def check_out(out: Path) -> None:
-    """``ValueError`` if ``out`` lies in ``results/`` or ``docs/`` (of the current directory) or is a file."""
+    """``ValueError`` if ``out`` lies in ``results/`` or ``docs/`` (of the current directory), is a file, or
+    holds a directory where an output file goes."""
     resolved = out.resolve()
     for folder in PROTECTED:
         if resolved.is_relative_to(folder.resolve()):
@@ -47,6 +48,9 @@ def check_out(out: Path) -> None:
                              f"(into {COMMITTED_CSV} and {COMMITTED_DOC}), after a complete run")
     if out.exists() and not out.is_dir():
         raise ValueError(f"--out {out} is a file, expected a directory")
+    for path in (out / CSV_NAME, out / DOC_NAME):
+        if path.is_dir():
+            raise ValueError(f"{path} is a directory, expected a file path")
 
 
 def machine_description() -> str:
