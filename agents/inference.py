@@ -11,6 +11,15 @@ per-call walk is skipped, and distribution validation is off; on exit the
 policy's own ``set_training_mode``, its previous mode and torch's validation
 default are restored, so training that continues afterwards (the learning
 curves evaluate mid-training) is untouched.
+
+SBX models (JAX, :mod:`agents.sbx_agents`) need no fast path: their
+``predict`` never walks modules (SBX's policy skips ``set_training_mode``) and
+runs one jitted call: 126 µs per call against SB3 SAC's 230 µs plain and
+117 µs inside :func:`fast_predict` in the committed ``constrained-bench`` run
+(``inference`` rows; a loaded machine, 64–126 vs 79–140 µs in quieter
+rounds); a jitted call on the actor's parameters alone, bypassing SBX's
+``predict``, saved 0–25 % in a separate measurement, not worth a second path. :func:`fast_predict` accepts an SBX
+model and changes nothing of its actions.
 """
 
 from __future__ import annotations

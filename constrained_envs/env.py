@@ -102,8 +102,8 @@ class ConstrainedArmEnv(gym.Env, EzPickle):
     ## Rewards
     The task's ``reward`` names the variant (:mod:`constrained_envs.tasks.reward`;
     ``gym.make(id, reward="clipped")`` picks the other), computed from the
-    *true* state of the env step; each term is in ``info["reward_terms"]`` and
-    they sum to the reward. ``dense`` (every task's default, for training):
+    *true* state of the env step; each term is in ``info["reward_terms"]`` (with the full
+    ``info``) and they sum to the reward. ``dense`` (every task's default, for training):
     with ``L(e; σ) = log(1 + e/σ)`` (strictly increasing, never saturating),
     ``r = −w_p L(|x − x_d|; σ_p) − w_s L(d; σ_s) − w_f L(|f_n − f_d|; σ_f)
     + w_c min(f_n, f_d)/f_d − w_u mean Σ(τ/limit)² − w_col · collision``, where
@@ -153,7 +153,13 @@ class ConstrainedArmEnv(gym.Env, EzPickle):
     ``render_mode`` (``"rgb_array"``, ``"human"``, or ``"rgb_array_list"``
     through ``gym.make``), ``render_width`` and ``render_height`` (pixels of an
     ``rgb_array`` frame, 640 × 480), ``record_trace`` (a bool:
-    keep the physics-rate trace in the last ``info["trace"]``), and any task
+    keep the physics-rate trace in the last ``info["trace"]``), ``info``
+    (``"full"``, the default: every step's ``info`` holds the privileged state
+    above; ``"lean"``, for training: only ``termination``, with
+    ``episode_metrics``, ``scenario`` and the trace in the last ``info`` and
+    ``scenario`` in the reset info as before, so that a ``VecEnv``'s per-step
+    deep copy of the infos stays cheap: the 22 entries and ``reward_terms`` cost
+    20–40 µs of a ~200 µs step; the trajectory is the same either way), and any task
     field of ``configs/tasks/<task>.yaml`` (``duration``, ``model_error``,
     ``arm``, ``contact``, ``reward``, ``dense_reward``, …). Every argument is validated
     (:mod:`constrained_envs.env_options`, the task's schema): a bad one is a
@@ -229,7 +235,8 @@ class ConstrainedArmEnv(gym.Env, EzPickle):
     * v0: initial release; ``scenario`` perturbations (the default changes nothing); the
       episode length is the task's duration alone (no registered ``TimeLimit``). Before any
       release the default reward became ``dense``; the earlier reward is ``reward="clipped"``
-      (the project has not been released, so the IDs stay at v0).
+      (the project has not been released, so the IDs stay at v0); ``info="lean"``
+      for training.
     """
 
     #: ``render_fps`` is the instance's ``control_hz`` (one frame per env step: real time).
@@ -247,19 +254,20 @@ class ConstrainedArmEnv(gym.Env, EzPickle):
         render_width: int = DEFAULT_RENDER_WIDTH,
         render_height: int = DEFAULT_RENDER_HEIGHT,
         record_trace: bool = False,
+        info: str = "full",
         scenario: str | dict | Scenario | list | tuple | None = None,
         **task_overrides: Any,
     ) -> None:
         EzPickle.__init__(self, task, sim_hz=sim_hz, control_hz=control_hz, prior=prior,
                           residual_scale=residual_scale, render_mode=render_mode, render_width=render_width,
-                          render_height=render_height, record_trace=record_trace, scenario=scenario,
+                          render_height=render_height, record_trace=record_trace, info=info, scenario=scenario,
                           **task_overrides)
         self.task = task if isinstance(task, Task) else make_task(task, **task_overrides)
         if isinstance(task, Task) and task_overrides:
             raise ValueError(f"task overrides {sorted(task_overrides)} need a task name, not a Task object")
         options = check_options(sim_hz=sim_hz, control_hz=control_hz, residual_scale=residual_scale,
                                 render_mode=render_mode, render_width=render_width, render_height=render_height,
-                                record_trace=record_trace)
+                                record_trace=record_trace, info=info)
         self.sim_hz, self.control_hz = options.sim_hz, options.control_hz
         self.substeps = self.sim_hz // self.control_hz
         self.dt = 1.0 / self.sim_hz
@@ -268,6 +276,7 @@ class ConstrainedArmEnv(gym.Env, EzPickle):
         self.metadata = {**type(self).metadata, "render_fps": self.control_hz}
         gui = self.render_mode == "human" and self._gui_opens()
         self.record_trace = options.record_trace
+        self.lean_info = options.info == "lean"
         self.prior = resolve_prior(prior, self.task.name)
         self.residual_scale = resolved_residual_scale(options.residual_scale, self.prior is not None)
         self.max_steps = episode_steps(self.task.config.duration, self.sim_hz, self.control_hz)
@@ -359,7 +368,8 @@ class ConstrainedArmEnv(gym.Env, EzPickle):
         ref = self.reference.at(0)
         kin = self._kinematics(m, ref)
         kin_true = self._kinematics(self._loop.true_measurement, ref) if episode.in_loop else kin
-        info = self._info(kin_true, ref, {"scenario": self.scenario_info()})
+        info = {"scenario": self.scenario_info()} if self.lean_info else \
+            self._info(kin_true, ref, {"scenario": self.scenario_info()})
         return self._observation((m.fx, m.fz), m.normal_force, kin, ref), info
 
     def step(self, action):
@@ -386,9 +396,13 @@ class ConstrainedArmEnv(gym.Env, EzPickle):
         reward = float(sum(terms.values()))
         terminated = reason is not None
         truncated = not terminated and self._steps >= self.max_steps
-        info = self._info(kin_true, ref, {"reward_terms": terms, "contact_normal_force": st.contact_normal_force / n,
-                                          "normal_force_step_mean": f_n})
-        info["termination"] = reason
+        if self.lean_info:  # what learners and Monitor read
+            info = {"termination": reason}
+        else:
+            info = self._info(kin_true, ref, {"reward_terms": terms,
+                                              "contact_normal_force": st.contact_normal_force / n,
+                                              "normal_force_step_mean": f_n})
+            info["termination"] = reason
         self._return += reward
         if terminated or truncated:
             self._end_episode(info, reason)
