@@ -41,9 +41,10 @@ from agents.callbacks import (
     list_checkpoints,
     remove_other_replay_buffers,
 )
-from agents.factory import algo_class, make_model, make_training_env
+from agents.factory import SBX_ALGOS, algo_class, make_model, make_training_env
 from agents.normalization import NormalizationStats, load_normalization, save_normalization
 from agents.resume_state import TrainingState
+from agents.threads import set_jax_threads, set_torch_threads
 from agents.run_config import RunConfig
 from agents.run_dir import (
     CHECKPOINT_DIR,
@@ -189,9 +190,9 @@ def _resume(config: RunConfig, run_dir: Path, *, extra_callbacks: tuple[BaseCall
     checkpoints = list_checkpoints(checkpoint_dir)
     if not checkpoints:
         raise ValueError(f"nothing to resume: no checkpoint in {checkpoint_dir}")
-    import torch  # noqa: PLC0415  (SB3 imports it anyway)
-
-    torch.set_num_threads(config.torch_threads)
+    set_torch_threads(config.torch_threads)
+    if config.algo in SBX_ALGOS:
+        set_jax_threads(config.torch_threads)  # before the model (and JAX's backend) loads
     env, eval_env = make_envs(config, wrap_normalize=False)
     try:
         model, state, checkpoint, skipped = _load_newest_intact(config, run_dir, env, checkpoints, verbose)

@@ -11,19 +11,23 @@ description: >-
   start, ±25 % mass/inertia error, friction up to 0.3, force noise up to 0.5 N) on the dense reward, and
   are evaluated on it, on a no-fault control and on held-out faults that each change the prior's error.
 agents:
-  residual_sac: {algo: residual_sac, reward: dense, timesteps: 30000, seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9],
-                 curve_interval: 5000, tuning: own, overrides: []}
-  residual_ppo: {algo: residual_ppo, reward: dense, timesteps: 30720, seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9],
+  # SAC through SBX (JAX; 8 envs, update-to-data ratio tuned among 1/16, 1/8, 1/4), PPO with 32 envs
+  residual_sac: {algo: residual_sbx_sac, reward: dense, timesteps: 30720, seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9],
                  curve_interval: 5120, tuning: own, overrides: []}
-  sac: {algo: sac, reward: dense, timesteps: 300000, seeds: [0, 1, 2, 3, 4], curve_interval: 50000,
+  residual_ppo: {algo: residual_ppo, reward: dense, timesteps: 32768, seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9],
+                 curve_interval: 8192, tuning: own, overrides: []}
+  sac: {algo: sbx_sac, reward: dense, timesteps: 307200, seeds: [0, 1, 2, 3, 4], curve_interval: 51200,
         tuning: own, overrides: []}
-  ppo: {algo: ppo, reward: dense, timesteps: 307200, seeds: [0, 1, 2, 3, 4], curve_interval: 51200,
+  ppo: {algo: ppo, reward: dense, timesteps: 327680, seeds: [0, 1, 2, 3, 4], curve_interval: 40960,
         tuning: own, overrides: []}
   # ablation: the same tuned pure agents on the clipped reward of earlier releases
-  sac_clipped: {algo: sac, reward: clipped, timesteps: 300000, seeds: [0, 1, 2, 3, 4], curve_interval: 50000,
+  sac_clipped: {algo: sbx_sac, reward: clipped, timesteps: 307200, seeds: [0, 1, 2, 3, 4], curve_interval: 51200,
                 tuning: sac, overrides: []}
-  ppo_clipped: {algo: ppo, reward: clipped, timesteps: 307200, seeds: [0, 1, 2, 3, 4], curve_interval: 51200,
+  ppo_clipped: {algo: ppo, reward: clipped, timesteps: 327680, seeds: [0, 1, 2, 3, 4], curve_interval: 40960,
                 tuning: ppo, overrides: []}
+  # ablation: the tuned residual SAC at an update-to-data ratio of 1 (64 gradient steps per 64 env steps)
+  residual_sac_utd1: {algo: residual_sbx_sac, reward: dense, timesteps: 30720, seeds: [0, 1, 2, 3, 4],
+                      curve_interval: 5120, tuning: residual_sac, overrides: [gradient_steps=64]}
 tasks:
   WallPolish:
     priors: [parra_vega_force]          # the task's paper controller (seed 001)

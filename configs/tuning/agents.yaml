@@ -8,14 +8,23 @@ sac: &sac
   tau: {log: [0.002, 0.02]}
   ent_coef: {choice: [auto_0.01, auto_0.1, auto_1.0]}
   policy_kwargs.net_arch: {choice: {small: [64, 64], large: [256, 256]}}
-residual_sac:
+residual_sac: &residual_sac
   <<: *sac
   env_kwargs.residual_scale: {log: [0.05, 0.5]}
   policy_kwargs.log_std_init: {uniform: [-4.0, -2.0]}
+# SBX SAC: 8 envs, train_freq 8, so the update-to-data ratio is gradient_steps / 64 (1/16, 1/8, 1/4)
+sbx_sac:
+  <<: *sac
+  gradient_steps: {choice: [4, 8, 16]}
+residual_sbx_sac:
+  <<: *residual_sac
+  gradient_steps: {choice: [4, 8, 16]}
 ppo: &ppo
   learning_rate: {log: [1.0e-4, 1.0e-3]}
   gamma: {uniform: [0.95, 0.995]}
   gae_lambda: {uniform: [0.9, 0.99]}
+  n_steps: {choice: [64, 128, 256]}        # per env, 32 envs: rollouts of 2048, 4096 or 8192 env steps
+  batch_size: {choice: [512, 1024, 2048]}  # divides every rollout size
   n_epochs: {choice: [5, 10, 20]}
   ent_coef: {choice: [0.0, 1.0e-4, 1.0e-3, 1.0e-2]}
   clip_range: {uniform: [0.1, 0.3]}

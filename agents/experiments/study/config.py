@@ -6,7 +6,8 @@ names
 
 * ``agents``: the agent *families*, each a name (the row of the study's
   tables, e.g. ``residual_sac`` or the ablation ``sac_clipped``) mapped to its
-  algorithm (``residual_sac``, ``residual_ppo``, ``sac``, ``ppo``), the reward
+  algorithm (``residual_sac``, ``residual_ppo``, ``sac``, ``ppo``, or the SBX
+  (JAX) SACs ``sbx_sac`` and ``residual_sbx_sac``), the reward
   variant it trains on (``dense`` or ``clipped``), its training budget (env
   steps), training seeds and learning-curve interval (env steps), where its
   hyperparameters come from (``tuning``: ``own`` — its own Optuna study;
@@ -56,9 +57,9 @@ from constrained_envs.config_files import packaged_names, read_packaged, read_ya
 from constrained_envs.schema import StrictModel, choice, integer, name, real, validate
 
 #: The algorithms a study can train (names of :data:`agents.factory.ALGOS`), in report order.
-StudyAlgo = Literal["residual_sac", "residual_ppo", "sac", "ppo"]
+StudyAlgo = Literal["residual_sac", "residual_sbx_sac", "residual_ppo", "sac", "sbx_sac", "ppo"]
 STUDY_ALGOS: tuple[str, ...] = get_args(StudyAlgo)
-RESIDUAL = frozenset({"residual_sac", "residual_ppo"})
+RESIDUAL = frozenset({"residual_sac", "residual_sbx_sac", "residual_ppo"})
 #: Gain sets a baseline can be evaluated with (``default`` is the controller's default set).
 GAIN_SETS = ("paper", "default", "tuned")
 #: The packaged folder of study files (``configs/studies/``).

@@ -54,10 +54,10 @@ from agents.experiments.study.work import (
     tune_trial,
 )
 from agents.results import write_skipped
+from agents.threads import JAX_WORKER_ENV
 
 #: Environment of every Ray worker: one thread per process (SPEC §7), for torch, BLAS and JAX (XLA).
-WORKER_ENV = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
-              "XLA_FLAGS": "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1"}
+WORKER_ENV = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", **JAX_WORKER_ENV}
 #: Seconds between two exports of the row CSVs (and the session's totals) while a study runs.
 EXPORT_INTERVAL_S = 30.0
 

@@ -25,7 +25,7 @@ from agents.specs import env_id_of
 
 #: Algorithms in the order their trials are submitted: pure before residual (larger budgets),
 #: off-policy before on-policy (slower per env step), so the longest trials start first.
-SUBMIT_ORDER = ("sac", "ppo", "residual_sac", "residual_ppo")
+SUBMIT_ORDER = ("sac", "sbx_sac", "ppo", "residual_sac", "residual_sbx_sac", "residual_ppo")
 
 
 @dataclass(frozen=True)

@@ -118,7 +118,8 @@ def default_params(study: StudyConfig, method: Method) -> dict[str, Any]:
 
     plan = study.agents[method.name]
     overrides = [f"env_kwargs.prior={method.prior}"] if method.prior else []
-    config = resolve_config(plan.algo, env_id_of(method.task), RunOptions(overrides=overrides))
+    config = resolve_config(plan.algo, env_id_of(method.task), RunOptions(overrides=overrides,
+                                                                          n_timesteps=plan.timesteps))
     entry = {**config.hyperparameters, "env_kwargs": config.env_kwargs}
     out = {}
     for d in dists:
