@@ -1,0 +1,280 @@
+"""Mutation testing of the core (mutmut): ``python scripts/mutation.py MODULE [MODULE ...]``.
+
+Each MODULE (a file or folder of :data:`MODULE_TESTS`, e.g.
+``constrained_envs/sensing.py``) is mutated by mutmut and every mutant is run
+against the tests declared for it in :data:`MODULE_TESTS` (only those that
+execute the mutated function, which mutmut finds by tracing a clean run).
+The run works in ``runs/mutation/<module>/`` (mutmut's ``mutants/`` copy),
+never in the source tree, and writes ``results/mutation/<module>.md``: the
+counts, the score over non-equivalent mutants, each surviving mutant's diff
+and every mutant judged equivalent (:data:`EQUIVALENT`) with why. Mutants of
+:data:`EXCLUDED` functions are not run (code being replaced elsewhere).
+``results/mutation/summary.md`` gathers the per-module lines.
+
+    nice -n 10 .venv/bin/python scripts/mutation.py constrained_envs/sensing.py --max-children 2
+
+It is CPU-heavy (each mutant re-runs its tests): run it niced. The wall time
+of each module is in its report.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+#: The tests run against the mutants of each module (the module's own tests: targeted, so that a run
+#: takes minutes, not hours). A module not listed here is an error.
+MODULE_TESTS: dict[str, tuple[str, ...]] = {
+    "constrained_envs/model": ("tests/test_model.py", "tests/test_planar.py", "tests/test_model_properties.py",
+                               "tests/test_model_oracles.py", "tests/test_model_validation.py",
+                               "tests/test_tasks_reference.py"),
+    "constrained_envs/sensing.py": ("tests/test_sensing.py", "tests/test_scenarios_effects.py",
+                                    "tests/test_physics_loop.py"),
+    "constrained_envs/physics_loop.py": ("tests/test_physics_loop.py", "tests/test_scenarios_effects.py",
+                                         "tests/test_hardening_env.py", "tests/test_start_scenario.py"),
+    "constrained_envs/observation.py": ("tests/test_observation.py",),
+    "constrained_envs/metrics.py": ("tests/test_metrics.py",),
+    "constrained_envs/tasks": ("tests/test_tasks_reference.py", "tests/test_tasks_contract.py",
+                               "tests/test_terminations.py",
+                               "tests/test_start_scenario.py", "tests/test_config_schema.py"),
+    "agents/experiments/reproduction/rules.py": ("tests/test_reproduce.py", "tests/test_reproduction_rules.py"),
+    # for the lead, once the n-DoF controllers and the new statistics land:
+    "baselines": ("tests/test_baselines_free_interface.py", "tests/test_baselines_free_tracking.py",
+                  "tests/test_baselines_constrained_contracts.py", "tests/test_baselines_constrained_ideal_sim.py",
+                  "tests/test_initial_theta.py"),
+    "agents/experiments/study/statistics.py": ("tests/test_study.py",),
+}
+
+#: Functions whose mutants are not run, with why (mutant names contain the function name).
+EXCLUDED: dict[str, dict[str, str]] = {
+    "constrained_envs/tasks": {name: "the reward code (being replaced: mutation-tested later)"
+                               for name in ("reward_terms", "_dense_worst", "surface_error")},
+}
+#: Files of a module that are not mutated at all, with why.
+EXCLUDED_FILES: dict[str, dict[str, str]] = {
+    "constrained_envs/tasks": {"constrained_envs/tasks/reward.py": "the reward code (being replaced: later)"},
+}
+
+#: Equivalent mutants (the behaviour cannot change), by mutant name, with why. Kept here beside the
+#: command so that the report names each one; a name that no longer exists is an error.
+EQUIVALENT: dict[str, str] = {
+    # observation.py
+    "constrained_envs.observation.x_observation__mutmut_50":
+        "np.fromiter without its count: the count only preallocates; the array is the same",
+    "constrained_envs.observation.x_step_info__mutmut_12":
+        "np.fromiter without its count: the count only preallocates; the array is the same",
+    "constrained_envs.observation.x_step_info__mutmut_8":
+        "np.fromiter dtype None is numpy's default float64, which float names",
+    # metrics.py: NaN and None both become None (episode_metrics maps NaN to None); every reduced array is 1-D
+    **{f"constrained_envs.metrics.x__error_stats__mutmut_{i}": "NaN written otherwise (None, 'NAN', the RMS of "
+       "no rows): episode_metrics reports None either way" for i in (2, 5, 9)},
+    **{f"constrained_envs.metrics.x__metrics__mutmut_{i}": "NaN written as None: episode_metrics reports None "
+       "either way" for i in (55, 58, 171)},
+    "constrained_envs.metrics.x__metrics__mutmut_13": "the reference recomputed although given: the same table",
+    "constrained_envs.metrics.x_episode_metrics__mutmut_8": "the reference recomputed although given: the same table",
+    "constrained_envs.metrics.x__rescaled__mutmut_3": "the rescaled form also where nothing overflowed: m·f(x/m) "
+                                                      "equals f(x) to an ulp (and traces are finite)",
+    **{f"constrained_envs.metrics.x__mean__mutmut_{i}": "axis or dtype dropped: _mean only reduces 1-D float64 "
+       "or bool arrays, whose default sum is the same" for i in (4, 6, 7)},
+    "constrained_envs.metrics.x_episode_metrics__mutmut_1": "without errstate only numpy's overflow warning differs",
+    "constrained_envs.metrics.x__row_norms__mutmut_12": "hypot also for rows that did not overflow: equal to the "
+                                                       "sum-of-squares norm to an ulp (no tolerance tells them apart)",
+    **{f"constrained_envs.metrics.x__row_norms__mutmut_{i}": "isfinite over the whole array: differs only for a "
+       "trace holding a non-finite row, which the loop never records" for i in (14, 16)},
+    # sensing.py
+    **{f"constrained_envs.sensing.x_normal_force_of__mutmut_{i}": "a plane's normal_at ignores the point (the "
+       "normal is constant): any point gives the same normal" for i in (5, 6, 9, 10)},
+    "constrained_envs.sensing.xǁDelayLineǁclear__mutmut_7": "a ring one longer than steps + 1: push indexes it "
+                                                            "modulo steps + 1, the extra slot is never read",
+    "constrained_envs.sensing.xǁDelayLineǁclear__mutmut_9": "the ring starts at another slot: a ring's output "
+                                                            "does not depend on where it starts",
+    **{f"constrained_envs.sensing.xǁSensorǁ__init____mutmut_{i}": "an initial value that start() overwrites "
+       "before any read (the loop always starts a sensor)" for i in (10, 11, 12, 13, 14, 15)},
+    "constrained_envs.sensing.xǁSensorǁ__init____mutmut_4": "a zero-step delay line where none was: DelayLine(0) "
+                                                            "returns each sample as pushed",
+    "constrained_envs.sensing.xǁSensorǁload__mutmut_12": "one noise row more than the step reads: never indexed",
+    "constrained_envs.sensing.xǁSensorǁstart__mutmut_10": "one noise row more than row 0 reads: never indexed",
+    "constrained_envs.sensing.xǁSensorǁstart__mutmut_3": "the delay line filled by the first push instead: start's "
+                                                         "first push is the same reset reading",
+    # physics_loop.py
+    **{f"constrained_envs.physics_loop.xǁPhysicsLoopǁ__init____mutmut_{i}": "an initial value that start() "
+       "overwrites before any read (the env starts the loop at every reset)" for i in range(18, 30)},
+    **{f"constrained_envs.physics_loop.xǁPhysicsLoopǁ_physics_steps__mutmut_{i}": "≥ for > in a running max/min: "
+       "an equal value changes neither" for i in (114, 116, 118, 120)},
+    **{f"constrained_envs.physics_loop.xǁPhysicsLoopǁ_physics_steps__mutmut_{i}": "finite None for False: "
+       "StepStats.finite is only tested for truth" for i in (26, 86)},
+    **{f"constrained_envs.physics_loop.xǁPhysicsLoopǁ_physics_steps__mutmut_{i}": "a sign in the sum that detects a "
+       "non-finite reading: NaN and inf propagate whatever the signs; they differ only when finite readings "
+       "near 1e308 overflow one way and not the other" for i in (80, 81, 82, 83, 84, 85)},
+    "constrained_envs.physics_loop.xǁPhysicsLoopǁ_physics_steps__mutmut_136": "> for ≥ on the clearance: differs "
+        "only with the tool centre exactly on the surface (φ = 0.0 bit for bit)",
+    **{f"constrained_envs.physics_loop.xǁPhysicsLoopǁstart__mutmut_{i}": "the payload jump of a nominal episode: "
+       "step −2 or mass 1 instead of −1 and 0, never reached (no physics step has index < 0)" for i in (25, 26)},
+    **{f"constrained_envs.physics_loop.xǁPhysicsLoopǁscenario_trace__mutmut_{i}": "the trace view's default rows "
+       "(start 0, stop the filled rows) given explicitly or not: the same rows" for i in (8, 9, 12)},
+    "constrained_envs.physics_loop.xǁPhysicsLoopǁscenario_trace__mutmut_6": "the sensor's record is never None "
+        "here: scenario_trace runs only with a recorded trace, and then the env gives the sensor one",
+}
+
+STATUS = {1: "killed", 3: "killed", 0: "survived", 5: "no tests", 33: "no tests", 34: "skipped", 36: "timeout",
+          24: "timeout", -24: "timeout", 152: "timeout", 255: "timeout", 37: "caught by type check",
+          -11: "segfault", -9: "segfault", None: "not checked"}
+
+
+def module_key(path: str) -> str:
+    """The :data:`MODULE_TESTS` key of ``path`` (a file or folder of the repository)."""
+    key = path.rstrip("/")
+    if key not in MODULE_TESTS:
+        raise SystemExit(f"error: unknown module {path!r}; known: {', '.join(MODULE_TESTS)}")
+    return key
+
+
+def slug(key: str) -> str:
+    return key.replace("/", ".").removesuffix(".py")
+
+
+def _config_toml(key: str) -> str:
+    """The repository's pyproject.toml with a ``[tool.mutmut]`` section for ``key`` (tests read the file)."""
+    top = key.split("/")[0]
+    only = f"{key}/*" if not key.endswith(".py") else key
+    tests = json.dumps(list(MODULE_TESTS[key]))
+    skip = json.dumps(list(EXCLUDED_FILES.get(key, {})))
+    copy = json.dumps([n for n in ("configs", "results", "agents", "baselines", "scripts", "docs", "README.md",
+                                   "mkdocs.yml") if n != top])  # the mutated package is mutmut's own copy
+    return ((ROOT / "pyproject.toml").read_text()
+            + f'\n[tool.mutmut]\nsource_paths = ["{top}"]\nonly_mutate = ["{only}"]\ndo_not_mutate = {skip}\n'
+            f"pytest_add_cli_args_test_selection = {tests}\n"
+            'pytest_add_cli_args = ["-p", "no:cacheprovider", "-q", "-x"]\n'
+            f"also_copy = {copy}\n")
+
+
+def prepare(key: str, work: Path) -> None:
+    """A fresh work folder: links to the sources and tests, and a pyproject.toml with the mutmut config."""
+    if work.exists():
+        shutil.rmtree(work)
+    work.mkdir(parents=True)
+    for name in ("constrained_envs", "baselines", "agents", "tests", "configs", "results", "scripts", "docs",
+                 "README.md", "mkdocs.yml"):
+        (work / name).symlink_to(ROOT / name)
+    (work / "pyproject.toml").write_text(_config_toml(key))
+
+
+def mutant_results(work: Path) -> dict[str, int | None]:
+    """mutant name -> exit code, from mutmut's ``.meta`` files."""
+    out: dict[str, int | None] = {}
+    for meta in (work / "mutants").rglob("*.meta"):
+        out.update(json.loads(meta.read_text())["exit_code_by_key"])
+    return out
+
+
+def excluded(key: str, name: str) -> str | None:
+    for func, why in EXCLUDED.get(key, {}).items():
+        if re.search(rf"(^|[.ǁ_]){re.escape(func)}__mutmut_\d+$", name):
+            return why
+    return None
+
+
+def mutmut(work: Path, *args: str) -> subprocess.CompletedProcess:
+    exe = Path(sys.executable).with_name("mutmut")
+    return subprocess.run([str(exe), *args], cwd=work, capture_output=True, text=True)
+
+
+def run_module(key: str, max_children: int) -> dict:
+    """Mutate one module, run its mutants, return the counts and the surviving mutants' diffs."""
+    work = ROOT / "runs" / "mutation" / slug(key)
+    prepare(key, work)
+    t0 = time.perf_counter()
+    generated = mutmut(work, "run", "--max-children", str(max_children), "no-such-mutant-*")
+    names = mutant_results(work)
+    if not names:
+        raise SystemExit(f"error: mutmut generated no mutants for {key}:\n{generated.stdout}\n{generated.stderr}")
+    chosen = sorted(n for n in names if excluded(key, n) is None)
+    proc = mutmut(work, "run", "--max-children", str(max_children), *chosen)
+    (work / "mutmut.log").write_text(proc.stdout + proc.stderr)
+    results = mutant_results(work)
+    seconds = time.perf_counter() - t0
+    unchecked = [n for n in chosen if results.get(n) is None]
+    if unchecked:  # mutmut stopped (a failing clean run, a broken stats run): no verdict to report
+        raise SystemExit(f"error: mutmut left {len(unchecked)} of {len(chosen)} mutants of {key} unchecked; "
+                         f"see {work / 'mutmut.log'}:\n{proc.stdout[-1500:]}")
+    status = {n: ("excluded" if excluded(key, n) else STATUS.get(results[n], "suspicious")) for n in results}
+    unknown = [n for n in EQUIVALENT if n.startswith(slug(key) + ".") and n not in status]
+    if unknown:
+        raise SystemExit(f"error: EQUIVALENT names mutants that no longer exist: {unknown}")
+    diffs = {n: mutmut(work, "show", n).stdout for n, s in status.items() if s not in ("killed", "excluded")}
+    return {"key": key, "status": status, "diffs": diffs, "seconds": seconds, "log_tail": proc.stdout[-2000:]}
+
+
+def report(res: dict) -> tuple[str, str]:
+    """(Markdown report of one module, its summary line)."""
+    st = res["status"]
+    counts: dict[str, int] = {}
+    for s in st.values():
+        counts[s] = counts.get(s, 0) + 1
+    stale = [n for n in st if n in EQUIVALENT and st[n] in ("killed", "timeout", "caught by type check")]
+    if stale:  # a killed mutant is no equivalent one: the list names another mutant than it explains
+        raise SystemExit(f"error: EQUIVALENT names killed mutants (renumbered?): {stale}")
+    equivalent = [n for n in st if n in EQUIVALENT]
+    judged = [n for n, s in st.items() if s != "excluded" and n not in equivalent]
+    killed = [n for n in judged if st[n] in ("killed", "timeout", "caught by type check")]
+    score = len(killed) / len(judged) if judged else float("nan")
+    line = (f"| `{res['key']}` | {len(st)} | {len(killed)} | {len(judged) - len(killed)} | {len(equivalent)} | "
+            f"{counts.get('excluded', 0)} | {score:.1%} | {res['seconds'] / 60:.1f} |")
+    out = [f"# Mutation testing of `{res['key']}`", "",
+           f"`python scripts/mutation.py {res['key']}` (mutmut; tests: "
+           + ", ".join(f"`{t}`" for t in MODULE_TESTS[res["key"]]) + ")", "",
+           f"- mutants: {len(st)}; " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())),
+           f"- equivalent (named below with why): {len(equivalent)}",
+           f"- score over non-equivalent, non-excluded mutants: **{score:.1%}** ({len(killed)} of {len(judged)})",
+           f"- wall time: {res['seconds'] / 60:.1f} min", ""]
+    if equivalent:
+        out += ["## Equivalent mutants", ""] + [f"- `{n}`: {EQUIVALENT[n]}" for n in sorted(equivalent)] + [""]
+    survivors = [n for n in sorted(res["diffs"]) if n not in equivalent]
+    if survivors:
+        out += ["## Surviving mutants", ""]
+        for n in survivors:
+            out += [f"### `{n}` ({st[n]})", "", "```diff", res["diffs"][n].strip(), "```", ""]
+    excl = {**EXCLUDED_FILES.get(res["key"], {}), **EXCLUDED.get(res["key"], {})}
+    if excl:
+        out += ["## Excluded (not mutated)", ""] + [f"- `{f}`: {why}" for f, why in excl.items()] + [""]
+    return "\n".join(out), line
+
+
+def main(argv: list[str]) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("modules", nargs="+", help=f"modules to mutate: {', '.join(MODULE_TESTS)}")
+    ap.add_argument("--max-children", type=int, default=2, help="parallel mutant runs (default 2)")
+    ap.add_argument("--out", type=Path, default=ROOT / "results" / "mutation", help="report folder")
+    args = ap.parse_args(argv)
+    keys = [module_key(m) for m in args.modules]
+    args.out.mkdir(parents=True, exist_ok=True)
+    summary = args.out / "summary.md"
+    lines = summary.read_text().splitlines() if summary.is_file() else []
+    header = ["# Mutation testing: summary", "",
+              "`python scripts/mutation.py MODULE ...` writes one report per module here; score = killed / "
+              "(mutants - equivalent - excluded).", "",
+              "| module | mutants | killed | survived | equivalent | excluded | score | minutes |",
+              "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    rows = {ln.split("|")[1].strip(): ln for ln in lines if ln.startswith("| `")}
+    for key in keys:
+        res = run_module(key, args.max_children)
+        text, line = report(res)
+        (args.out / f"{slug(key)}.md").write_text(text + "\n")
+        rows[f"`{key}`"] = line
+        print(line, flush=True)
+        summary.write_text("\n".join(header + [rows[k] for k in sorted(rows)]) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    os.environ.setdefault("PYTHONHASHSEED", "0")
+    raise SystemExit(main(sys.argv[1:]))
