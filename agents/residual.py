@@ -120,4 +120,5 @@ def initial_log_std(model: BaseAlgorithm) -> float:
         return float(model.policy.log_std.mean())
 
 
-__all__ = ["PPO_LOG_STD", "SAC_LOG_STD_BIAS", "PolicySampledWarmUp", "ResidualSAC", "init_residual_policy", "initial_log_std"]
+__all__ = ["PPO_LOG_STD", "SAC_LOG_STD_BIAS", "PolicySampledWarmUp", "ResidualSAC", "init_residual_policy",
+           "initial_log_std"]

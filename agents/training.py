@@ -44,7 +44,6 @@ from agents.callbacks import (
 from agents.factory import SBX_ALGOS, algo_class, make_model, make_training_env
 from agents.normalization import NormalizationStats, load_normalization, save_normalization
 from agents.resume_state import TrainingState
-from agents.threads import set_jax_threads, set_torch_threads
 from agents.run_config import RunConfig
 from agents.run_dir import (
     CHECKPOINT_DIR,
@@ -59,6 +58,7 @@ from agents.run_dir import (
     load_config,
     write_config,
 )
+from agents.threads import set_jax_threads, set_torch_threads
 
 EVAL_SEED_OFFSET = 10_000  # the eval env's seed: seed + offset (the envs are deterministic today)
 

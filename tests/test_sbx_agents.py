@@ -14,7 +14,7 @@ from agents.config_resolution import RunOptions, resolve_config
 from agents.factory import SBX_ALGOS, algo_class, check_hyperparameters, make_env, make_model, make_training_env
 from agents.inference import fast_predict
 from agents.loading import load_agent, make_eval_env
-from agents.residual import initial_log_std, init_residual_policy
+from agents.residual import init_residual_policy, initial_log_std
 from agents.sb3_introspection import update_to_data
 from agents.sbx_agents import ResidualSbxSAC, SbxSAC, actor_output_layers, parameter_arrays
 from agents.threads import jax_single_threaded

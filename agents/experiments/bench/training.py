@@ -71,10 +71,11 @@ def _whole(steps: int, rollout: int) -> int:
 
 def training_rate(setup: TrainingSetup, quick: bool) -> tuple[float, dict[str, float]]:
     """(env steps per CPU second of the timed ``learn``, the setup's shape: envs, rollout, UTD)."""
+    from stable_baselines3.common.on_policy_algorithm import OnPolicyAlgorithm
+
     from agents.config_resolution import RunOptions, resolve_config
     from agents.factory import algo_class, make_model, make_training_env
     from agents.sb3_introspection import rollout_size, update_to_data
-    from stable_baselines3.common.on_policy_algorithm import OnPolicyAlgorithm
 
     cfg = resolve_config(setup.algo, BENCH_ENV, RunOptions(overrides=list(setup.overrides), n_timesteps=BENCH_TOTAL))
     hyper, cls = cfg.hyperparameters, algo_class(cfg.algo)
@@ -113,7 +114,8 @@ def bench_training(quick: bool) -> list[Row]:
             ratios = [a / b for a, b in zip(rates[setup.name], rates[setup.baseline])]
             rows.append(Row("training", setup.name, BENCH_TASK, "speedup_vs_today", statistics.median(ratios), "x",
                             reps))
-        rows += [Row("training", setup.name, BENCH_TASK, key, value, "1", 1) for key, value in shapes[setup.name].items()]
+        rows += [Row("training", setup.name, BENCH_TASK, key, value, "1", 1)
+                 for key, value in shapes[setup.name].items()]
     return rows
 
 
