@@ -25,7 +25,7 @@ def _state(seed: int, task=FREE):
         rng.uniform(-2, 2, 7)
     m = JointMeasurement(0.1, q, dq, np.zeros(3), 0.0)
     p, J, jdq = task.robot.tool_kinematics(qd, dqd)
-    r = JointReference(0.1, qd, dqd, ddqd, p, J @ dqd, J @ ddqd + jdq, 0.0, 0.0)
+    r = JointReference(0.1, qd, dqd, ddqd, p, J @ dqd, J @ ddqd + jdq, 0.0)
     return m, r
 
 

@@ -31,7 +31,7 @@ class JointMeasurement(NamedTuple):
 
 class JointReference(NamedTuple):
     """Desired motion and force at ``t`` (s): joint ``q, dq, ddq`` (n,), tool-centre ``x, dx, ddx`` (3,),
-    normal force ``f_d`` (N) and its integral (N s)."""
+    normal force ``f_d`` (N)."""
 
     t: float
     q: np.ndarray
@@ -41,7 +41,6 @@ class JointReference(NamedTuple):
     dx: np.ndarray
     ddx: np.ndarray
     f_d: float
-    f_d_integral: float
 
 
 @dataclass(frozen=True)

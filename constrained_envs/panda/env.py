@@ -47,7 +47,8 @@ PyBullet does not enforce them under torque control), ``unstable``
 ``task``, ``sim_hz`` (1000), ``control_hz`` (100), ``prior`` (a controller
 name or object), ``residual_scale`` (0.2 with a prior), ``render_mode``
 (``"rgb_array"``), ``render_width`` and ``render_height`` (pixels, as the
-planar env's), ``record_trace``, and any field of
+planar env's), ``record_trace``, ``info`` (``"full"``, or ``"lean"``: each step's info holds only
+``termination`` — what training envs use), and any field of
 ``configs/tasks/<task>.yaml``. Scenarios are not supported yet (``scenario``
 other than ``None`` is a ``ValueError``).
 
@@ -94,7 +95,8 @@ class PandaEnv(gym.Env):
                  control_hz: int = DEFAULT_CONTROL_HZ, prior: str | Controller | None = None,
                  residual_scale: float | None = None, render_mode: str | None = None,
                  render_width: int = DEFAULT_RENDER_WIDTH, render_height: int = DEFAULT_RENDER_HEIGHT,
-                 record_trace: bool = False, scenario: Any = None, **task_overrides: Any) -> None:
+                 record_trace: bool = False, info: str = "full", scenario: Any = None,
+                 **task_overrides: Any) -> None:
         if scenario is not None:
             raise ValueError("PandaEnv.scenario: scenarios are not supported on the Panda tasks yet; got "
                              f"{scenario!r:.60}")
@@ -103,7 +105,8 @@ class PandaEnv(gym.Env):
         self.task = task if isinstance(task, PandaTask) else make_panda_task(task, **task_overrides)
         options = check_options(sim_hz=sim_hz, control_hz=control_hz, residual_scale=residual_scale,
                                 render_mode=render_mode, render_width=render_width, render_height=render_height,
-                                record_trace=record_trace)
+                                record_trace=record_trace, info=info)
+        self.lean_info = options.info == "lean"
         self.render_size = (options.render_width, options.render_height)
         self.sim_hz, self.control_hz = options.sim_hz, options.control_hz
         self.substeps = self.sim_hz // self.control_hz
@@ -189,8 +192,11 @@ class PandaEnv(gym.Env):
         reward = float(sum(terms.values()))
         terminated = reason is not None
         truncated = not terminated and self._steps >= self.max_steps
-        info = self._info(m, ref)
-        info.update({"reward_terms": terms, "termination": reason, "normal_force_step_mean": f_n})
+        if self.lean_info:  # what learners read (the planar env's info="lean")
+            info = {"termination": reason}
+        else:
+            info = self._info(m, ref)
+            info.update({"reward_terms": terms, "termination": reason, "normal_force_step_mean": f_n})
         self._return += reward
         if terminated or truncated:
             self._end_episode(info, reason)

@@ -80,7 +80,7 @@ class PandaLoop:
         """The reference at physics step ``k`` (the table's last row after its end)."""
         tb, k = self.table, min(k, len(self.table.t) - 1)
         return JointReference(float(tb.t[k]), tb.q[k], tb.dq[k], tb.ddq[k], tb.x[k], tb.dx[k], tb.ddx[k],
-                              float(tb.f_d[k]), float(tb.f_d_integral[k]))
+                              float(tb.f_d[k]))
 
     def _normal_force(self, force) -> float:
         if self.normal is None:

@@ -106,8 +106,7 @@ class PandaTask:
             return out if a.ndim == 2 else out[:, 0]
 
         return ReferenceTable(np.asarray(t, dtype=float).copy(), *(at(getattr(table, f)) for f in
-                                                                  ("q", "dq", "ddq", "x", "dx", "ddx", "f_d",
-                                                                   "f_d_integral")))
+                                                                  ("q", "dq", "ddq", "x", "dx", "ddx", "f_d")))
 
     def tool_positions(self, q: np.ndarray) -> np.ndarray:
         """Tool-centre positions (N×3, m) of rows of joint angles."""
@@ -180,8 +179,9 @@ class _SurfaceTask(PandaTask):
         return p, dp, ez
 
     @classmethod
-    def force_profile(cls, config: PandaSurfaceConfig, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        return np.zeros_like(t), np.zeros_like(t)
+    def force_profile(cls, config: PandaSurfaceConfig, t: np.ndarray) -> np.ndarray:
+        """The desired normal force ``f_d(t)`` (N): none on a surface the tool must not touch."""
+        return np.zeros_like(t)
 
     @classmethod
     def build(cls, config, robot):
@@ -192,11 +192,11 @@ class _SurfaceTask(PandaTask):
         q_path0 = pose_ik(robot, p[0], posture)
         q, dq, ddq = path_ik(robot, REFERENCE_DT, p, dp, q_path0, posture)
         x, dx, ddx = task_space_rows(robot, q, dq, ddq)
-        f_d, f_int = cls.force_profile(config, t)
+        f_d = cls.force_profile(config, t)
         n = np.array(config.normal)
         inside = START_PENETRATION if cls.contact_desired else 0.0
         q0 = pose_ik(robot, p[0] + config.start_offset_z * ez + inside * n, q_path0)
-        return ReferenceTable(t, q, dq, ddq, x, dx, ddx, f_d, f_int), (q0, np.zeros(robot.n))
+        return ReferenceTable(t, q, dq, ddq, x, dx, ddx, f_d), (q0, np.zeros(robot.n))
 
     @classmethod
     def offset_of(cls, config) -> float:
@@ -213,10 +213,7 @@ class PandaWallPolish(_SurfaceTask):
 
     @classmethod
     def force_profile(cls, config, t):
-        w = config.force_frequency
-        f = config.force_mean + config.force_amplitude * np.sin(w * t)
-        integral = config.force_mean * t + (config.force_amplitude / w * (1.0 - np.cos(w * t)) if w > 0 else 0.0 * t)
-        return f, integral
+        return config.force_mean + config.force_amplitude * np.sin(config.force_frequency * t)
 
 
 class PandaFineMotion(_SurfaceTask):
@@ -260,7 +257,7 @@ class PandaFreeMotion(PandaTask):
         ddq = -A * w * w * np.sin(arg)
         x, dx, ddx = task_space_rows(robot, q, dq, ddq)
         zero = np.zeros_like(t)
-        return ReferenceTable(t, q, dq, ddq, x, dx, ddx, zero, zero), (posture + np.array(config.start_offset),
+        return ReferenceTable(t, q, dq, ddq, x, dx, ddx, zero), (posture + np.array(config.start_offset),
                                                                        np.zeros(robot.n))
 
 
