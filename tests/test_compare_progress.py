@@ -84,7 +84,8 @@ def test_train_all_shows_progress_and_reports_a_failed_run(tmp_path, capsys, mon
     assert "sac/WallPolish_0: 100/200 env steps" in text.err  # a progress line of a running run
     assert "trial ppo/CircleConstraint_0: trained" in text.err and "FAILED" in text.err
     assert "ETA" in text.err
-    assert training.train_all(budget, out, workers=2, progress=False) == failures  # the failed ones run again
+    again = training.train_all(budget, out, workers=2, progress=False)  # the failed ones run again
+    assert sorted(again) == sorted(failures)  # (two workers: in the order they finish)
 
 
 def test_the_cli_names_agree_with_the_library():

@@ -72,7 +72,9 @@ def test_only_the_sim_package_imports_pybullet(package):
 HEAVY = ("pybullet", "gymnasium", "pydantic", "yaml")
 #: Modules that load a simulator or gymnasium when imported (everything else must not).
 SIMULATOR_MODULES = {"constrained_envs.env", "constrained_envs.sim.arm_sim", "constrained_envs.sim.render",
-                     "constrained_envs.sim.scene"}
+                     "constrained_envs.sim.scene",
+                     # the Panda's env, loop and simulation (the panda extra)
+                     "constrained_envs.panda.env", "constrained_envs.panda.loop", "constrained_envs.sim.panda_sim"}
 #: Modules that import with numpy alone: the model, the plain-float math, the interfaces, the sensor model.
 NUMPY_ONLY = {"constrained_envs", "constrained_envs.registration", "constrained_envs.interfaces",
               "constrained_envs.model", "constrained_envs.model.constraints", "constrained_envs.model.dynamics",

@@ -33,11 +33,15 @@ def test_shipped_studies_are_valid(name):
 def test_the_fair_study_meets_the_design_the_issue_asks_for():
     s = load_study("fair")
     assert set(s.tasks) == {"WallPolish", "CircleConstraint", "FineMotion"}
-    residual = {f: p for f, p in s.agents.items() if p.residual}
-    pure = {f: p for f, p in s.agents.items() if not p.residual}
+    # the compared families (an ablation changes one thing of a compared family: its overrides)
+    compared = {f: p for f, p in s.agents.items() if not p.overrides}
+    residual = {f: p for f, p in compared.items() if p.residual}
+    pure = {f: p for f, p in compared.items() if not p.residual}
     assert all(len(p.seeds) >= 10 for p in residual.values()) and all(len(p.seeds) >= 5 for p in pure.values())
-    for f, p in pure.items():  # pure RL gets >= 10x its residual twin's budget
-        assert p.timesteps >= 10 * s.agents[f"residual_{p.algo}"].timesteps, f
+    assert all(len(p.seeds) >= 5 for p in s.agents.values())
+    for f, p in pure.items():  # pure RL gets >= 10x its residual twin's budget (same algorithm)
+        twin = next(q for q in residual.values() if q.algo == f"residual_{p.algo}")
+        assert p.timesteps >= 10 * twin.timesteps, f
     assert s.evaluation.episodes * len(s.evaluation.seeds) >= 20 and s.curves.episodes >= 10
     assert s.tuning.trials >= 24
     assert all(p.tuning != "none" for p in s.agents.values())  # every family tuned (own or shared)

@@ -10,10 +10,13 @@ from constrained_envs.terminations import TERMINATIONS
 
 
 def test_one_list_of_early_terminations():
-    from agents.experiments.study import statistics
+    """The env ends episodes with the one list; the study scores every one of them (and anything but the
+    time limit, e.g. the Panda's joint_limit) as a failure, so it keeps no copy of the list."""
+    from agents.experiments.study.scoring import SURVIVED, is_failure
 
-    assert env_module.TERMINATIONS is TERMINATIONS and statistics.EARLY is TERMINATIONS
+    assert env_module.TERMINATIONS is TERMINATIONS
     assert TERMINATIONS == ("collision", "force_limit", "unstable", "workspace")
+    assert all(is_failure(t) for t in (*TERMINATIONS, "joint_limit")) and not is_failure(SURVIVED)
 
 
 @pytest.mark.parametrize("task_name", ["WallPolish", "FineMotion"])
