@@ -75,13 +75,13 @@ def test_train_all_shows_progress_and_reports_a_failed_run(tmp_path, capsys, mon
         return None if (run_dir / "model.zip").is_file() else [sys.executable, str(script), str(run_dir), str(steps)]
 
     monkeypatch.setattr(training, "train_command", fake_command)
-    budget = plan.Budget({"sac": 200, "residual_sac": 100, "ppo": 400}, (0,), (0,), 1)
+    budget = plan.Budget({"sbx_sac": 200, "residual_sbx_sac": 100, "ppo": 400}, (0,), (0,), 1)
     out = tmp_path / "out"
     failures = training.train_all(budget, out, workers=2, progress=True)
     assert len(failures) == 3 and all("FineMotion" in f and "exit 3" in f for f in failures)
     text = capsys.readouterr()
     assert "training 9 of 9 runs" in text.out
-    assert "sac/WallPolish_0: 100/200 env steps" in text.err  # a progress line of a running run
+    assert "sbx_sac/WallPolish_0: 100/200 env steps" in text.err  # a progress line of a running run
     assert "trial ppo/CircleConstraint_0: trained" in text.err and "FAILED" in text.err
     assert "ETA" in text.err
     again = training.train_all(budget, out, workers=2, progress=False)  # the failed ones run again

@@ -45,7 +45,7 @@ def test_compare_agent_verdicts_against_prior_and_best_baseline(tmp_path):
     import pandas as pd
 
     budget = plan.BUDGETS["smoke"]
-    runs = [r for r in plan.training_runs(budget, tmp_path) if r[0] == "residual_sac" and r[1] == "WallPolish"]
+    runs = [r for r in plan.training_runs(budget, tmp_path) if r[0] == "residual_sbx_sac" and r[1] == "WallPolish"]
     algo, task, _, run_dir = runs[0]
     run_dir.mkdir(parents=True)
     _write_run_config(run_dir, algo, task)
@@ -78,7 +78,7 @@ def test_compare_agent_without_the_primary_error_fails_without_crashing(tmp_path
     nan = float("nan")
     rows = []  # policy, kind, task, task err post (m), force err, force err post (N), termination
     for task, force in (("WallPolish", 1.0), ("FineMotion", nan)):
-        algo, _, _, run_dir = next(r for r in plan.training_runs(budget, tmp_path) if r[:2] == ("sac", task))
+        algo, _, _, run_dir = next(r for r in plan.training_runs(budget, tmp_path) if r[:2] == ("sbx_sac", task))
         run_dir.mkdir(parents=True)
         _write_run_config(run_dir, algo, task)
         rows += [("pd", "baseline", task, 0.001, force, force, "time_limit"),
@@ -91,7 +91,7 @@ def test_compare_agent_without_the_primary_error_fails_without_crashing(tmp_path
     assert "force_err_rms 20 N (best baseline `pd` 1)" in wall  # shown, but not the primary error
     assert wall.endswith("terminations collision: 1; fails within the budget (no force_err_rms_post: every episode "
                          "ended before the post-transient window)")
-    assert fine == ("`sac/FineMotion_0` on FineMotion: terminations collision: 1; fails within the budget "
+    assert fine == ("`sbx_sac/FineMotion_0` on FineMotion: terminations collision: 1; fails within the budget "
                     "(no task_err_rms_post: every episode ended before the post-transient window)")
 
 

@@ -4,11 +4,12 @@
    a task is listed as skipped), plus ``name@paper`` wherever the baseline's
    gain file has labelled ``paper``/``stable`` sets (the paper's gains are
    reported beside the stable ones): :mod:`~agents.experiments.compare.plan`.
-2. Unless ``skip_training``: trains ``sac``, ``ppo`` and ``residual_sac`` on
-   WallPolish, CircleConstraint and FineMotion with ``python -m
-   agents.cli.train`` (the ``constrained-train`` command; one subprocess per
-   worker, torch at one thread; residual priors from
-   ``configs/agents/residual_sac.yaml``) into ``<out>/runs/<algo>/<Task>_<seed>``,
+2. Unless ``skip_training``: trains ``ppo``, ``sbx_sac`` and ``residual_sbx_sac``
+   (SAC through SBX) with three training seeds on WallPolish,
+   CircleConstraint and FineMotion with ``python -m agents.cli.train`` (the
+   ``constrained-train`` command; one subprocess per worker, torch and JAX at
+   one thread; residual priors from ``configs/agents/residual_sbx_sac.yaml``)
+   into ``<out>/runs/<algo>/<Task>_<seed>``,
    under the ``varied_start`` scenario (the task's start perturbed at every
    reset). A finished run (``model.zip``) is reused, an interrupted one
    resumed. Progress, with each run's and the total ETA, is the study's
@@ -25,8 +26,9 @@
    (:mod:`~agents.experiments.compare.job`).
 
 Budgets (:data:`~agents.experiments.compare.plan.BUDGETS`): ``small`` (the
-default), ``full`` (the step counts a fair comparison needs and three training
-seeds) and ``smoke`` (a seconds-long check of the plumbing).
+default; three training seeds, so the agents of a fresh run are judged against
+the committed run's interval over seeds), ``full`` (the step counts a fair
+comparison needs and five training seeds) and ``smoke`` (a seconds-long check of the plumbing).
 """
 
 from agents.experiments.compare.job import MainJobOptions, run_main_job

@@ -88,8 +88,8 @@ def _report(options: MainJobOptions, scenarios: list[str], errors: list, train_f
              f"{list(budget.train_seeds)}, evaluation seeds {list(budget.eval_seeds)} x {budget.episodes} "
              f"episode(s)" + (" (training skipped)" if options.skip_training else ""),
              f"scenarios: {', '.join(scenarios)}",
-             "agents are evaluated on the task they were trained on; `residual_sac` runs on its prior "
-             "(configs/agents/residual_sac.yaml)"]
+             "agents are evaluated on the task they were trained on; `residual_sbx_sac` runs on its prior "
+             "(configs/agents/residual_sbx_sac.yaml)"]
     notes += [f"FAILED: {f}" for f in train_failures]
     if not options.skip_training:
         notes += agent_verdicts(options.out, budget, scenarios[0])

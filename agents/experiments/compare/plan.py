@@ -7,7 +7,8 @@ from pathlib import Path
 
 from agents.specs import Job, PolicySpec, parse_policy, plan_jobs, task_names
 
-ALGOS = ("sac", "residual_sac", "ppo")  # longest first: the pool starts them first
+#: SAC through SBX (JAX: >= 7x SB3's speed here, docs/benchmarks.md), vectorised PPO; longest first
+ALGOS = ("ppo", "sbx_sac", "residual_sbx_sac")
 TRAIN_TASKS = ("WallPolish", "CircleConstraint", "FineMotion")
 #: The world agents train in and everything is evaluated in by default: the task's start perturbed
 #: (configs/scenarios/study.yaml), so evaluation seeds give different episodes and CIs mean something.
@@ -29,14 +30,15 @@ class Budget:
 
 
 BUDGETS = {
-    # Measured here: SAC [64, 64] ~175 env steps/s after its warm-up, PPO ~1k/s, one core each. Per
-    # task: 60k SAC ~6 min + 30k residual SAC ~3 min + 200k PPO ~3.5 min ~ 12.5 min; three tasks on
-    # two cores ~19 min, baselines and evaluation add ~2 min: ~21 min.
-    "small": Budget({"sac": 60_000, "residual_sac": 30_000, "ppo": 200_000}, (0,), (0, 1, 2), 1),
+    # Three training seeds, so that a fresh run's agents are judged against the committed run's
+    # interval over seeds (agents/experiments/agent_check.py). Measured rates (docs/benchmarks.md):
+    # SBX SAC ~2k env steps per CPU-s, residual SBX SAC ~1.3k, PPO ~3.4k.
+    "small": Budget({"sbx_sac": 60_000, "residual_sbx_sac": 30_720, "ppo": 204_800}, (0, 1, 2), (0, 1, 2), 1),
     # A fair comparison: pure SAC needs >= 100k, PPO >= 300k env steps; residual SAC is near its best after 30k.
-    "full": Budget({"sac": 300_000, "residual_sac": 100_000, "ppo": 1_000_000}, (0, 1, 2), (0, 1, 2), 2),
+    "full": Budget({"sbx_sac": 300_032, "residual_sbx_sac": 100_032, "ppo": 1_003_520}, (0, 1, 2, 3, 4),
+                   (0, 1, 2), 2),
     # seconds: checks the plumbing (training shorter than the warm-up: residual SAC equals its prior)
-    "smoke": Budget({"sac": 300, "residual_sac": 300, "ppo": 256}, (0,), (0,), 1),
+    "smoke": Budget({"sbx_sac": 320, "residual_sbx_sac": 320, "ppo": 4096}, (0,), (0,), 1),
 }
 
 
