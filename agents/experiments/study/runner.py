@@ -59,7 +59,9 @@ from agents.threads import JAX_WORKER_ENV
 #: Environment of every Ray worker: one thread per process (SPEC §7), for torch, BLAS and JAX (XLA).
 WORKER_ENV = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", **JAX_WORKER_ENV}
 #: Seconds between two exports of the row CSVs (and the session's totals) while a study runs.
-EXPORT_INTERVAL_S = 30.0
+EXPORT_INTERVAL_S = 120.0
+#: Seconds between two refreshes of the live display (each asks the progress board for its state).
+DISPLAY_INTERVAL_S = 5.0
 
 
 @dataclass
@@ -126,6 +128,7 @@ class _Run:
         self.tuned: dict[str, dict[str, Any]] = {}  # method key -> tuned values
         self.skipped: list[dict[str, str]] = []
         self.submitted: set[str] = set()  # trial labels sent to training in this run
+        self.tuning_changed = True  # tuning.csv is rewritten at the next save
 
     # --- submitting ---------------------------------------------------------------------------
     def submit(self, kind: str, payload: Any, *args: Any) -> None:
@@ -213,6 +216,7 @@ class _Run:
         if any(v is None for v in batch.values()):
             return
         tuning.record_batch(self.study, method, self.folders.rows, list(batch.values()))
+        self.tuning_changed = True
         if tuning.is_tuned(self.study, method, self.folders.rows):
             self.method_tuned(method)
         else:
@@ -272,10 +276,12 @@ class _Run:
     def loop(self, started: float, t0: float) -> None:
         import ray
 
-        saved = self.save(started, t0)
+        saved = refreshed = self.save(started, t0)
         while self.pending:
             ready, _ = ray.wait(list(self.pending), num_returns=1, timeout=1.0)
-            self.display.refresh()
+            if time.perf_counter() - refreshed >= DISPLAY_INTERVAL_S:
+                self.display.refresh()
+                refreshed = time.perf_counter()
             for ref in ready:
                 kind, what = self.pending.pop(ref)
                 try:
@@ -301,7 +307,9 @@ class _Run:
             "rows_written": run.rows_written})
         export_csvs(self.folders, self.stores["trials"], self.stores["sessions"], self.stores["curves"])
         self.stores["episodes"].export()
-        _write_tuning_csv(self.study, self.methods, self.folders.rows)
+        if self.tuning_changed:
+            _write_tuning_csv(self.study, self.methods, self.folders.rows)
+            self.tuning_changed = False
         return now
 
 
