@@ -41,7 +41,7 @@ from agents.callbacks import (
     list_checkpoints,
     remove_other_replay_buffers,
 )
-from agents.factory import algo_class, make_model, make_training_env
+from agents.factory import SBX_ALGOS, algo_class, make_model, make_training_env
 from agents.normalization import NormalizationStats, load_normalization, save_normalization
 from agents.resume_state import TrainingState
 from agents.run_config import RunConfig
@@ -58,6 +58,7 @@ from agents.run_dir import (
     load_config,
     write_config,
 )
+from agents.threads import set_jax_threads, set_torch_threads
 
 EVAL_SEED_OFFSET = 10_000  # the eval env's seed: seed + offset (the envs are deterministic today)
 
@@ -189,9 +190,9 @@ def _resume(config: RunConfig, run_dir: Path, *, extra_callbacks: tuple[BaseCall
     checkpoints = list_checkpoints(checkpoint_dir)
     if not checkpoints:
         raise ValueError(f"nothing to resume: no checkpoint in {checkpoint_dir}")
-    import torch  # noqa: PLC0415  (SB3 imports it anyway)
-
-    torch.set_num_threads(config.torch_threads)
+    set_torch_threads(config.torch_threads)
+    if config.algo in SBX_ALGOS:
+        set_jax_threads(config.torch_threads)  # before the model (and JAX's backend) loads
     env, eval_env = make_envs(config, wrap_normalize=False)
     try:
         model, state, checkpoint, skipped = _load_newest_intact(config, run_dir, env, checkpoints, verbose)

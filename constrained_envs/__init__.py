@@ -6,7 +6,8 @@ Importing the package registers one ID per task::
     import constrained_envs  # noqa: F401
     env = gym.make("constrained_envs/WallPolish-v0")
 
-``ENV_IDS`` lists them. The env ends an episode itself after the task's
+``ENV_IDS`` lists the planar arm's; ``PANDA_ENV_IDS`` the 7-joint Panda's
+(:mod:`constrained_envs.panda`, which needs the ``panda`` extra). The env ends an episode itself after the task's
 duration (``env.unwrapped.max_steps`` env steps), so the IDs register no
 ``max_episode_steps`` and registering builds no task. Importing the package
 imports neither gymnasium nor pybullet (:mod:`constrained_envs.registration`
@@ -17,8 +18,8 @@ simulation is made.
 
 from __future__ import annotations
 
-from constrained_envs.registration import ENV_IDS, register_on_import
+from constrained_envs.registration import ENV_IDS, PANDA_ENV_IDS, PANDA_TASK_NAMES, register_on_import
 
 register_on_import()
 
-__all__ = ["ENV_IDS"]
+__all__ = ["ENV_IDS", "PANDA_ENV_IDS", "PANDA_TASK_NAMES"]

@@ -28,6 +28,8 @@ DEFAULT_RESIDUAL_SCALE = 0.2
 RENDER_MODES = ("rgb_array", "human")
 #: Default size (pixels) of a rendered frame.
 DEFAULT_RENDER_WIDTH, DEFAULT_RENDER_HEIGHT = 640, 480
+#: What ``step`` puts into ``info``: everything (``full``, the default) or what learners read (``lean``).
+INFO_MODES = ("full", "lean")
 #: Longest episode in physics steps (an hour at 1 kHz; the trace grows to one row of ~100 bytes per step).
 MAX_PHYSICS_STEPS = 3_600_000
 
@@ -47,7 +49,8 @@ class RenderModes(list):
 class EnvOptions(StrictModel):
     """``sim_hz`` and ``control_hz`` (Hz, integers; ``control_hz`` divides ``sim_hz``),
     ``residual_scale`` (fraction of the torque limit, ``None`` = none given),
-    ``render_mode``, ``render_width`` and ``render_height`` (pixels of a frame) and ``record_trace``."""
+    ``render_mode``, ``render_width`` and ``render_height`` (pixels of a frame), ``record_trace`` and
+    ``info`` (one of :data:`INFO_MODES`)."""
 
     sim_hz: integer(100, 100_000, unit="Hz")
     control_hz: integer(1, 100_000, unit="Hz")
@@ -56,6 +59,7 @@ class EnvOptions(StrictModel):
     render_width: integer(16, 8192, unit="px")
     render_height: integer(16, 8192, unit="px")
     record_trace: Bool
+    info: choice(*INFO_MODES)
 
     @model_validator(mode="after")
     def _control_divides_physics(self) -> EnvOptions:
@@ -122,7 +126,8 @@ def episode_steps(duration: float, sim_hz: int, control_hz: int) -> int:
 #: signature uses these; tests/test_config_schema.py checks that they agree). Every other keyword is a task field.
 ENV_DEFAULTS: dict[str, Any] = {"sim_hz": DEFAULT_SIM_HZ, "control_hz": DEFAULT_CONTROL_HZ, "prior": None,
                                 "residual_scale": None, "render_mode": None, "render_width": DEFAULT_RENDER_WIDTH,
-                                "render_height": DEFAULT_RENDER_HEIGHT, "record_trace": False, "scenario": None}
+                                "render_height": DEFAULT_RENDER_HEIGHT, "record_trace": False, "info": "full",
+                                "scenario": None}
 ENV_ARGUMENTS = tuple(ENV_DEFAULTS)
 
 
@@ -144,7 +149,7 @@ def check_env_kwargs(task: str, kwargs: Mapping[str, Any]) -> None:
     given = {k: kwargs[k] if k in kwargs else default for k, default in ENV_DEFAULTS.items()}
     spec = make_task(task, **{k: v for k, v in kwargs.items() if k not in ENV_ARGUMENTS})
     options = check_options(**{k: given[k] for k in ("sim_hz", "control_hz", "residual_scale", "render_mode",
-                                                      "render_width", "render_height", "record_trace")})
+                                                      "render_width", "render_height", "record_trace", "info")})
     prior = resolve_prior(given["prior"], spec.name)
     resolved_residual_scale(options.residual_scale, prior is not None)
     episode_steps(spec.config.duration, options.sim_hz, options.control_hz)
@@ -152,6 +157,7 @@ def check_env_kwargs(task: str, kwargs: Mapping[str, Any]) -> None:
 
 
 __all__ = ["DEFAULT_CONTROL_HZ", "DEFAULT_RENDER_HEIGHT", "DEFAULT_RENDER_WIDTH", "DEFAULT_RESIDUAL_SCALE",
-           "DEFAULT_SIM_HZ", "ENV_ARGUMENTS", "ENV_DEFAULTS", "MAX_PHYSICS_STEPS", "RENDER_MODES", "EnvOptions",
+           "DEFAULT_SIM_HZ", "ENV_ARGUMENTS", "ENV_DEFAULTS", "INFO_MODES", "MAX_PHYSICS_STEPS", "RENDER_MODES",
+           "EnvOptions",
            "RenderModes", "check_action", "check_env_kwargs", "check_options", "episode_steps",
            "resolved_residual_scale"]

@@ -7,7 +7,8 @@ registration does not import gymnasium: if gymnasium is already imported it
 registers at once, else it registers the moment gymnasium is imported (a
 one-shot import hook on ``sys.meta_path``), which is before any
 ``gym.make`` can look an ID up. :data:`TASK_NAMES` is the task list
-:mod:`constrained_envs.tasks` checks itself against.
+:mod:`constrained_envs.tasks` checks itself against; :data:`PANDA_ENV_IDS` the
+Panda's (:mod:`constrained_envs.panda`).
 """
 
 from __future__ import annotations
@@ -21,15 +22,21 @@ from typing import Any
 TASK_NAMES = ("WallPolish", "CircleConstraint", "FineMotion", "FreeMotion", "PayloadTracking")
 ENV_IDS = tuple(f"constrained_envs/{name}-v0" for name in TASK_NAMES)
 ENTRY_POINT = "constrained_envs.env:ConstrainedArmEnv"
+#: The 7-joint Franka Panda tasks (constrained_envs.panda; they need the ``panda`` extra: pinocchio, pink).
+PANDA_TASK_NAMES = ("PandaWallPolish", "PandaFineMotion", "PandaFreeMotion")
+PANDA_ENV_IDS = tuple(f"constrained_envs/{name}-v0" for name in PANDA_TASK_NAMES)
+PANDA_ENTRY_POINT = "constrained_envs.panda.env:PandaEnv"
 
 
 def register_envs() -> None:
     """Register every ID with gymnasium (idempotent)."""
     import gymnasium as gym
 
-    for name, env_id in zip(TASK_NAMES, ENV_IDS):
-        if env_id not in gym.registry:
-            gym.register(id=env_id, entry_point=ENTRY_POINT, kwargs={"task": name})
+    for names, ids, entry_point in ((TASK_NAMES, ENV_IDS, ENTRY_POINT),
+                                    (PANDA_TASK_NAMES, PANDA_ENV_IDS, PANDA_ENTRY_POINT)):
+        for name, env_id in zip(names, ids):
+            if env_id not in gym.registry:
+                gym.register(id=env_id, entry_point=entry_point, kwargs={"task": name})
 
 
 class _RegisteringLoader(importlib.abc.Loader):
@@ -76,4 +83,5 @@ def register_on_import() -> None:
         sys.meta_path.insert(0, _HOOK)
 
 
-__all__ = ["ENTRY_POINT", "ENV_IDS", "TASK_NAMES", "register_envs", "register_on_import", "remove_hook"]
+__all__ = ["ENTRY_POINT", "ENV_IDS", "PANDA_ENTRY_POINT", "PANDA_ENV_IDS", "PANDA_TASK_NAMES", "TASK_NAMES",
+           "register_envs", "register_on_import", "remove_hook"]

@@ -14,7 +14,7 @@ from pydantic import BaseModel
 import constrained_envs  # noqa: F401  (registers the IDs)
 from agents.run_config import HarnessKeys, RunConfig
 from baselines import controller_class, controller_names, load_gains, make_controller
-from constrained_envs import config_files
+from constrained_envs import PANDA_TASK_NAMES, config_files
 from constrained_envs.env import ConstrainedArmEnv
 from constrained_envs.env_options import MAX_PHYSICS_STEPS, check_env_kwargs
 from constrained_envs.scenarios import FIELDS, ScenarioBody, load_scenario
@@ -257,7 +257,7 @@ def test_missing_scenario_file_is_named(tmp_path):
 
 
 def test_packaged_configs_are_found_by_importlib_resources():
-    assert config_files.packaged_names("tasks") == tuple(sorted(TASKS))
+    assert config_files.packaged_names("tasks") == tuple(sorted((*TASKS, *PANDA_TASK_NAMES)))
     assert set(config_files.packaged_names("baselines")) == set(controller_names())
     assert {"sac", "ppo", "residual_sac", "residual_ppo"} <= set(config_files.packaged_names("agents"))
     with pytest.raises(ValueError, match=r"no configs/tasks/Nope.yaml in the installed package; known: "):
