@@ -66,6 +66,7 @@ EXCLUDED_FILES: dict[str, dict[str, str]] = {
 
 #: Equivalent mutants (the behaviour cannot change), by mutant name, with why. Kept here beside the
 #: command so that the report names each one; a name that no longer exists is an error.
+_M = "constrained_envs.model."
 EQUIVALENT: dict[str, str] = {
     # observation.py
     "constrained_envs.observation.x_observation__mutmut_50":
@@ -90,6 +91,48 @@ EQUIVALENT: dict[str, str] = {
                                                        "sum-of-squares norm to an ulp (no tolerance tells them apart)",
     **{f"constrained_envs.metrics.x__row_norms__mutmut_{i}": "isfinite over the whole array: differs only for a "
        "trace holding a non-finite row, which the loop never records" for i in (14, 16)},
+    # model/
+    _M + "constraints.xǁCircleConstraintǁhessian_at__mutmut_12": "0.0 / rho and 0.0 * rho are both 0",
+    **{_M + n: "< for ≤ (or the reverse) at a tolerance: differs only for a value equal to it to the last bit "
+       "(|J_dep| = 1e-9, |det J| = 1e-9, |sin q2| = 1e-3, | |n| − 1 | = 1e-9, c2 = −1)"
+       for n in ("constraints.xǁConstraintǁ_Q_from__mutmut_5", "constraints.xǁPlaneConstraintǁ__post_init____mutmut_8",
+                 "kinematics.x_joint_reference__mutmut_16", "kinematics.x_joint_reference_batch__mutmut_38",
+                 "planar.x_constraint_geometry__mutmut_73", "kinematics.x_inverse_kinematics__mutmut_28")},
+    _M + "kinematics.x_joint_reference_batch__mutmut_19": "|c2| ≥ 1 refused here instead of a step later: a point "
+        "at |c2| = 1 exactly has sin q2 = 0 and is refused as singular either way",
+    **{_M + n: "np.asarray or astype without float: the inputs are float arrays (or float sequences) already"
+       for n in ("constraints.xǁPlaneConstraintǁsurface_values__mutmut_3",
+                 "constraints.xǁPlaneConstraintǁsurface_values__mutmut_5", "dynamics.x_forward_dynamics__mutmut_22",
+                 "dynamics.x_forward_dynamics__mutmut_24", "dynamics.x_rk4_step__mutmut_14",
+                 "kinematics.x_tool_velocity__mutmut_6", "kinematics.x_tool_velocity__mutmut_8")},
+    **{_M + n: "a longer vector than needed: the function reads its first two entries only"
+       for n in ("dynamics.x_forward_dynamics__mutmut_11", "dynamics.x_rk4_step__mutmut_11")},
+    _M + "kinematics.x__rows_2x2__mutmut_13": "reshape(-2, 2, 2): numpy infers any negative dimension like −1",
+    **{f"{_M}kinematics.x_jacobian__mutmut_{i}": "J_x does not depend on the rates passed with it (only dJ does)"
+       for i in (18, 19)},
+    **{_M + n: "a slice end past the tuple's 10 entries: the same 4 entries"
+       for n in ("kinematics.x_jacobian_dot__mutmut_28", "kinematics.x_joint_reference_batch__mutmut_114")},
+    _M + "kinematics.x_joint_reference_batch__mutmut_128": "einsum subscripts in capitals: the same labels",
+    _M + "kinematics.x_joint_reference_batch__mutmut_30": "the elbow of a call that only raises for a point out of "
+                                                            "reach: its message does not name the elbow",
+    _M + "kinematics.x_joint_reference_batch__mutmut_66": "zeros_like(None) is a scalar 0 that broadcasts like the "
+                                                            "zero column",
+    # tasks/
+    "constrained_envs.tasks.base.xǁReferenceTableǁ__post_init____mutmut_2": "writeable None is writeable False",
+    "constrained_envs.tasks.base.xǁReferenceTableǁpacked__mutmut_9": "np.column_stack stacks a 1-D column as a "
+                                                                      "column already: the reshape changes nothing",
+    **{f"constrained_envs.tasks.{m}__mutmut_{i}": "np.asarray without dtype float: the config's values are "
+       "validated floats already" for m, i in (("base.xǁTaskǁ__init__", 13), ("base.xǁTaskǁ__init__", 15),
+                                               ("free_motion.xǁFreeMotionTaskǁinitial_state", 2),
+                                               ("free_motion.xǁFreeMotionTaskǁinitial_state", 4),
+                                               ("free_motion.xǁFreeMotionTaskǁreference_table", 4),
+                                               ("free_motion.xǁFreeMotionTaskǁreference_table", 6),
+                                               ("payload_tracking.xǁPayloadTrackingTaskǁreference_table", 9),
+                                               ("payload_tracking.xǁPayloadTrackingTaskǁreference_table", 11),
+                                               ("payload_tracking.xǁPayloadTrackingTaskǁreference_table", 13),
+                                               ("payload_tracking.xǁPayloadTrackingTaskǁreference_table", 15))},
+    **{f"constrained_envs.tasks.base.xǁTaskǁcheck_reference__mutmut_{i}": "≤ for < at the check's threshold: "
+       "differs only for a path whose |sin q2| or |J_dep| equals it to the last bit" for i in (17, 34)},
     # sensing.py
     **{f"constrained_envs.sensing.x_normal_force_of__mutmut_{i}": "a plane's normal_at ignores the point (the "
        "normal is constant): any point gives the same normal" for i in (5, 6, 9, 10)},
@@ -123,6 +166,13 @@ EQUIVALENT: dict[str, str] = {
        "(start 0, stop the filled rows) given explicitly or not: the same rows" for i in (8, 9, 12)},
     "constrained_envs.physics_loop.xǁPhysicsLoopǁscenario_trace__mutmut_6": "the sensor's record is never None "
         "here: scenario_trace runs only with a recorded trace, and then the env gives the sensor one",
+    **{f"constrained_envs.physics_loop.xǁPhysicsLoopǁstart__mutmut_{i}": "_prior_k before the first prior call: "
+       "with a prior, start's torque_of_prior sets it; without one it is never read" for i in (73, 74, 75)},
+    **{f"constrained_envs.physics_loop.xǁPhysicsLoopǁstart__mutmut_{i}": "prior_torque without a prior: read only "
+       "when there is a prior (the loop and the env's observation)" for i in (96, 97)},
+    **{f"constrained_envs.physics_loop.xǁPhysicsLoopǁtorque_of_prior__mutmut_{i}": "np.asarray without dtype float: "
+       "the result feeds float sums at once (p + u, τ/limit), so an integer torque gives the same floats"
+       for i in (3, 5)},
 }
 
 STATUS = {1: "killed", 3: "killed", 0: "survived", 5: "no tests", 33: "no tests", 34: "skipped", 36: "timeout",
