@@ -195,3 +195,30 @@ def test_tiny_study_tunes_trains_evaluates_and_resumes(tmp_path):
     again = run_study(study, folders, num_cpus=2, progress=False)  # nothing left to do
     assert not again.trials and again.rows_written == 0 and again.tune_cpu_s == 0
     pd.testing.assert_frame_equal(pd.read_csv(folders.rows / "episodes.csv"), episodes)
+
+
+# --- a fresh study's agents against the committed one ------------------------------------------
+def _episodes(shift: float = 1.0):
+    rows = []
+    for seed, err in ((0, 0.010), (1, 0.012), (2, 0.011)):
+        for e in range(3):
+            rows.append({"policy": f"residual_sac/FineMotion_parra_vega_fine_{seed}", "policy_kind": "agent",
+                         "task": "FineMotion", "scenario": "control", "task_err_rms_post": str(err * shift + 1e-4 * e),
+                         "termination": "time_limit"})
+    rows += [{"policy": "pd", "policy_kind": "baseline", "task": "FineMotion", "scenario": "control",
+              "task_err_rms_post": "", "termination": "collision"} for _ in range(3)]
+    return pd.DataFrame(rows)
+
+
+def test_a_fresh_studys_agents_are_judged_over_training_seeds():
+    from agents.experiments.study.agents_check import StudyAgents, run_of
+
+    assert run_of("residual_sac/CircleConstraint_su_stepanenko_3") == ("residual_sac[su_stepanenko]", 3)
+    assert run_of("sac_clipped/WallPolish_0") == ("sac_clipped", 0)
+    assert run_of("x/FineMotion_parra_vega_fine_12")[1] == 12
+    check = StudyAgents(load_study("tiny"))
+    (verdict,) = check.judge(_episodes(1.02), _episodes())  # another machine: 2 % off, inside the interval
+    assert verdict.status == "reproduced"
+    assert verdict.fresh_verdict == "beats the best baseline" == verdict.committed_verdict
+    (verdict,) = check.judge(_episodes(3.0), _episodes())  # 3x worse: outside it
+    assert verdict.status == "differs"

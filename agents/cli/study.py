@@ -82,11 +82,14 @@ def main(argv: list[str] | None = None) -> int:
     print(f"report: {summary}")
     if folders.rows != committed:
         from agents.experiments.committed_check import report_reproduction
+        from agents.experiments.study.agents_check import StudyAgents
 
+        # baselines cell by cell within tolerance; trained agents over training seeds (another machine's
+        # agents cannot match cell for cell: training amplifies last-bit differences)
         report_reproduction(folders.rows, committed, [f for f in REPORT_FILES if f not in TIMING_FILES],
                             keys={"episodes.csv": ("policy", "task", "seed", "episode", "scenario"),
                                   "curves.csv": ("policy", "task", "step", "seed", "episode")},
-                            ignore_columns=TIMING_COLUMNS)
+                            ignore_columns=TIMING_COLUMNS, agents=StudyAgents(study))
     return 1 if failed else 0
 
 
