@@ -194,7 +194,11 @@ class _Run:
 
     # --- completions --------------------------------------------------------------------------
     def method_tuned(self, method: tuning.Method) -> None:
-        number, value, values = tuning.best(self.study, method, self.folders.rows)
+        try:
+            number, value, values = tuning.best(self.study, method, self.folders.rows)
+        except ValueError as exc:  # every trial pruned or failed: nothing to train or evaluate with it
+            self.run.failed.append({"trial": method.key, "error": str(exc)})
+            return
         self.tuned[method.key] = values
         write_tuned(self.folders.tuned_file(method.key), values,
                     f"{method.key}: best of {self.study.tuning.trials} trials (trial {number}, objective "
