@@ -45,24 +45,19 @@ MODULE_TESTS: dict[str, tuple[str, ...]] = {
     "constrained_envs/metrics.py": ("tests/test_metrics.py",),
     "constrained_envs/tasks": ("tests/test_tasks_reference.py", "tests/test_tasks_contract.py",
                                "tests/test_terminations.py",
-                               "tests/test_start_scenario.py", "tests/test_config_schema.py"),
+                               "tests/test_start_scenario.py", "tests/test_config_schema.py", "tests/test_reward.py"),
     "agents/experiments/reproduction/rules.py": ("tests/test_reproduce.py", "tests/test_reproduction_rules.py"),
-    # for the lead, once the n-DoF controllers and the new statistics land:
     "baselines": ("tests/test_baselines_free_interface.py", "tests/test_baselines_free_tracking.py",
                   "tests/test_baselines_constrained_contracts.py", "tests/test_baselines_constrained_ideal_sim.py",
                   "tests/test_initial_theta.py"),
-    "agents/experiments/study/statistics.py": ("tests/test_study.py",),
+    "agents/experiments/study/statistics.py": ("tests/test_study_statistics.py", "tests/test_study.py",
+                                               "tests/test_study_report.py"),
 }
 
 #: Functions whose mutants are not run, with why (mutant names contain the function name).
-EXCLUDED: dict[str, dict[str, str]] = {
-    "constrained_envs/tasks": {name: "the reward code (being replaced: mutation-tested later)"
-                               for name in ("reward_terms", "_dense_worst", "surface_error")},
-}
+EXCLUDED: dict[str, dict[str, str]] = {}
 #: Files of a module that are not mutated at all, with why.
-EXCLUDED_FILES: dict[str, dict[str, str]] = {
-    "constrained_envs/tasks": {"constrained_envs/tasks/reward.py": "the reward code (being replaced: later)"},
-}
+EXCLUDED_FILES: dict[str, dict[str, str]] = {}
 
 #: Equivalent mutants (the behaviour cannot change), by mutant name, with why. Kept here beside the
 #: command so that the report names each one; a name that no longer exists is an error.
