@@ -1,13 +1,17 @@
-"""Make the episode videos of the documentation site: per task, its prior, residual SAC and pure SAC side by side.
+"""Make the episode videos of the documentation site: per task its prior alone, and for the trained tasks the
+prior, its residual SAC and a pure SAC side by side on one episode.
 
-    .venv/bin/python scripts/docs_videos.py [--study-out runs/study/fair] [--out runs/docs_videos] [--update-committed]
+    .venv/bin/python scripts/docs_videos.py [--agents main|study] [--runs DIR] [--out runs/docs_videos]
+                                            [--update-committed]
 
-For each study task (WallPolish, CircleConstraint, FineMotion) one MP4 (real time, three 320x240 panels)
-of the same episode (the `control` scenario, seed 0, episode 0) driven by the task's paper controller
-(default gains), the fair study's residual SAC on it and its pure SAC (training seed 0 of each; their run
-directories are in ``--study-out``, made by ``constrained-study fair``); and one MP4 per task of the prior
-alone (no trained agent needed). Says, file by file, whether each matches the committed ``docs/videos/``
-(byte for byte: the same code and models on the same machine); only ``--update-committed`` copies them there.
+For every task one MP4 (real time, 640x480) of its paper controller (default gains) alone, and for each
+trained task (WallPolish, CircleConstraint, FineMotion) one MP4 of three 320x240 panels: the prior, the
+residual SAC trained on it and the pure SAC, on the same episode (the `control` scenario, seed 0, episode 0;
+training seed 0 of each agent). ``--agents main`` takes the agents of the main job (``bash scripts/main.sh``:
+SAC through SBX, run directories in ``<--runs>/runs/``, default ``runs/main/fresh``); ``--agents study``
+those of the fair study (``constrained-study fair``, default ``runs/study/fair``). Says, file by file,
+whether each matches the committed ``docs/videos/`` (byte for byte: the same code and models on the same
+machine); only ``--update-committed`` copies them there.
 """
 
 from __future__ import annotations
@@ -18,38 +22,53 @@ from pathlib import Path
 from agents.cli.errors import Parser, check_not_committed, exits_on_bad_input
 
 COMMITTED = Path("docs") / "videos"
-TASKS = ("WallPolish", "CircleConstraint", "FineMotion")
-#: The residual SAC run of each task in the fair study (its paper controller as the prior), seed 0.
-RESIDUAL_RUNS = {"WallPolish": "residual_sac/WallPolish_parra_vega_force_0",
-                 "CircleConstraint": "residual_sac/CircleConstraint_su_stepanenko_0",
-                 "FineMotion": "residual_sac/FineMotion_parra_vega_fine_0"}
+TRAINED_TASKS = ("WallPolish", "CircleConstraint", "FineMotion")
+#: Per source of agents: the default working folder, and the residual and pure SAC run of a task (seed 0)
+#: inside its ``runs/`` folder.
+SOURCES = {
+    "main": (Path("runs") / "main" / "fresh",
+             lambda task, prior: (f"residual_sbx_sac/{task}_0", f"sbx_sac/{task}_0")),
+    "study": (Path("runs") / "study" / "fair",
+              lambda task, prior: (f"residual_sac/{task}_{prior}_0", f"sac/{task}_0")),
+}
+
+
+def _trained_runs(source: str, runs: Path, task: str, prior: str) -> list[Path]:
+    """The residual and the pure SAC run directory of ``task`` (an error naming what is missing)."""
+    dirs = [runs / "runs" / name for name in SOURCES[source][1](task, prior)]
+    missing = [str(d) for d in dirs if not (d / "model.zip").is_file()]
+    if missing:
+        made_by = "bash scripts/main.sh" if source == "main" else "constrained-study fair"
+        raise ValueError(f"--runs: no trained agent at {missing}: run `{made_by}` first (or give --runs)")
+    return dirs
 
 
 @exits_on_bad_input
 def main(argv: list[str] | None = None) -> int:
     p = Parser(prog="scripts/docs_videos.py", description=__doc__.split("\n\n")[0])
-    p.add_argument("--study-out", type=Path, default=Path("runs") / "study" / "fair",
-                   help="the fair study's working folder, with its run directories (default runs/study/fair)")
+    p.add_argument("--agents", choices=sorted(SOURCES), default="main",
+                   help="where the trained agents come from: the main job or the fair study (default main)")
+    p.add_argument("--runs", type=Path, default=None,
+                   help="that job's working folder (default runs/main/fresh or runs/study/fair)")
     p.add_argument("--out", type=Path, default=Path("runs") / "docs_videos",
                    help="output folder (default runs/docs_videos)")
     p.add_argument("--update-committed", action="store_true", help=f"copy the videos into {COMMITTED}/")
     args = p.parse_args(argv)
     check_not_committed(args.out, "--out")
     from agents.atomic import atomic_write_bytes
-    from agents.specs import parse_policy
+    from agents.specs import parse_policy, task_names
     from agents.video import TASK_PRIORS, record_videos
 
+    runs = args.runs if args.runs is not None else SOURCES[args.agents][0]
     reports = []
-    for task in TASKS:
+    for task in task_names():
         prior = parse_policy(TASK_PRIORS[task])
-        runs = [args.study_out / "runs" / RESIDUAL_RUNS[task], args.study_out / "runs" / "sac" / f"{task}_0"]
-        missing = [str(r) for r in runs if not (r / "model.zip").is_file()]
-        if missing:
-            raise ValueError(f"no trained agent at {missing}: run constrained-study fair first (or give --study-out)")
-        specs = [prior] + [parse_policy(str(r)) for r in runs]
         reports += record_videos([prior], task, 0, 0, args.out, scenario="control", width=640, height=480)
-        reports += record_videos(specs, task, 0, 0, args.out, scenario="control", side_by_side=True,
-                                 width=320, height=240)
+        if task in TRAINED_TASKS:
+            specs = [prior] + [parse_policy(str(r)) for r in _trained_runs(args.agents, runs, task,
+                                                                              TASK_PRIORS[task])]
+            reports += record_videos(specs, task, 0, 0, args.out, scenario="control", side_by_side=True,
+                                     width=320, height=240)
     for report in reports:
         committed = COMMITTED / report.path.name
         same = committed.is_file() and committed.read_bytes() == report.path.read_bytes()

@@ -50,7 +50,8 @@ MODULE_TESTS: dict[str, tuple[str, ...]] = {
     "baselines": ("tests/test_baselines_free_interface.py", "tests/test_baselines_free_tracking.py",
                   "tests/test_baselines_constrained_contracts.py", "tests/test_baselines_constrained_ideal_sim.py",
                   "tests/test_initial_theta.py"),
-    "agents/experiments/study/statistics.py": ("tests/test_study_statistics.py", "tests/test_study.py",
+    # (not tests/test_study.py: it runs whole tiny studies, 4.5 min per mutant)
+    "agents/experiments/study/statistics.py": ("tests/test_study_statistics.py", "tests/test_study_statistics_oracles.py",
                                                "tests/test_study_report.py"),
 }
 
@@ -128,6 +129,11 @@ EQUIVALENT: dict[str, str] = {
                                                ("payload_tracking.xǁPayloadTrackingTaskǁreference_table", 15))},
     **{f"constrained_envs.tasks.base.xǁTaskǁcheck_reference__mutmut_{i}": "≤ for < at the check's threshold: "
        "differs only for a path whose |sin q2| or |J_dep| equals it to the last bit" for i in (17, 34)},
+    **{f"constrained_envs.tasks.config.x__plain__mutmut_{i}": "the dataclass handed back unconverted: pydantic "
+       "serialises a dataclass a serializer returns into the same dict (asdict)" for i in (1, 4)},
+    "constrained_envs.tasks.wall_polish.xǁWallPolishTaskǁinitial_state__mutmut_11": "the elbow argument dropped: "
+        "inverse_kinematics defaults to elbow 1, and a WallPolish task with elbow −1 is refused (its dependent "
+        "joint is singular on the path) before its start is ever computed",
     # sensing.py
     **{f"constrained_envs.sensing.x_normal_force_of__mutmut_{i}": "a plane's normal_at ignores the point (the "
        "normal is constant): any point gives the same normal" for i in (5, 6, 9, 10)},
