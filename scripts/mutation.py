@@ -51,7 +51,8 @@ MODULE_TESTS: dict[str, tuple[str, ...]] = {
                   "tests/test_baselines_constrained_contracts.py", "tests/test_baselines_constrained_ideal_sim.py",
                   "tests/test_initial_theta.py"),
     # (not tests/test_study.py: it runs whole tiny studies, 4.5 min per mutant)
-    "agents/experiments/study/statistics.py": ("tests/test_study_statistics.py", "tests/test_study_statistics_oracles.py",
+    "agents/experiments/study/statistics.py": ("tests/test_study_statistics.py",
+                                               "tests/test_study_statistics_oracles.py",
                                                "tests/test_study_report.py"),
 }
 
