@@ -18,6 +18,8 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
+import numpy as np
+
 from constrained_envs.interfaces import Measurement
 from constrained_envs.model.constraints import Constraint, PlaneConstraint
 from constrained_envs.model.planar import tool_point
@@ -147,4 +149,49 @@ class Sensor:
         return m
 
 
-__all__ = ["DelayLine", "NormalForce", "Sensor", "normal_force_of"]
+class VectorSensor:
+    """:class:`Sensor` for an arm of any number of joints with a 3-axis force reading (numpy arrays): the
+    same plan fields, in the same order (force low-pass → delay → bias → noise → quantisation; encoder
+    noise on q, velocity noise on dq), the plan's tables one row per reading. ``normal`` the unit
+    normal (3,) of the controllers' plane (``f_n = −n·f``) or ``None`` (``f_n = 0``); :meth:`read`
+    returns ``(q, dq, force, f_n)`` as arrays and a float. Units: N, rad, rad/s."""
+
+    def __init__(self, plan: Any, normal: Any) -> None:
+        self.alpha, self.resolution = plan.alpha, plan.resolution
+        self.bias = np.asarray(plan.bias, dtype=float)
+        self.delay = DelayLine(plan.delay) if plan.delay else None
+        self.force_noise, self.encoder_noise, self.velocity_noise = \
+            plan.force_noise, plan.encoder_noise, plan.velocity_noise
+        self.normal = None if normal is None else np.asarray(normal, dtype=float)
+        self._filtered = None
+
+    def start(self, q: Any, dq: Any, force: Any) -> tuple[Any, Any, Any, float]:
+        """Initialise the filter and delay with the reset reading; its sensed reading (row 0)."""
+        f = np.array(force, dtype=float)
+        self._filtered = f
+        if self.delay is not None:
+            self.delay.clear(fill=f)
+        return self.read(0, q, dq, force)
+
+    def read(self, k: int, q: Any, dq: Any, force: Any) -> tuple[Any, Any, Any, float]:
+        """The sensed ``(q, dq, force, f_n)`` after physics step ``k`` from the true readings."""
+        y = np.array(force, dtype=float)
+        if self.alpha is not None:
+            y = self._filtered = self._filtered + self.alpha * (y - self._filtered)
+        if self.delay is not None:
+            y = self.delay.push(y)
+        y = y + self.bias
+        if self.force_noise is not None:
+            y = y + self.force_noise[k]
+        if self.resolution:
+            y = np.round(y / self.resolution) * self.resolution
+        q, dq = np.array(q, dtype=float), np.array(dq, dtype=float)
+        if self.encoder_noise is not None:
+            q = q + self.encoder_noise[k]
+        if self.velocity_noise is not None:
+            dq = dq + self.velocity_noise[k]
+        f_n = 0.0 if self.normal is None else -float(self.normal @ y)
+        return q, dq, y, f_n
+
+
+__all__ = ["DelayLine", "NormalForce", "Sensor", "VectorSensor", "normal_force_of"]

@@ -104,5 +104,5 @@ def test_start_state_direct_and_bounds():
         load_scenario({"start": {"q1": 4.0}})
     with pytest.raises(ValueError, match=r"start\.dq2 must be"):
         load_scenario({"start": {"dq2": [1.0, "x"]}})
-    with pytest.raises(ValueError, match=r"start\.dq3 is not a known field"):
-        load_scenario({"start": {"dq3": 0.1}})
+    with pytest.raises(ValueError, match=r"start\.dq8 is not a known field"):  # joints 1-7 (the Panda's)
+        load_scenario({"start": {"dq8": 0.1}})

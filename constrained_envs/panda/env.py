@@ -49,8 +49,18 @@ name or object), ``residual_scale`` (0.2 with a prior), ``render_mode``
 (``"rgb_array"``), ``render_width`` and ``render_height`` (pixels, as the
 planar env's), ``record_trace``, ``info`` (``"full"``, or ``"lean"``: each step's info holds only
 ``termination`` — what training envs use), and any field of
-``configs/tasks/<task>.yaml``. Scenarios are not supported yet (``scenario``
-other than ``None`` is a ``ValueError``).
+``configs/tasks/<task>.yaml``. ``scenario`` (default ``None`` = nominal, the env
+bit for bit as without it): the planar env's scenarios (a name of
+``configs/scenarios/*.yaml``, a path, a dict, a :class:`~constrained_envs.scenarios.Scenario`
+or a list for domain randomisation), drawn at every reset with ``np_random``
+and applied in n joints (:mod:`constrained_envs.panda.scenario`: model error
+on θ̂, a payload at the tool, tool–surface friction, the wrist-force sensor
+model, joint-torque disturbances, actuator limits, start offsets; moved
+surfaces and compliant contact are a ``ValueError`` naming the field). The
+prior and the observation read the sensed state; reward, terminations,
+metrics and ``info`` the true one (``info["sensed"]`` the readings);
+``info["scenario"]`` (reset and last info) and ``episode_metrics["scenario"]``,
+``["scenario_values"]`` report the draw.
 
 ## Version History
 * v0: initial release.
@@ -77,8 +87,10 @@ from constrained_envs.env_options import (
 )
 from constrained_envs.interfaces import Controller
 from constrained_envs.metrics import episode_metrics
+from constrained_envs.scenarios import Scenario
 from constrained_envs.panda.context import JointMeasurement, JointReference, PandaContext
 from constrained_envs.panda.loop import PandaLoop
+from constrained_envs.panda.scenario import PandaScenarioSession
 from constrained_envs.panda.tasks import PandaTask, make_panda_task
 from constrained_envs.sim.panda_sim import PandaSimulation
 from constrained_envs.tasks.reward import RewardInputs
@@ -97,9 +109,6 @@ class PandaEnv(gym.Env):
                  render_width: int = DEFAULT_RENDER_WIDTH, render_height: int = DEFAULT_RENDER_HEIGHT,
                  record_trace: bool = False, info: str = "full", scenario: Any = None,
                  **task_overrides: Any) -> None:
-        if scenario is not None:
-            raise ValueError("PandaEnv.scenario: scenarios are not supported on the Panda tasks yet; got "
-                             f"{scenario!r:.60}")
         if render_mode == "human":
             raise ValueError("PandaEnv.render_mode must be 'rgb_array' or None, got 'human'")
         self.task = task if isinstance(task, PandaTask) else make_panda_task(task, **task_overrides)
@@ -123,6 +132,7 @@ class PandaEnv(gym.Env):
             self.task.config.friction), contact_friction=self.task.config.contact.friction)
         self.sim.set_payload_mass(self.task.config.payload_mass)
         n_phys = self.max_steps * self.substeps
+        self._scenarios = PandaScenarioSession(scenario, self.task, sim_hz=self.sim_hz, dt=self.dt, n_phys=n_phys)
         table = self.task.reference_table(np.arange(n_phys + 1) * self.dt)
         constraint = self.task.controller_constraint
         self._constraint = constraint
@@ -142,7 +152,22 @@ class PandaEnv(gym.Env):
 
     # --- what wrappers and controllers may read ------------------------------------------
     @property
+    def scenarios(self) -> tuple[Scenario, ...]:
+        """Every scenario of this env (one, or the members drawn from at each reset)."""
+        return self._scenarios.scenarios
+
+    @property
+    def scenario(self) -> Scenario:
+        """The scenario of the current episode (the first member until the first reset)."""
+        return self._scenarios.current
+
+    def scenario_info(self) -> dict[str, Any]:
+        """``{"name": scenario name, "values": {flat drawn values}}`` of the current episode (a copy)."""
+        return self._scenarios.episode.info()
+
+    @property
     def measurement(self) -> JointMeasurement | None:
+        """What the sensors read after the last physics step (what a prior is given)."""
         return self._loop.measurement
 
     @property
@@ -150,21 +175,25 @@ class PandaEnv(gym.Env):
         return self._loop.k
 
     def controller_context(self, dt: float | None = None) -> PandaContext:
-        return self.task.context(self.dt if dt is None else dt)
+        """The context of this episode (the scenario's estimated robot) at period ``dt`` (s)."""
+        return self.task.context(self.dt if dt is None else dt, robot=self._scenarios.episode.estimated_robot)
 
     # --- gymnasium API ----------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
-        q0, dq0 = self.task.initial_state()
+        episode = self._scenarios.reset(self.np_random, self.sim)
+        q0, dq0 = (episode.plan.q0, episode.plan.dq0) if episode.plan is not None else self.task.initial_state()
         self.sim.reset(q0, dq0)
         self._steps, self._return, self._force_error_integral = 0, 0.0, 0.0
         self._done = False
         if self.prior is not None:
             self.prior.reset(self.controller_context())
-        m = self._loop.start()
+        m = self._loop.start(episode)
         ref = self._loop.reference(0)
         tool = self.task.robot.tool_kinematics(m.q, m.dq)
-        return self._observation(m.force, m.normal_force, m, ref, tool), self._info(m, ref)
+        info = self._info(ref)
+        info["scenario"] = self.scenario_info()
+        return self._observation(m.force, m.normal_force, m, ref, tool), info
 
     def step(self, action):
         if self._done:
@@ -181,11 +210,13 @@ class PandaEnv(gym.Env):
             loop.prior_torque = loop.torque_of_prior()
         m, ref = loop.measurement, loop.reference(loop.k)
         tool = self.task.robot.tool_kinematics(m.q, m.dq)
-        error = float(np.linalg.norm(tool[0] - ref.x))
+        true = loop.true_measurement
+        tool_true = tool if true is m else self.task.robot.tool_kinematics(true.q, true.dq)
+        error = float(np.linalg.norm(tool_true[0] - ref.x))
         reason = self.task.termination(st.max_joint_speed, st.collision_steps, f_n, error, st.joint_limit) \
             if st.finite else "unstable"
         surface = self.task.surface
-        phi = surface.value_at(tool[0]) if surface is not None else None
+        phi = surface.value_at(tool_true[0]) if surface is not None else None
         terms = self.task.reward_terms(RewardInputs(error, self.task.surface_error(phi), f_n, ref.f_d,
                                                     st.effort / steps, st.collision_steps, self.substeps,
                                                     reason is not None))
@@ -195,13 +226,13 @@ class PandaEnv(gym.Env):
         if self.lean_info:  # what learners read (the planar env's info="lean")
             info = {"termination": reason}
         else:
-            info = self._info(m, ref)
+            info = self._info(ref)
             info.update({"reward_terms": terms, "termination": reason, "normal_force_step_mean": f_n})
         self._return += reward
         if terminated or truncated:
             self._end_episode(info, reason)
         obs = np.zeros(self.observation_space.shape, np.float32) if reason == "unstable" else \
-            self._observation(np.array(st.force) / steps, f_n, m, ref, tool)
+            self._observation(np.array(st.sensed_force) / steps, st.sensed_normal_force / steps, m, ref, tool)
         return obs, reward, terminated, truncated, info
 
     def render(self):
@@ -231,19 +262,27 @@ class PandaEnv(gym.Env):
                          / self.task.torque_limit)
         return np.concatenate(parts).astype(np.float32)
 
-    def _info(self, m: JointMeasurement, ref: JointReference) -> dict[str, Any]:
+    def _info(self, ref: JointReference) -> dict[str, Any]:
+        """The true state (``sensed``: the readings, when the scenario acts in the loop)."""
+        m = self._loop.true_measurement
         info = {"t": m.t, "q": m.q.copy(), "dq": m.dq.copy(), "q_d": ref.q.copy(), "x_d": ref.x.copy(),
                 "normal_force": m.normal_force, "f_d": ref.f_d}
         if self.prior is not None:
             info["controller"] = self.prior.signals()
+        if self._scenarios.episode.in_loop:
+            s = self._loop.measurement
+            info["sensed"] = {"q": s.q.copy(), "dq": s.dq.copy(), "force": s.force.copy(),
+                              "normal_force": s.normal_force}
         return info
 
     def _end_episode(self, info: dict[str, Any], reason: str | None) -> None:
         arrays = self._loop.arrays()
         metrics = episode_metrics(self.task, arrays, reference=self.task.reference_table(arrays["t"]))
+        episode = self._scenarios.episode
         metrics.update({"steps": self._steps, "return": self._return + 0.0, "termination": reason or "time_limit",
-                        "scenario": "nominal", "scenario_values": {}})
+                        "scenario": episode.name, "scenario_values": dict(episode.values)})
         info["episode_metrics"] = metrics
+        info["scenario"] = episode.info()
         if self.record_trace:
             info["trace"] = {k: v.copy() for k, v in arrays.items()}
         self._done = True

@@ -1,8 +1,12 @@
 """The physics-step loop of one Panda env step (the n-joint counterpart of :mod:`constrained_envs.physics_loop`).
 
 Each physics step: torque = (the prior's torque, if any) + the scaled action,
-clipped at the limit → PyBullet step → one trace row → measurement for the
-next prior call. Per step it sums what the env's reward and terminations need.
+clipped at the applied limit → (payload change) → + disturbance → PyBullet
+step → one trace row (the true state) → sensor model → measurement for the next
+prior call. Per step it sums what the env's reward and terminations need. What
+a scenario changes is read from the episode's
+:class:`~constrained_envs.panda.scenario.PandaEpisode` given to :meth:`PandaLoop.start`
+(the nominal world: none of it, the loop as without scenarios).
 Trace columns (one row per physics step, row 0 the reset state): ``t, q (n),
 dq (n), force (3), f_n, tau (n), saturated, contact_f_n``.
 """
@@ -16,7 +20,9 @@ import numpy as np
 
 from constrained_envs.interfaces import Controller
 from constrained_envs.panda.context import JointMeasurement, JointReference
+from constrained_envs.panda.scenario import PandaEpisode
 from constrained_envs.robots.constraint import TaskPlane
+from constrained_envs.sensing import VectorSensor
 from constrained_envs.sim.panda_sim import PandaSimulation
 from constrained_envs.tasks.base import ReferenceTable
 
@@ -25,9 +31,10 @@ _isfinite = math.isfinite
 
 class PandaStepStats(NamedTuple):
     """Sums over the physics steps of one env step (``steps`` of them ran; ``finite`` False when a state or a
-    prior torque was not finite): the sensed tool force (N, base frame), its normal component, the
-    contact ``normalForce``, Σ(τ/limit)²; the fastest joint speed (rad/s), the collision steps, and
-    ``joint_limit`` True when a joint left its limits."""
+    prior torque was not finite): the true tool force (N, base frame), its normal component, the
+    contact ``normalForce``, Σ(τ/limit)²; the fastest joint speed (rad/s), the collision steps,
+    ``joint_limit`` True when a joint left its limits, and the sensed force and normal force (the
+    scenario's sensor model; the true ones without it)."""
 
     steps: int
     finite: bool
@@ -38,6 +45,8 @@ class PandaStepStats(NamedTuple):
     collision_steps: int
     effort: float
     joint_limit: bool
+    sensed_force: tuple[float, float, float]
+    sensed_normal_force: float
 
 
 def trace_layout(n: int) -> dict[str, slice]:
@@ -72,9 +81,14 @@ class PandaLoop:
         self.layout = trace_layout(self.n)
         self.trace = np.zeros((rows, self.layout["contact_f_n"].stop))
         self.k = 0
+        #: What the sensors read after the last physics step (what the prior and the observation see).
         self.measurement: JointMeasurement | None = None
+        #: The true state after the last physics step (the measurement without a sensor model).
+        self.true_measurement: JointMeasurement | None = None
         self.prior_torque = np.zeros(self.n)
         self._prior_k = -1
+        self._applied = self._lim
+        self._disturbance, self._jump, self.sensor = None, (-1, 0.0), None
 
     def reference(self, k: int) -> JointReference:
         """The reference at physics step ``k`` (the table's last row after its end)."""
@@ -88,13 +102,21 @@ class PandaLoop:
         n0, n1, n2 = self._n
         return -(n0 * force[0] + n1 * force[1] + n2 * force[2])
 
-    def start(self) -> JointMeasurement:
-        """Record row 0 after ``sim.reset`` and return the reset measurement."""
+    def start(self, episode: PandaEpisode) -> JointMeasurement:
+        """Record row 0 after ``sim.reset`` for the ``episode``'s scenario; return the sensed reset measurement."""
+        plan = episode.plan if episode.in_loop else None
+        self._applied = [float(v) for v in episode.torque_limit] if plan is not None else self._lim
+        self._disturbance = None if plan is None else plan.disturbance
+        self._jump = (-1, 0.0) if plan is None else (plan.jump_step, plan.jump_mass)
+        self.sensor = None if plan is None else VectorSensor(plan, self.normal)
         q, dq, force, cf = self.sim.readings()
         self.k = 0
         fn = self._normal_force(force)
         self.trace[0] = (0.0, *q, *dq, *force, fn, *([0.0] * self.n), 0.0, cf)
-        self.measurement = JointMeasurement(0.0, np.array(q), np.array(dq), np.array(force), fn)
+        self.measurement = self.true_measurement = JointMeasurement(0.0, np.array(q), np.array(dq), np.array(force),
+                                                                    fn)
+        if self.sensor is not None:
+            self.measurement = JointMeasurement(0.0, *self.sensor.start(q, dq, force))
         self._prior_k = -1
         self.prior_torque = self.torque_of_prior() if self.prior is not None else np.zeros(self.n)
         return self.measurement
@@ -112,11 +134,13 @@ class PandaLoop:
         step's sums, speeds and joint-limit check from its block of trace rows)."""
         u_array = self.scale * self.limit * action
         u = u_array.tolist()
-        lim, advance, dt, prior, avoid = self._lim, self.sim.advance, self.dt, self.prior, self.avoid
-        normal_force = self._normal_force
-        rows: list[tuple[float, ...]] = []
-        collisions, finite = 0, True
+        lim, advance, dt, prior, avoid = self._applied, self.sim.advance, self.dt, self.prior, self.avoid
+        normal_force, sensor, jump = self._normal_force, self.sensor, self._jump[0]
         k0 = k = self.k
+        dist = None if self._disturbance is None else self._disturbance[k0:k0 + self.substeps].tolist()
+        rows: list[tuple[float, ...]] = []
+        sensed_force, sensed_fn = [0.0, 0.0, 0.0], 0.0
+        collisions, finite, s = 0, True, None
         for _ in range(self.substeps):
             if prior is not None:
                 p = self.prior_torque if k == self._prior_k else self.torque_of_prior()
@@ -127,38 +151,56 @@ class PandaLoop:
             else:
                 c = u
             tau = [min(max(ci, -li), li) for ci, li in zip(c, lim)]
-            q, dq, force, cf = advance(tau)
+            if k == jump:
+                self.sim.set_payload_mass(self._jump[1])
+            # a disturbance torque: added after the clip, not in the trace's tau
+            q, dq, force, cf = advance(tau if dist is None else [t + d for t, d in zip(tau, dist[k - k0])])
             if not _isfinite(sum(q) + sum(dq) + force[0] + force[1] + force[2] + cf):
                 finite = False
                 break
             k += 1
             fn = normal_force(force)
             rows.append((k * dt, *q, *dq, *force, fn, *tau, float(tau != c), cf))
+            if sensor is not None:
+                s = JointMeasurement(k * dt, *sensor.read(k, q, dq, force))
+                sensed_force = [a + b for a, b in zip(sensed_force, s.force.tolist())]
+                sensed_fn += s.normal_force
             if avoid is not None or prior is not None:
                 qa = np.array(q)
                 if avoid is not None:
                     collisions += cf > 0.0 or avoid.value_at(self.fk(qa)) >= 0.0
                 if prior is not None:  # the next physics step's prior sees this reading
                     self.k = k
-                    self.measurement = JointMeasurement(k * dt, qa, np.array(dq), np.array(force), fn)
+                    self.measurement = JointMeasurement(k * dt, qa, np.array(dq), np.array(force), fn) \
+                        if s is None else s
         self.k = k
         if not rows:
-            return PandaStepStats(0, finite, (0.0, 0.0, 0.0), 0.0, 0.0, 0.0, collisions, 0.0, False)
-        block = np.array(rows)
-        self.trace[k0 + 1:k + 1] = block
+            return PandaStepStats(0, finite, (0.0, 0.0, 0.0), 0.0, 0.0, 0.0, collisions, 0.0, False,
+                                  (0.0, 0.0, 0.0), 0.0)
+        return self._stats(np.array(rows), k0, finite, collisions, s, sensed_force, sensed_fn)
+
+    def _stats(self, block: np.ndarray, k0: int, finite: bool, collisions: int, s: JointMeasurement | None,
+               sensed_force: list[float], sensed_fn: float) -> PandaStepStats:
+        """Store the env step's trace ``block`` after row ``k0``, set the measurements, sum the step."""
+        self.trace[k0 + 1:k0 + 1 + len(block)] = block
         L = self.layout
-        if prior is None:
+        if self.prior is None or s is not None:
             last = block[-1]
-            self.measurement = JointMeasurement(float(last[0]), last[L["q"]].copy(), last[L["dq"]].copy(),
-                                                last[L["force"]].copy(), float(last[L["f_n"].start]))
+            self.true_measurement = JointMeasurement(float(last[0]), last[L["q"]].copy(), last[L["dq"]].copy(),
+                                                     last[L["force"]].copy(), float(last[L["f_n"].start]))
+            self.measurement = self.true_measurement if s is None else s
+        else:
+            self.true_measurement = self.measurement
         q_rows = block[:, L["q"]]
         force_sum = block[:, L["force"]].sum(axis=0)
+        force = (float(force_sum[0]), float(force_sum[1]), float(force_sum[2]))
+        f_n = float(block[:, L["f_n"].start].sum())
         return PandaStepStats(
-            len(rows), finite, (float(force_sum[0]), float(force_sum[1]), float(force_sum[2])),
-            float(block[:, L["f_n"].start].sum()), float(block[:, L["contact_f_n"].start].sum()),
+            len(block), finite, force, f_n, float(block[:, L["contact_f_n"].start].sum()),
             float(np.abs(block[:, L["dq"]]).max()), collisions,
             float(np.square(block[:, L["tau"]] / self.limit).sum()),
-            bool(np.any(q_rows < self.lower) or np.any(q_rows > self.upper)))
+            bool(np.any(q_rows < self.lower) or np.any(q_rows > self.upper)),
+            force if s is None else tuple(sensed_force), f_n if s is None else sensed_fn)
 
     def arrays(self) -> dict[str, np.ndarray]:
         """The trace so far as named arrays (views)."""

@@ -39,7 +39,7 @@ from constrained_envs.panda.context import PandaContext
 from constrained_envs.panda.reference import path_ik, pose_ik, task_space_rows
 from constrained_envs.robots.constraint import TaskPlane
 from constrained_envs.robots.description import RobotDescription, load_description
-from constrained_envs.robots.pinocchio_robot import PinocchioRobot
+from constrained_envs.robots.pinocchio_robot import PinocchioRobot, scaled_theta
 from constrained_envs.tasks.base import START_PENETRATION, ReferenceTable, Task
 from constrained_envs.tasks.config import load_config
 
@@ -63,11 +63,11 @@ class PandaTask:
         n = nominal.n
         theta[10 * n:] = self.config.friction
         self.robot = nominal.with_theta(theta)
-        err = self.config.model_error
-        estimate = theta.copy()
-        estimate[:10 * n] *= 1.0 + err.bodies
-        estimate[10 * n:] *= 1.0 + err.friction
-        self.estimated_robot = self.robot.with_theta(estimate)
+        #: The controllers' relative errors of θ by kind (:func:`scaled_theta`'s keywords): the task's
+        #: ``model_error`` scales every body's ten parameters (mass and inertia, centres kept).
+        self.model_error = {"mass": self.config.model_error.bodies, "com": 0.0,
+                            "inertia": self.config.model_error.bodies, "friction": self.config.model_error.friction}
+        self.estimated_robot = self.robot.with_theta(scaled_theta(theta, **self.model_error))
         self.torque_limit = np.array(self.config.torque_limit)
         self.lower = np.array(self.description.limits.position_lower)
         self.upper = np.array(self.description.limits.position_upper)

@@ -195,4 +195,27 @@ class PinocchioRobot:
         return d.oMf[self._fid].translation.copy(), J, acc
 
 
-__all__ = ["BODY_PARAMETERS", "PinocchioRobot"]
+def scaled_theta(theta: np.ndarray, *, mass: float, com: float, inertia: float, friction: float) -> np.ndarray:
+    """θ with relative errors (fractions) applied to every body and joint: the mass ``m (1 + mass)``, the
+    centre of mass ``c (1 + com)`` (in the joint frame), the inertia tensor about the centre of mass
+    ``I_c (1 + inertia)``, the viscous friction ``b (1 + friction)``; each body stays physically
+    consistent (pinocchio's ``Inertia``). With ``com = 0`` and ``mass = inertia`` every body's ten
+    parameters scale by ``1 + mass`` (computed so, exactly)."""
+    theta = np.asarray(theta, dtype=float)
+    n = len(theta) // 11
+    if theta.shape != (11 * n,) or n == 0:
+        raise ValueError(f"theta needs 10 entries per body, then one friction per joint, got {theta.shape}")
+    out = theta.copy()
+    if com == 0.0 and mass == inertia:
+        out[:10 * n] *= 1.0 + mass
+    else:
+        for i in range(n):
+            body = pin.Inertia.FromDynamicParameters(theta[10 * i:10 * i + 10])
+            scaled = pin.Inertia(body.mass * (1.0 + mass), body.lever * (1.0 + com),
+                                 body.inertia * (1.0 + inertia))
+            out[10 * i:10 * i + 10] = scaled.toDynamicParameters()
+    out[10 * n:] *= 1.0 + friction
+    return out
+
+
+__all__ = ["BODY_PARAMETERS", "PinocchioRobot", "scaled_theta"]

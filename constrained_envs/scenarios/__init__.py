@@ -1,6 +1,7 @@
 """Scenario perturbations: what differs between the real arm and the controllers' view.
 
-A scenario is applied by :class:`~constrained_envs.env.ConstrainedArmEnv`
+A scenario is applied by :class:`~constrained_envs.env.ConstrainedArmEnv` (and, in n
+joints, by :class:`~constrained_envs.panda.env.PandaEnv`: :mod:`constrained_envs.panda.scenario`)
 (``scenario=<name | dict | path | Scenario>``) at every ``reset``: each field
 holds a number or a ``[low, high]`` range drawn uniformly with the env's
 ``np_random`` (so ``reset(seed=s)`` gives the same draw). The drawn values are
@@ -48,7 +49,8 @@ Sections and fields (SI units; frames: motion plane ``(x, z)``, joints as SPEC Â
 ``disturbance`` (joint torques, N m, added to the applied torque inside the
 physics loop, after the clip; not seen by controllers, not counted as control
 effort; ``info["trace"]["tau_disturbance"]`` with ``record_trace``)
-    ``step``: ``torque1, torque2`` from ``time``/``time_fraction`` for
+    ``step``: ``torque1, torque2`` (``torque<j>`` at joint j, up to the Panda's 7;
+    an arm rejects the joints it does not have) from ``time``/``time_fraction`` for
     ``duration`` (default: to the end); ``impulse``: the same with ``duration``
     default 0.01 s; ``sinusoid``: ``torque1, torque2`` amplitudes,
     ``frequency`` (Hz), ``phase`` (rad) from ``time`` (default 0):
@@ -60,7 +62,8 @@ effort; ``info["trace"]["tau_disturbance"]`` with ``record_trace``)
     nominal; ``saturated`` is judged against the scaled limit.
 ``start`` (the start state, at every reset)
     ``q1, q2`` (rad) are added to the task's start joint angles, ``dq1, dq2``
-    (rad/s) to its start joint velocities. On a task with a surface
+    (rad/s) to its start joint velocities (``q<j>``, ``dq<j>`` up to joint 7 on the
+    Panda). On a task with a surface
     (WallPolish, CircleConstraint, FineMotion) the offset of the independent
     joint is applied and the dependent joint (``constraint.dependent_joint``,
     q2 in all three) is re-solved so that the tool keeps the nominal start's

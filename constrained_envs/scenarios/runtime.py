@@ -38,11 +38,11 @@ class EpisodePlan:
     jump_step: int
     jump_mass: float
     torque_scale: float
-    disturbance: np.ndarray | None  # (n_phys + 1, 2): torque (N m) during step k → k + 1
-    force_noise: np.ndarray | None  # (n_phys + 1, 2): noise (N) of the reading after step k
-    encoder_noise: np.ndarray | None  # (n_phys + 1, 2) rad
-    velocity_noise: np.ndarray | None  # (n_phys + 1, 2) rad/s
-    bias: tuple[float, float]
+    disturbance: np.ndarray | None  # (n_phys + 1, joints): torque (N m) during step k → k + 1
+    force_noise: np.ndarray | None  # (n_phys + 1, force axes): noise (N) of the reading after step k
+    encoder_noise: np.ndarray | None  # (n_phys + 1, joints) rad
+    velocity_noise: np.ndarray | None  # (n_phys + 1, joints) rad/s
+    bias: tuple[float, ...]  # per force axis (N)
     alpha: float | None  # low-pass gain per physics step, None = no filter
     delay: int
     resolution: float
@@ -169,7 +169,7 @@ def _contact(scenario: Scenario, values: dict[str, Any], contact: ContactModel) 
                            "effective_mass": contact.effective_mass, **fields})
 
 
-def _payload(scenario: Scenario, values: dict[str, Any], duration: float, dt: float
+def payload_plan(scenario: Scenario, values: dict[str, Any], duration: float, dt: float
              ) -> tuple[float | None, int, float]:
     """(payload mass at the start or None, the physics step of its jump or −1, the mass after the jump)."""
     if not scenario.has("payload"):
@@ -181,12 +181,13 @@ def _payload(scenario: Scenario, values: dict[str, Any], duration: float, dt: fl
     return float(values.get("payload.mass", 0.0)), jump_step, float(values["payload.jump_mass"])
 
 
-def _disturbance_table(scenario: Scenario, values: dict[str, Any], duration: float, dt: float, n_phys: int
-                       ) -> np.ndarray | None:
-    """Joint torques (N m) per physics step (``n_phys + 1`` rows) of the step, impulse and sinusoid sections."""
+def disturbance_table(scenario: Scenario, values: dict[str, Any], duration: float, dt: float, n_phys: int,
+                      joints: int = 2) -> np.ndarray | None:
+    """Joint torques (N m) per physics step (``n_phys + 1`` rows, ``joints`` columns: ``torque<j>`` at
+    joint j) of the step, impulse and sinusoid sections."""
     if not scenario.has("disturbance"):
         return None
-    table = np.zeros((n_phys + 1, 2))
+    table = np.zeros((n_phys + 1, joints))
     t = np.arange(n_phys + 1) * dt
     for kind in ("step", "impulse", "sinusoid"):
         if not scenario.has(f"disturbance.{kind}"):
@@ -194,7 +195,7 @@ def _disturbance_table(scenario: Scenario, values: dict[str, Any], duration: flo
         prefix = f"disturbance.{kind}."
         k0, t0 = _start_step(values, prefix, duration, dt)
         values[prefix + "time"] = t0
-        amp = np.array((values.get(prefix + "torque1", 0.0), values.get(prefix + "torque2", 0.0)))
+        amp = np.array([values.get(f"{prefix}torque{j}", 0.0) for j in range(1, joints + 1)])
         if kind == "sinusoid":
             w, ph = 2 * math.pi * values.get(prefix + "frequency", 0.0), values.get(prefix + "phase", 0.0)
             table[k0:] += amp * np.sin(w * (t[k0:, None] - t0) + ph)
@@ -218,29 +219,37 @@ def plan_episode(scenario: Scenario, values: dict[str, Any], *, task: Any, dt: f
         surface = true_surface(task.surface, values, tool_position(task.arm, task.initial_state()[0]))
     else:
         surface = task.surface
-    payload_mass, jump_step, jump_mass = _payload(scenario, values, duration, dt)
-    disturbance = _disturbance_table(scenario, values, duration, dt, n_phys)
-
-    def noise(key: str) -> list | None:  # the whole episode's sensor noise, drawn after the ranges
-        std = values.get(key, 0.0)
-        return rng.normal(0.0, std, (n_phys + 1, 2)) if std > 0 else None
-
-    force_noise, encoder_noise, velocity_noise = (noise("sensor.force_noise"), noise("sensor.encoder_noise"),
-                                                  noise("sensor.velocity_noise"))
-    cutoff = values.get("sensor.force_cutoff")
-    delay = int(values.get("sensor.force_delay", 0))
-    if delay > n_phys:
-        raise ValueError(f"sensor.force_delay ({delay} physics steps) is longer than the episode ({n_phys} steps)")
+    payload_mass, jump_step, jump_mass = payload_plan(scenario, values, duration, dt)
+    disturbance = disturbance_table(scenario, values, duration, dt, n_phys)
+    sensor = sensor_plan(values, dt, n_phys, rng, force_axes=2, joints=2)
     q0, dq0 = start_state(task, values)
     return EpisodePlan(
         values=values, model_error=model_error, contact=new_contact, surface=surface,
         payload_mass=payload_mass, jump_step=jump_step, jump_mass=jump_mass,
         torque_scale=float(values.get("actuator.torque_scale", 1.0)), disturbance=disturbance,
-        force_noise=force_noise, encoder_noise=encoder_noise, velocity_noise=velocity_noise,
         bias=(float(values.get("sensor.force_bias_x", 0.0)), float(values.get("sensor.force_bias_z", 0.0))),
-        alpha=None if cutoff is None else 1.0 - math.exp(-2.0 * math.pi * cutoff * dt),
-        delay=delay, resolution=float(values.get("sensor.force_resolution", 0.0)), q0=q0, dq0=dq0,
+        q0=q0, dq0=dq0, **sensor,
     )
+
+
+def sensor_plan(values: dict[str, Any], dt: float, n_phys: int, rng: np.random.Generator, *, force_axes: int,
+                joints: int) -> dict[str, Any]:
+    """The sensor fields of an :class:`EpisodePlan` but the bias: the whole episode's noise tables
+    (``n_phys + 1`` rows; ``force_axes`` columns of force noise, ``joints`` of encoder and velocity noise,
+    drawn after the ranges, in that order), the low-pass gain, the delay and the resolution."""
+    def noise(key: str, width: int) -> np.ndarray | None:
+        std = values.get(key, 0.0)
+        return rng.normal(0.0, std, (n_phys + 1, width)) if std > 0 else None
+
+    tables = {"force_noise": noise("sensor.force_noise", force_axes),
+              "encoder_noise": noise("sensor.encoder_noise", joints),
+              "velocity_noise": noise("sensor.velocity_noise", joints)}
+    cutoff = values.get("sensor.force_cutoff")
+    delay = int(values.get("sensor.force_delay", 0))
+    if delay > n_phys:
+        raise ValueError(f"sensor.force_delay ({delay} physics steps) is longer than the episode ({n_phys} steps)")
+    return {**tables, "alpha": None if cutoff is None else 1.0 - math.exp(-2.0 * math.pi * cutoff * dt),
+            "delay": delay, "resolution": float(values.get("sensor.force_resolution", 0.0))}
 
 
 def needs_loop(scenario: Scenario) -> bool:

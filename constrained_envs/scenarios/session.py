@@ -22,7 +22,7 @@ from constrained_envs.model.constraints import Constraint, PlaneConstraint
 from constrained_envs.model.params import ArmParams
 from constrained_envs.scenarios import load_scenarios
 from constrained_envs.scenarios.runtime import EpisodePlan, base_contact, check_start, needs_loop, plan_episode
-from constrained_envs.scenarios.spec import Scenario
+from constrained_envs.scenarios.spec import Scenario, joint_fields_beyond
 from constrained_envs.sim.contact import ContactModel
 
 if TYPE_CHECKING:  # a session is handed the simulation; importing this module loads no simulator
@@ -54,8 +54,13 @@ class EpisodeScenario:
         return {"name": self.name, "values": dict(self.values)}
 
 
-def check_for_task(scn: Scenario, task: Any, n_phys: int, sim_hz: int) -> float | None:
-    """Task-dependent checks of a scenario (``ValueError`` naming it); its payload position (m) or None."""
+def check_sensor_and_joints(scn: Scenario, task_name: str, n_joints: int, n_phys: int, sim_hz: int) -> None:
+    """The checks every arm shares (``ValueError`` naming the scenario and field): the force delay fits
+    the episode of ``n_phys`` physics steps, the low-pass cutoff is below the Nyquist frequency of
+    ``sim_hz``, and no field names a joint the arm of ``n_joints`` joints does not have."""
+    beyond = joint_fields_beyond(scn.params, n_joints)
+    if beyond:
+        raise ValueError(f"scenario {scn.name!r}: {beyond} name joints beyond {task_name}'s {n_joints} joints")
     delay = scn.params.get("sensor.force_delay", 0)
     high = delay[1] if isinstance(delay, tuple) else delay
     if high > n_phys:
@@ -65,6 +70,11 @@ def check_for_task(scn: Scenario, task: Any, n_phys: int, sim_hz: int) -> float 
     if cutoff is not None and (cutoff[1] if isinstance(cutoff, tuple) else cutoff) >= sim_hz / 2:
         raise ValueError(f"scenario {scn.name!r}: sensor.force_cutoff must be below the Nyquist "
                          f"frequency {sim_hz / 2} Hz")
+
+
+def check_for_task(scn: Scenario, task: Any, n_phys: int, sim_hz: int) -> float | None:
+    """Task-dependent checks of a scenario (``ValueError`` naming it); its payload position (m) or None."""
+    check_sensor_and_joints(scn, task.name, 2, n_phys, sim_hz)
     if scn.has("surface") and "surface.tilt" in scn.params and task.surface is not None \
             and not isinstance(task.surface, PlaneConstraint):
         raise ValueError(f"scenario {scn.name!r}: surface.tilt applies to plane surfaces only, "
@@ -165,4 +175,4 @@ class ScenarioSession:
                                (float(lim[0]), float(lim[1])), not scn.is_nominal and needs_loop(scn), plan)
 
 
-__all__ = ["EpisodeScenario", "ScenarioSession", "check_for_task", "model_error_values"]
+__all__ = ["EpisodeScenario", "ScenarioSession", "check_for_task", "check_sensor_and_joints", "model_error_values"]

@@ -60,6 +60,9 @@ def _time_fields(prefix: str, what: str) -> dict[str, Field]:
 
 
 _FRACTION = dict(low=-1.0, low_open=True, high=10.0)
+#: Joints a ``torque<j>`` / ``start.q<j>`` field may name (the Panda's 7; an arm with fewer joints rejects the
+#: fields of joints it does not have: :func:`joint_fields_beyond`).
+MAX_JOINTS = 7
 #: Every scenario field (``section.field``) with its unit, meaning and bounds, in draw order.
 FIELDS: dict[str, Field] = {
     **{f"model_error.{p}": Field("1", f"controllers' relative error of {p} (estimate = true · (1 + e))",
@@ -93,7 +96,7 @@ FIELDS: dict[str, Field] = {
     **{f"disturbance.{kind}.torque{j}": Field("N m", f"{kind} disturbance torque at joint {j}"
                                               + (" (amplitude)" if kind == "sinusoid" else ""),
                                               low=-1e4, high=1e4)
-       for kind in ("step", "impulse", "sinusoid") for j in (1, 2)},
+       for kind in ("step", "impulse", "sinusoid") for j in range(1, MAX_JOINTS + 1)},
     **_time_fields("disturbance.step.", "step"),
     "disturbance.step.duration": Field("s", "duration of the step (default: to the episode end)",
                                        low=0.0, low_open=True, high=MAX_DURATION),
@@ -115,11 +118,31 @@ FIELDS: dict[str, Field] = {
                        "the dependent joint's velocity keeps dφ/dt nominal)", low=-10.0, high=10.0),
     "start.dq2": Field("rad/s", "offset added to the task's start velocity of joint 2 (as start.dq1)",
                        low=-10.0, high=10.0),
+    # Joints 3 and up (the Panda's), after the planar arm's: its draws stay as they were.
+    **{f"start.{kind}{j}": Field(unit, f"offset added to the task's start {what} of joint {j} (as start.{kind}1)",
+                                 low=-bound, high=bound)
+       for kind, unit, what, bound in (("q", "rad", "angle", math.pi), ("dq", "rad/s", "velocity", 10.0))
+       for j in range(3, MAX_JOINTS + 1)},
 }
 SECTIONS = ("model_error", "payload", "contact", "surface", "sensor", "disturbance", "actuator", "start")
 #: ``model_error.base``: ``none`` (the scenario's errors replace the task's) or ``task`` (extend them).
 MODEL_ERROR_BASES = ("none", "task")
 _START_PREFIXES = ("payload.jump_", "disturbance.step.", "disturbance.impulse.", "disturbance.sinusoid.")
+
+
+def joint_fields_beyond(params: Mapping[str, Any], n: int) -> list[str]:
+    """The fields of ``params`` that name a joint above ``n`` (``disturbance.*.torque<j>``, ``start.q<j>``,
+    ``start.dq<j>``), sorted."""
+    out = []
+    for key in params:
+        leaf = key.rsplit(".", 1)[-1]
+        for stem in ("torque", "dq", "q"):
+            if (key.startswith("disturbance.") or key.startswith("start.")) and leaf.startswith(stem) \
+                    and leaf[len(stem):].isdigit():
+                if int(leaf[len(stem):]) > n:
+                    out.append(key)
+                break
+    return sorted(out)
 
 
 def _section_model(model_name: str, prefix: str, extra: dict[str, Any] | None = None) -> type[StrictModel]:

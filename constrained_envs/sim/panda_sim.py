@@ -143,6 +143,13 @@ class PandaSimulation:
         self._dq = dq.tolist()
         self._readings = (q.tolist(), self._dq, (0.0, 0.0, 0.0), 0.0)
 
+    def set_contact_friction(self, mu: float) -> None:
+        """The Coulomb coefficient μ (≥ 0) of tool on surface (``changeDynamics`` of the tool link)."""
+        mu = float(mu)
+        if not math.isfinite(mu) or mu < 0:
+            raise ValueError(f"contact friction must be finite and >= 0, got {mu}")
+        pybullet.changeDynamics(self._body, self._tool, lateralFriction=mu, **self._kw)
+
     def set_payload_mass(self, mass: float) -> None:
         """A point mass (kg) at the tool centre, in the simulation only (added to the tool link;
         the force sensor's weight compensation counts it)."""
