@@ -135,7 +135,7 @@ def check_normalize(normalize: bool | Mapping[str, Any]) -> dict[str, Any] | Non
 
 def is_ours(env_id: str) -> bool:
     """Whether ``env_id`` is one of this package's envs (which take ``info=``)."""
-    return env_id in constrained_envs.ENV_IDS
+    return env_id in constrained_envs.ENV_IDS or env_id in constrained_envs.PANDA_ENV_IDS
 
 
 def make_env(env_id: str, **env_kwargs: Any) -> gym.Env:

@@ -83,9 +83,18 @@ class Job:
 
 # --- specs, tasks, scenarios -----------------------------------------------------------------
 def task_names() -> tuple[str, ...]:
+    """The planar tasks: what the commands run by default."""
     from constrained_envs.tasks import TASK_NAMES
 
     return tuple(TASK_NAMES)
+
+
+def known_task_names() -> tuple[str, ...]:
+    """Every task an ID may name: the planar tasks, then the Panda's (``constrained_envs.registration``:
+    naming them loads no pinocchio)."""
+    from constrained_envs.registration import PANDA_TASK_NAMES
+
+    return (*task_names(), *PANDA_TASK_NAMES)
 
 
 def env_id_of(task: str) -> str:
@@ -95,16 +104,16 @@ def env_id_of(task: str) -> str:
 def task_name(env_id: str) -> str:
     """``constrained_envs/WallPolish-v0`` -> ``WallPolish`` (``ValueError`` if not one of ours)."""
     name = env_id.removeprefix(ENV_PREFIX).removesuffix(ENV_SUFFIX)
-    if env_id != env_id_of(name) or name not in task_names():
-        raise ValueError(f"unknown env id {env_id!r}; known: {[env_id_of(t) for t in task_names()]}")
+    if env_id != env_id_of(name) or name not in known_task_names():
+        raise ValueError(f"unknown env id {env_id!r}; known: {[env_id_of(t) for t in known_task_names()]}")
     return name
 
 
 def resolve_task(text: str) -> str:
     """A task name from ``WallPolish``, ``WallPolish-v0`` or ``constrained_envs/WallPolish-v0``."""
     name = text.removeprefix(ENV_PREFIX).removesuffix(ENV_SUFFIX)
-    if name not in task_names():
-        raise ValueError(f"unknown task {text!r}; known: {list(task_names())}")
+    if name not in known_task_names():
+        raise ValueError(f"unknown task {text!r}; known: {list(known_task_names())}")
     return name
 
 
@@ -155,6 +164,12 @@ def expand_scenarios(names: str | Sequence[str] | None) -> list[str]:
 
 @cache
 def _task_has_surface(task: str) -> bool:
+    from constrained_envs.registration import PANDA_TASK_NAMES
+
+    if task in PANDA_TASK_NAMES:  # read from the task's file: building a Panda task solves its IK
+        from constrained_envs.config_files import packaged_path, read_mapping
+
+        return "normal" in read_mapping(packaged_path("tasks", task), f"configs/tasks/{task}.yaml")
     from constrained_envs.tasks import make_task
 
     return make_task(task).surface is not None
@@ -261,5 +276,5 @@ def plan_jobs(
 __all__ = [
     "AGENT", "BASELINE", "EPISODE_SEED_STRIDE", "SURFACE_SECTIONS", "Job", "NotApplicable", "PolicySpec",
     "check_scenario", "env_id_of", "expand_scenarios", "known_scenarios", "parse_policy", "plan_jobs",
-    "resolve_task", "scenario_skip_reason", "task_name", "task_names",
+    "known_task_names", "resolve_task", "scenario_skip_reason", "task_name", "task_names",
 ]

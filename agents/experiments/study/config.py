@@ -14,7 +14,10 @@ names
   ``none`` — the packaged zoo config; or another family's name, whose tuned
   values it reuses) and ``overrides`` (``key=value`` strings applied last,
   e.g. a fixed update-to-data ratio for an ablation);
-* ``tasks``: for each task its priors (the controllers residual agents are
+* ``tasks``: for each task (a planar task or a Panda task, ``PandaWallPolish``,
+  ``PandaFineMotion``, ``PandaFreeMotion``: its priors need an n-joint form in
+  :mod:`baselines.ndof` and its scenarios must apply in 7 joints,
+  :mod:`constrained_envs.panda.scenario`) its priors (the controllers residual agents are
   trained on), the headline metric (a column of
   :data:`constrained_envs.metrics.METRIC_COLUMNS`) and ``failure_value`` (in
   the metric's SI unit: an episode that ends early scores it, and a surviving
@@ -211,19 +214,25 @@ def parse_study(data: Any, source: str = "study") -> StudyConfig:
 
 def _check_names(study: StudyConfig, source: str) -> None:
     """Tasks, priors, baselines, headline metrics and scenarios must exist; held-out must be unseen."""
-    from agents.specs import expand_scenarios, known_scenarios
+    from agents.specs import expand_scenarios, known_scenarios, known_task_names
     from baselines import controller_names
+    from baselines.base import ndof_controller_class
     from constrained_envs.metrics import METRIC_COLUMNS
-    from constrained_envs.tasks import TASK_NAMES
+    from constrained_envs.registration import PANDA_TASK_NAMES
 
     controllers = controller_names()
     for task, plan in study.tasks.items():
         where = f"{source}: tasks.{task}"
-        if task not in TASK_NAMES:
-            raise ValueError(f"{source}: tasks: unknown task {task!r}; known: {list(TASK_NAMES)}")
+        if task not in known_task_names():
+            raise ValueError(f"{source}: tasks: unknown task {task!r}; known: {list(known_task_names())}")
         for prior in plan.priors:
             if prior not in controllers:
                 raise ValueError(f"{where}.priors: unknown controller {prior!r}; known: {controllers}")
+            if task in PANDA_TASK_NAMES:  # the Panda tasks run the n-joint forms (baselines.ndof)
+                try:
+                    ndof_controller_class(prior)
+                except ValueError as exc:
+                    raise ValueError(f"{where}.priors: {exc}") from None
         _distinct(plan.priors, f"{where}.priors")
         if plan.headline not in METRIC_COLUMNS:
             raise ValueError(f"{where}.headline: unknown metric {plan.headline!r}; known: {list(METRIC_COLUMNS)}")
@@ -233,6 +242,8 @@ def _check_names(study: StudyConfig, source: str) -> None:
                 groups[group] = expand_scenarios(getattr(plan, group))
             except ValueError as exc:
                 raise ValueError(f"{where}.{group}: {exc}") from None
+        if task in PANDA_TASK_NAMES:
+            _check_panda_scenarios(task, groups, where)
         seen = set(groups["train_scenario"])
         overlap = sorted(seen & set(groups["held_out"] + groups["control"]))
         if overlap:
@@ -243,6 +254,19 @@ def _check_names(study: StudyConfig, source: str) -> None:
             if baseline not in controllers:
                 raise ValueError(f"{source}: baselines.controllers: unknown controller {baseline!r}; known: "
                                  f"{controllers} or 'all'")
+
+
+def _check_panda_scenarios(task: str, groups: dict[str, list[str]], where: str) -> None:
+    """Every scenario of a Panda task's groups must apply to it (``ValueError`` naming group and field)."""
+    from constrained_envs.panda.scenario_fields import check_panda_fields
+    from constrained_envs.scenarios import load_scenario
+
+    for group, names in groups.items():
+        for scenario in names:
+            try:
+                check_panda_fields(load_scenario(scenario), task)
+            except ValueError as exc:
+                raise ValueError(f"{where}.{group}: {exc}") from None
 
 
 def load_study(name_or_path: str | Path) -> StudyConfig:
