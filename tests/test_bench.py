@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from agents.cli import bench
-from agents.experiments.bench import report
+from agents.experiments.bench import all_tasks, report
 from agents.experiments.bench.rows import COLUMNS, Row
 from agents.experiments.bench.training import SETUPS, TrainingSetup, training_rate
 
@@ -82,14 +82,49 @@ def test_update_committed_after_a_complete_run_copies_its_files(tmp_path, monkey
 
 @pytest.mark.parametrize("argv, complete", [
     ((), True),
-    (("--tasks", *bench.TASK_NAMES), True),  # every task named is still complete
+    (("--tasks", *all_tasks()), True),  # every task named is still complete
     (("--quick",), False),
     (("--tasks", "FreeMotion"), False),
+    (("--tasks", *bench.PANDA_TASKS), False),
+    (("--tasks", *[t for t in all_tasks() if t != "PandaFineMotion"]), False),
     (("--controllers", "pd"), False),
     (("--no-training",), False),
 ])
 def test_only_everything_at_full_length_is_complete(argv, complete):
     assert bench.options_of(bench.build_parser().parse_args(list(argv))).complete() is complete
+
+
+def test_the_panda_rows_come_in_the_same_run_and_write_no_results(tmp_path):
+    pytest.importorskip("pinocchio")
+    cmd = [sys.executable, "-m", "agents.cli.bench", "--quick", "--no-training", "--tasks", "FreeMotion",
+           "PandaFreeMotion", "--controllers", "pd"]
+    subprocess.run(cmd, check=True, capture_output=True, timeout=600, cwd=tmp_path)
+    assert not (tmp_path / "results").exists()
+    (run,) = (tmp_path / "runs" / "bench").iterdir()
+    with (run / "bench.csv").open() as f:
+        rows = [r for r in csv.DictReader(f) if r["task"].startswith("Panda")]
+    got = {(r["group"], r["name"], r["task"], r["metric"]) for r in rows}
+    assert got == {("physics", "raw_loop", "PandaFreeMotion", "physics_steps_per_s"),
+                   ("env", "env_step_100hz", "PandaFreeMotion", "env_steps_per_s"),
+                   ("controller", "pd", "PandaFreeMotion", "us_per_call"),
+                   ("controller", "pd", "PandaFreeMotion", "hook_env_steps_per_s"),
+                   *{("regressor", n, "Panda", "us_per_call") for n in ("slotine_li_regressor", "regressor_v_is_dq",
+                                                                         "joint_torque_regressor")}}
+    assert all(float(r["value"]) > 0 for r in rows)
+
+
+def test_without_pinocchio_the_panda_rows_are_left_out_with_a_note_and_never_committed(tmp_path, monkeypatch,
+                                                                                        capsys):
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(bench, "panda_available", lambda: False)
+    monkeypatch.setattr(bench, "run_rows", lambda options: pytest.fail("measured despite a refused option"))
+    assert bench.main(["--update-committed"]) == 2
+    assert "and install the panda extra (pinocchio" in capsys.readouterr().err
+    assert bench.main(["--quick", "--tasks", "PandaWallPolish"]) == 2
+    assert "--tasks PandaWallPolish: the Panda rows need the panda extra" in capsys.readouterr().err
+    options = bench.options_of(bench.build_parser().parse_args(["--quick"]))
+    assert not set(options.tasks) & set(bench.PANDA_TASKS) and options.tasks
+    assert "note: no Panda rows: they need the panda extra" in capsys.readouterr().err
 
 
 def test_training_setups_compare_with_the_old_defaults():

@@ -1,42 +1,36 @@
-"""Throughput of the 7-joint Panda: physics, env steps, controllers and regressors (rows for ``constrained-bench``).
+"""Throughput of the 7-joint Panda: physics, env steps, controllers and regressors (``constrained-bench`` rows).
 
-    python -m agents.experiments.panda_bench [--quick] [--out DIR]
-
-Rows have the columns of ``constrained-bench`` (``group, name, task, metric, value, unit,
-repeats``; ``value`` the median over ``repeats``), CPU seconds of this process
-(``time.process_time``, so a loaded machine inflates them less than wall time):
+Rows of :class:`~agents.experiments.bench.rows.Row` (``value`` the median over ``repeats``), CPU
+seconds of this process (``time.process_time``, so a loaded machine inflates them less than wall time),
+for the Panda tasks of the run (``--tasks``; all of them by default when the ``panda`` extra is installed):
 
 * ``physics``/``raw_loop``: :meth:`PandaSimulation.advance` alone (gravity-compensating torque,
   reset every 1000 steps), physics steps/s;
 * ``env``/``env_step_100hz``: ``PandaEnv.step`` at 100 Hz without a prior, env steps/s;
 * ``controller``/<name>: µs per ``torque`` call on recorded (measurement, reference) pairs, and
-  ``hook_env_steps_per_s`` of the env at 100 Hz with that controller as its 1 kHz prior;
+  ``hook_env_steps_per_s`` of the env at 100 Hz with that controller as its 1 kHz prior, each on
+  its own kind of task (:data:`CONTROLLER_TASKS`);
 * ``regressor``: µs per call of the Slotine–Li regressor ``Y(q, dq, v, a)`` (v ≠ dq: two
   library calls), of ``Y(q, dq, dq, a)`` (one call) and of pinocchio's joint-torque regressor.
 
 Targets (issue 22; reported, never asserted): env ≥ 2,000 steps/s per core at 100 Hz with a
-1 kHz prior, every controller ≤ 60 µs per call. Writes ``bench_panda.csv`` and
-``bench_panda.md`` into ``--out`` (default ``results/bench_panda``).
+1 kHz prior, every controller ≤ 60 µs per call.
 """
 
 from __future__ import annotations
 
-import argparse
-import csv
-import io
-import os
-import statistics
+import importlib.util
 import time
 from collections.abc import Callable
-from dataclasses import astuple, dataclass
-from pathlib import Path
 
 import numpy as np
 
-from agents.atomic import atomic_write_text
+from agents.experiments.bench.rows import Row, median_of
+from constrained_envs.registration import PANDA_TASK_NAMES
 
-COLUMNS = ("group", "name", "task", "metric", "value", "unit", "repeats")
-TASKS = ("PandaWallPolish", "PandaFineMotion", "PandaFreeMotion")
+TASKS = PANDA_TASK_NAMES
+#: What the Panda rows need, and how to get it.
+PANDA_EXTRA = "the panda extra (pinocchio, pink, daqp: pip install -e '.[panda]')"
 #: Controllers with an n-joint form, and the task each is timed on (its own kind of task).
 CONTROLLER_TASKS = {"pd": "PandaFreeMotion", "pd_ff": "PandaFreeMotion", "computed_torque": "PandaFreeMotion",
                     "slotine_li": "PandaFreeMotion", "parra_vega_free": "PandaFreeMotion",
@@ -45,19 +39,9 @@ ENV_TARGET, CONTROLLER_TARGET_US = 2000.0, 60.0
 _clock = time.process_time
 
 
-@dataclass
-class Row:
-    group: str
-    name: str
-    task: str
-    metric: str
-    value: float
-    unit: str
-    repeats: int
-
-
-def _median(repeats: int, fn: Callable[..., float], *args: object, **kwargs: object) -> float:
-    return statistics.median(fn(*args, **kwargs) for _ in range(repeats))
+def panda_available() -> bool:
+    """Whether pinocchio (the ``panda`` extra) is installed."""
+    return importlib.util.find_spec("pinocchio") is not None
 
 
 def physics_rate(task: str, steps: int) -> float:
@@ -147,58 +131,35 @@ def regressor_rows(reps: int, calls: int) -> list[Row]:
              "joint_torque_regressor": lambda: robot.torque_regressor(q, dq, a)}
     rows = []
     for name, fn in cases.items():
-        rows.append(Row("regressor", name, "Panda", "us_per_call", _median(reps, _us_per_call, fn, calls), "us", reps))
+        value = median_of(reps, _us_per_call, fn, calls)
+        rows.append(Row("regressor", name, "Panda", "us_per_call", value, "us", reps))
     return rows
 
 
-def bench_panda(quick: bool) -> list[Row]:
-    """Every row of the module docstring."""
+def bench_panda(quick: bool, tasks: tuple[str, ...] = TASKS, controllers: tuple[str, ...] | None = None
+                ) -> list[Row]:
+    """Every row of the module docstring for the Panda ``tasks`` and ``controllers`` (``None``: all);
+    ``ValueError`` naming :data:`PANDA_EXTRA` when pinocchio is not installed."""
+    if not panda_available():
+        raise ValueError(f"the Panda rows need {PANDA_EXTRA}")
     reps = 3 if quick else 5
     phys, env_steps, calls = (3000, 300, 2000) if quick else (20000, 2000, 10000)
     rows = []
-    for task in TASKS:
+    for task in tasks:
         rows.append(Row("physics", "raw_loop", task, "physics_steps_per_s",
-                        _median(reps, physics_rate, task, phys), "1/s", reps))
+                        median_of(reps, physics_rate, task, phys), "1/s", reps))
         rows.append(Row("env", "env_step_100hz", task, "env_steps_per_s",
-                        _median(reps, env_rate, task, env_steps), "1/s", reps))
+                        median_of(reps, env_rate, task, env_steps), "1/s", reps))
     for name, task in CONTROLLER_TASKS.items():
+        if task not in tasks or (controllers is not None and name not in controllers):
+            continue
         samples, context = controller_samples(name, task)
         rows.append(Row("controller", name, task, "us_per_call",
-                        _median(reps, controller_us, name, task, samples, context, calls), "us", reps))
+                        median_of(reps, controller_us, name, task, samples, context, calls), "us", reps))
         rows.append(Row("controller", name, task, "hook_env_steps_per_s",
-                        _median(reps, env_rate, task, env_steps // 2, prior=name), "1/s", reps))
+                        median_of(reps, env_rate, task, env_steps // 2, prior=name), "1/s", reps))
     return rows + regressor_rows(reps, calls)
 
 
-def markdown(rows: list[Row], command: str) -> str:
-    """The rows as a Markdown table, with the targets."""
-    load = ", ".join(f"{x:.1f}" for x in os.getloadavg())
-    lines = [f"Panda throughput (`{command}`; CPU time of one process, median of repeats; load average at the "
-             f"end {load} on {os.cpu_count()} cores). Targets: env ≥ "
-             f"{ENV_TARGET:g} steps/s at 100 Hz with a 1 kHz prior, controllers ≤ {CONTROLLER_TARGET_US:g} µs/call.",
-             "", "| group | name | task | metric | value | unit |", "| --- | --- | --- | --- | ---: | --- |"]
-    lines += [f"| {r.group} | {r.name} | {r.task} | {r.metric} | {r.value:.4g} | {r.unit} |" for r in rows]
-    return "\n".join(lines) + "\n"
-
-
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--quick", action="store_true", help="fewer steps and repeats (a smoke test)")
-    ap.add_argument("--out", type=Path, default=Path("results") / "bench_panda", help="output directory")
-    args = ap.parse_args(argv)
-    rows = bench_panda(args.quick)
-    buf = io.StringIO()
-    writer = csv.writer(buf, lineterminator="\n")
-    writer.writerow(COLUMNS)
-    writer.writerows(astuple(r) for r in rows)
-    command = "python -m agents.experiments.panda_bench" + (" --quick" if args.quick else "")
-    text = markdown(rows, command)
-    args.out.mkdir(parents=True, exist_ok=True)
-    atomic_write_text(args.out / "bench_panda.csv", buf.getvalue())
-    atomic_write_text(args.out / "bench_panda.md", text)
-    print(text)
-    return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())
+__all__ = ["CONTROLLER_TARGET_US", "CONTROLLER_TASKS", "ENV_TARGET", "PANDA_EXTRA", "TASKS", "bench_panda",
+           "panda_available"]
