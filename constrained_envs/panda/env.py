@@ -87,11 +87,11 @@ from constrained_envs.env_options import (
 )
 from constrained_envs.interfaces import Controller
 from constrained_envs.metrics import episode_metrics
-from constrained_envs.scenarios import Scenario
 from constrained_envs.panda.context import JointMeasurement, JointReference, PandaContext
 from constrained_envs.panda.loop import PandaLoop
 from constrained_envs.panda.scenario import PandaScenarioSession
 from constrained_envs.panda.tasks import PandaTask, make_panda_task
+from constrained_envs.scenarios import Scenario
 from constrained_envs.sim.panda_sim import PandaSimulation
 from constrained_envs.tasks.reward import RewardInputs
 

@@ -9,7 +9,8 @@ from __future__ import annotations
 
 from constrained_envs.scenarios.spec import Scenario
 
-#: The planar model-error pairs and the kind of :func:`~constrained_envs.robots.pinocchio_robot.scaled_theta` each stands for on every body.
+#: The planar model-error pairs and the error kind (a keyword of
+#: :func:`~constrained_envs.robots.pinocchio_robot.scaled_theta`) each stands for on every body.
 ERROR_PAIRS = {"mass": ("m1", "m2"), "com": ("lc1", "lc2"), "inertia": ("I1", "I2"), "friction": ("b1", "b2")}
 #: Sections or fields a Panda task cannot apply, and why.
 UNSUPPORTED = {
