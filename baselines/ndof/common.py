@@ -133,6 +133,7 @@ class PlanarConstraint:
     dQ = TaskPlane.dQ
     Q_times = TaskPlane.Q_times
     dQ_times = TaskPlane.dQ_times
+    Q_terms = TaskPlane.Q_terms
     independent_joints = TaskPlane.independent_joints
 
 

@@ -68,6 +68,7 @@ class ParraVegaFine(BaseController):
         self._th = initial_theta(g, robot)
         self._gam = diagonal(g.Gamma, len(self._th), "parra_vega_fine.Gamma")
         self._dt = float(context.dt)
+        self._dt_gam = self._dt * self._gam  # dt Γ (the gradient step's factor)
         self._sig: tuple = ()
 
     def _stabiliser(self, phi: float, dphi: float) -> tuple[float, float]:
@@ -87,7 +88,7 @@ class ParraVegaFine(BaseController):
         ind = self._ind
         e, de = (q - r.q)[ind], (dq - r.dq)[ind]
         v = r.dq[ind] - g.alpha * e  # seed 000 eq. (16)
-        vr, ar = c.Q_times(J, v), c.dQ_times(J, dJ, v) + c.Q_times(J, r.ddq[ind] - g.alpha * de)
+        vr, ar = c.Q_terms(J, dJ, v, r.ddq[ind] - g.alpha * de)
         S = dq - vr
         th = self._th
         Yr = robot.regressor(q, dq, vr, ar)
@@ -96,7 +97,7 @@ class ParraVegaFine(BaseController):
         Minv, b = robot.inverse_mass_and_bias_at(q, dq, th)  # Ĥ⁻¹ and Ĉ dq + B̂ dq + ĝ of θ̂
         x = Minv @ J  # Ĥ⁻¹ J_φᵀ
         lam_c = (ucs - dJdq - float(x @ (u0 - b))) / float(J @ x)
-        self._th = th - self._dt * self._gam * (Yr.T @ S)  # seed 000 eq. (19)
+        self._th = th - self._dt_gam * (Yr.T @ S)  # seed 000 eq. (19)
         self._sig = (e, S, phi, dphi, Scs, ucs, lam_c)
         return u0 + lam_c * J
 

@@ -31,7 +31,7 @@ from baselines.ndof.common import (
     robot_of,
 )
 from baselines.parra_vega_force import ESTIMATORS
-from constrained_envs.robots.constraint import pinv_T, pinv_T_dot
+from constrained_envs.robots.constraint import pinv_T_and_dot
 from constrained_envs.schema import Bool, StrictModel, choice, real
 
 
@@ -89,6 +89,9 @@ class ParraVegaForce(BaseController):
         self._th = initial_theta(g, robot)
         self._gam = diagonal(g.Gamma, len(self._th), "parra_vega_force.Gamma")
         self._dt = float(context.dt)
+        self._dt_gam = self._dt * self._gam  # dt Γ (the gradient step's factor)
+        self._no_residual = np.full(n, math.nan)  # E of the gradient estimator (read-only)
+        self._no_residual.flags.writeable = False
         self._z = np.zeros(n)
         self._s = _Surfaces(n - 1)
         self._sig: tuple = ()
@@ -100,7 +103,7 @@ class ParraVegaForce(BaseController):
         if s.t0 is None:
             s.t0 = t
         _, J, dJ = c.motion(self.robot, q, dq)  # constraint geometry (SPEC §2)
-        Jp, dJp = pinv_T(J), pinv_T_dot(J, dJ)
+        Jp, dJp = pinv_T_and_dot(J, dJ)
         ind = self._ind
         e_full, de_full = q - r.q, dq - r.dq
         e, de = e_full[ind], de_full[ind]  # seed 001 eq. (14), the independent joints
@@ -120,8 +123,9 @@ class ParraVegaForce(BaseController):
         vF = s.dF - SdF + g.gamma2 * s.int_F
         ap = r.ddq[ind] - g.alpha * de - g.kappa * Sdp - g.gamma1 * sat_p
         aF = (dlam if g.force_feedthrough else 0.0) + g.eta * SdF + g.gamma2 * sat_F
-        vr = c.Q_times(J, vp) - (g.beta * vF) * Jp
-        ar = c.dQ_times(J, dJ, vp) + c.Q_times(J, ap) - g.beta * (vF * dJp + aF * Jp)
+        Qvp, dQvp_Qap = c.Q_terms(J, dJ, vp, ap)
+        vr = Qvp - (g.beta * vF) * Jp
+        ar = dQvp_Qap - g.beta * (vF * dJp + aF * Jp)
         S = dq - vr  # eq. (11)
         Yr = self.robot.regressor(q, dq, vr, ar)
         w_force = g.eta * s.dF + g.gamma2 * sat_F + g.eta * g.gamma2 * s.int_F
@@ -141,8 +145,8 @@ class ParraVegaForce(BaseController):
         g, th = self.gains, self._th
         grad = Yr.T @ S
         if g.estimator == "gradient":
-            self._th = th - self._dt * self._gam * grad
-            return np.full(len(S), math.nan)
+            self._th = th - self._dt_gam * grad
+            return self._no_residual
         # dS on the ideal sliding mode (our reading of eq. 34) and Y_c of eq. (35), without gravity
         c = self.constraint
         a_s = c.dQ_times(J, dJ, Svp) + g.gamma1 * c.Q_times(J, sat_p) + g.beta * (dJp * SvF + g.gamma2 * Jp * sat_F)

@@ -78,6 +78,9 @@ class PandaLoop:
         self.lower, self.upper = lower, upper
         self._lim, self._lower, self._upper = self.limit.tolist(), list(lower), list(upper)
         self._n = None if normal is None else tuple(float(v) for v in normal)
+        # the reference rows as Python lists (row views and floats, made once): reference(k) only indexes them
+        self._ref_rows = (table.t.tolist(), list(table.q), list(table.dq), list(table.ddq), list(table.x),
+                          list(table.dx), list(table.ddx), table.f_d.tolist())
         self.layout = trace_layout(self.n)
         self.trace = np.zeros((rows, self.layout["contact_f_n"].stop))
         self.k = 0
@@ -92,9 +95,9 @@ class PandaLoop:
 
     def reference(self, k: int) -> JointReference:
         """The reference at physics step ``k`` (the table's last row after its end)."""
-        tb, k = self.table, min(k, len(self.table.t) - 1)
-        return JointReference(float(tb.t[k]), tb.q[k], tb.dq[k], tb.ddq[k], tb.x[k], tb.dx[k], tb.ddx[k],
-                              float(tb.f_d[k]))
+        t, q, dq, ddq, x, dx, ddx, f_d = self._ref_rows
+        k = min(k, len(t) - 1)
+        return JointReference(t[k], q[k], dq[k], ddq[k], x[k], dx[k], ddx[k], f_d[k])
 
     def _normal_force(self, force) -> float:
         if self.normal is None:

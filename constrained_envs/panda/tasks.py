@@ -24,6 +24,7 @@ Frames: the robot's base frame (m), gravity along −z.
 from __future__ import annotations
 
 import json
+from functools import cached_property
 from typing import Any, ClassVar
 
 import numpy as np
@@ -159,8 +160,9 @@ class _SurfaceTask(PandaTask):
     """A task on a vertical plane (:class:`PandaSurfaceConfig`); the reference lies :meth:`offset_of` m in
     front of it (0: on it)."""
 
-    @property
+    @cached_property
     def surface(self) -> TaskPlane:
+        """The real plane (built once: a task's configuration is fixed)."""
         c = self.config
         return TaskPlane(tuple(c.normal), c.distance, 0.0, c.dependent_joint)
 
@@ -222,8 +224,9 @@ class PandaFineMotion(_SurfaceTask):
     name = "PandaFineMotion"
     Config = PandaFineMotionConfig
 
-    @property
+    @cached_property
     def controller_constraint(self) -> TaskPlane:
+        """The growth plane δ in front of the mirror (built once)."""
         c = self.config
         return TaskPlane(tuple(c.normal), c.distance, c.clearance, c.dependent_joint)
 

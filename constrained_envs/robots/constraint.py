@@ -117,6 +117,21 @@ class TaskPlane:
         out[d] = -(float(dJ_phi[ind] @ v) * Jd - float(J_phi[ind] @ v) * dJd) / (Jd * Jd)
         return out
 
+    def Q_terms(self, J_phi: np.ndarray, dJ_phi: np.ndarray, v: np.ndarray, a: np.ndarray
+                ) -> tuple[np.ndarray, np.ndarray]:
+        """``(Q v, dQ v + Q a)`` (n,) for ``v, a`` (n−1,): :meth:`Q_times` and :meth:`dQ_times` in one
+        pass (the same floating-point operations; what a reference velocity and acceleration need)."""
+        d, ind = self.dependent_joint, self.independent_joints(len(J_phi))
+        Jd, dJd = float(J_phi[d]), float(dJ_phi[d])
+        J_ind = J_phi[ind]
+        Jv = float(J_ind @ v)
+        qv, qa = np.empty(len(J_phi)), np.empty(len(J_phi))
+        qv[ind] = v
+        qv[d] = -Jv / Jd
+        qa[ind] = a + 0.0  # 0 (the dQ v row) + a, as the sum of the two products
+        qa[d] = -(float(dJ_phi[ind] @ v) * Jd - Jv * dJd) / (Jd * Jd) + -float(J_ind @ a) / Jd
+        return qv, qa
+
     def independent_joints(self, n: int) -> np.ndarray:
         """Indices of the n − 1 independent joints, in order (read-only)."""
         return _independent(self.dependent_joint, n)
@@ -142,4 +157,10 @@ def pinv_T_dot(J_phi: np.ndarray, dJ_phi: np.ndarray) -> np.ndarray:
     return dJ_phi / n2 - 2.0 * J_phi * float(J_phi @ dJ_phi) / (n2 * n2)
 
 
-__all__ = ["TaskPlane", "pinv_T", "pinv_T_dot"]
+def pinv_T_and_dot(J_phi: np.ndarray, dJ_phi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(pinv_T(J_φ), pinv_T_dot(J_φ, dJ_φ))`` with ‖J_φ‖² computed once (the same operations)."""
+    n2 = float(J_phi @ J_phi)
+    return J_phi / n2, dJ_phi / n2 - 2.0 * J_phi * float(J_phi @ dJ_phi) / (n2 * n2)
+
+
+__all__ = ["TaskPlane", "pinv_T", "pinv_T_and_dot", "pinv_T_dot"]
