@@ -76,7 +76,6 @@ class PandaLoop:
         self.normal = None if normal is None else np.asarray(normal, dtype=float)
         self.avoid, self.fk = avoid, robot_fk
         self.lower, self.upper = lower, upper
-        self._lim, self._lower, self._upper = self.limit.tolist(), list(lower), list(upper)
         self._n = None if normal is None else tuple(float(v) for v in normal)
         # the reference rows as Python lists (row views and floats, made once): reference(k) only indexes them
         self._ref_rows = (table.t.tolist(), list(table.q), list(table.dq), list(table.ddq), list(table.x),
@@ -90,7 +89,7 @@ class PandaLoop:
         self.true_measurement: JointMeasurement | None = None
         self.prior_torque = np.zeros(self.n)
         self._prior_k = -1
-        self._applied = self._lim
+        self._clip = self.limit.copy()  # the applied torque limit (N m)
         self._disturbance, self._jump, self.sensor = None, (-1, 0.0), None
 
     def reference(self, k: int) -> JointReference:
@@ -108,7 +107,7 @@ class PandaLoop:
     def start(self, episode: PandaEpisode) -> JointMeasurement:
         """Record row 0 after ``sim.reset`` for the ``episode``'s scenario; return the sensed reset measurement."""
         plan = episode.plan if episode.in_loop else None
-        self._applied = [float(v) for v in episode.torque_limit] if plan is not None else self._lim
+        self._clip = np.array(episode.torque_limit, dtype=float) if plan is not None else self.limit.copy()
         self._disturbance = None if plan is None else plan.disturbance
         self._jump = (-1, 0.0) if plan is None else (plan.jump_step, plan.jump_mass)
         self.sensor = None if plan is None else VectorSensor(plan, self.normal)
@@ -136,8 +135,11 @@ class PandaLoop:
         """Hold ``action`` ∈ [−1, 1]^n for ``substeps`` physics steps (plain floats on the hot path; the
         step's sums, speeds and joint-limit check from its block of trace rows)."""
         u_array = self.scale * self.limit * action
-        u = u_array.tolist()
-        lim, advance, dt, prior, avoid = self._applied, self.sim.advance, self.dt, self.prior, self.avoid
+        upper, lower = self._clip, -self._clip
+        if self.prior is None:  # the action alone: one torque for the whole env step
+            c = u_array.tolist()
+            tau = np.minimum(np.maximum(u_array, lower), upper).tolist()
+        advance, dt, prior, avoid = self.sim.advance, self.dt, self.prior, self.avoid
         normal_force, sensor, jump = self._normal_force, self.sensor, self._jump[0]
         k0 = k = self.k
         dist = None if self._disturbance is None else self._disturbance[k0:k0 + self.substeps].tolist()
@@ -147,13 +149,12 @@ class PandaLoop:
         for _ in range(self.substeps):
             if prior is not None:
                 p = self.prior_torque if k == self._prior_k else self.torque_of_prior()
-                c = (p + u_array).tolist()
+                c_array = p + u_array
+                c = c_array.tolist()
                 if not all(map(_isfinite, c)):
                     finite = False
                     break
-            else:
-                c = u
-            tau = [min(max(ci, -li), li) for ci, li in zip(c, lim)]
+                tau = np.minimum(np.maximum(c_array, lower), upper).tolist()  # clipped at the applied limit
             if k == jump:
                 self.sim.set_payload_mass(self._jump[1])
             # a disturbance torque: added after the clip, not in the trace's tau
