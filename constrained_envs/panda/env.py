@@ -63,7 +63,7 @@ metrics and ``info`` the true one (``info["sensed"]`` the readings);
 ``["scenario_values"]`` report the draw.
 
 ## Version History
-* v0: initial release.
+* v0: initial release; the planar scenarios (the default changes nothing).
 """
 
 from __future__ import annotations
@@ -107,7 +107,8 @@ class PandaEnv(gym.Env):
                  control_hz: int = DEFAULT_CONTROL_HZ, prior: str | Controller | None = None,
                  residual_scale: float | None = None, render_mode: str | None = None,
                  render_width: int = DEFAULT_RENDER_WIDTH, render_height: int = DEFAULT_RENDER_HEIGHT,
-                 record_trace: bool = False, info: str = "full", scenario: Any = None,
+                 record_trace: bool = False, info: str = "full",
+                 scenario: str | dict | Scenario | list | tuple | None = None,
                  **task_overrides: Any) -> None:
         if render_mode == "human":
             raise ValueError("PandaEnv.render_mode must be 'rgb_array' or None, got 'human'")
