@@ -233,3 +233,18 @@ def test_joint_fields_beyond_the_planar_arm_are_an_error_there():
 def test_every_model_error_pair_is_a_planar_field():
     assert {f"model_error.{f}" for pair in ERROR_PAIRS.values() for f in pair} == \
         {k for k in FIELDS if k.startswith("model_error.")}
+
+
+def test_a_randomised_scenario_draws_by_the_reset_seed():
+    """The study's training distribution (ranges on model error, friction, force noise, start): the same
+    seed gives the same draw and episode, another seed another draw."""
+    runs = {}
+    for seed in (3, 3, 4):
+        env, infos, obs = _episode("PandaWallPolish", "randomised", prior="parra_vega_force", seed=seed)
+        runs.setdefault(seed, []).append((infos[0]["scenario"]["values"], obs))
+        env.close()
+    (v1, o1), (v2, o2) = runs[3]
+    assert v1 == v2
+    np.testing.assert_array_equal(o1, o2)
+    v3 = runs[4][0][0]
+    assert v3["contact.friction"] != v1["contact.friction"] and v3["model_error.m1"] == v3["model_error.m2"]
