@@ -130,3 +130,20 @@ def test_gains_of_the_wrong_length_name_the_gain():
     c = make_controller("pd", task="PandaFreeMotion", K_P=[1.0, 2.0])
     with pytest.raises(ValueError, match=r"pd.K_P needs 1 or 7 entries"):
         c.reset(FREE.context(1e-3))
+
+
+def test_the_one_pass_constraint_terms_equal_the_separate_ones_bit_for_bit():
+    """``Q_terms`` and ``pinv_T_and_dot`` (the controllers' hot path) against ``Q_times``, ``dQ_times``,
+    ``pinv_T`` and ``pinv_T_dot`` on random rows."""
+    from constrained_envs.robots.constraint import TaskPlane, pinv_T, pinv_T_and_dot, pinv_T_dot
+
+    rng = np.random.default_rng(5)
+    plane = TaskPlane((1.0, 0.0, 0.0), 0.55, 0.0, 3)
+    for _ in range(50):
+        J, dJ, v, a = rng.normal(size=7), rng.normal(size=7), rng.normal(size=6), rng.normal(size=6)
+        qv, qa = plane.Q_terms(J, dJ, v, a)
+        np.testing.assert_array_equal(qv, plane.Q_times(J, v))
+        np.testing.assert_array_equal(qa, plane.dQ_times(J, dJ, v) + plane.Q_times(J, a))
+        p, dp = pinv_T_and_dot(J, dJ)
+        np.testing.assert_array_equal(p, pinv_T(J))
+        np.testing.assert_array_equal(dp, pinv_T_dot(J, dJ))
