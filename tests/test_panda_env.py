@@ -100,6 +100,13 @@ def test_rgb_array_frame():
     assert len(np.unique(frame.reshape(-1, 3), axis=0)) > 20  # arm, wall, tool, background
 
 
+@pytest.mark.parametrize("control_hz", [100, 50])
+def test_render_fps_is_one_frame_per_env_step(control_hz):
+    env = PandaEnv("PandaWallPolish", duration=0.2, control_hz=control_hz, render_mode="rgb_array")
+    assert env.metadata["render_fps"] == control_hz and PandaEnv.metadata["render_fps"] == 100
+    env.close()
+
+
 def test_action_zero_applies_the_prior_bit_for_bit():
     """With a prior and action 0, every applied torque is clip(prior(measurement, reference)) exactly:
     the PD prior is stateless, so it is recomputed from the trace's previous row."""

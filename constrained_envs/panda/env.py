@@ -101,7 +101,9 @@ OBS_BASE = 37
 class PandaEnv(gym.Env):
     """The 7-joint Franka Panda in constrained motion: the sections of this module's docstring (Description,
     Action Space, Observation Space, Rewards, Starting State, Episode End, Arguments, Version History)."""
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 25}
+    #: ``render_fps`` is the instance's ``control_hz``: one frame per env step, so that Gymnasium's
+    #: ``RecordVideo`` plays in real time.
+    metadata = {"render_modes": ["rgb_array"], "render_fps": DEFAULT_CONTROL_HZ}
 
     def __init__(self, task: str | PandaTask = "PandaWallPolish", *, sim_hz: int = DEFAULT_SIM_HZ,
                  control_hz: int = DEFAULT_CONTROL_HZ, prior: str | Controller | None = None,
@@ -119,6 +121,7 @@ class PandaEnv(gym.Env):
         self.lean_info = options.info == "lean"
         self.render_size = (options.render_width, options.render_height)
         self.sim_hz, self.control_hz = options.sim_hz, options.control_hz
+        self.metadata = {**type(self).metadata, "render_fps": self.control_hz}
         self.substeps = self.sim_hz // self.control_hz
         self.dt = 1.0 / self.sim_hz
         self.render_mode, self.record_trace = options.render_mode, options.record_trace
