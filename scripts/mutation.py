@@ -64,6 +64,7 @@ EXCLUDED_FILES: dict[str, dict[str, str]] = {}
 #: Equivalent mutants (the behaviour cannot change), by mutant name, with why. Kept here beside the
 #: command so that the report names each one; a name that no longer exists is an error.
 _M = "constrained_envs.model."
+_S = "agents.experiments.study.statistics."
 EQUIVALENT: dict[str, str] = {
     # observation.py
     "constrained_envs.observation.x_observation__mutmut_50":
@@ -135,6 +136,23 @@ EQUIVALENT: dict[str, str] = {
     "constrained_envs.tasks.wall_polish.xǁWallPolishTaskǁinitial_state__mutmut_11": "the elbow argument dropped: "
         "inverse_kinematics defaults to elbow 1, and a WallPolish task with elbow −1 is refused (its dependent "
         "joint is singular on the path) before its start is ever computed",
+    # agents/experiments/study/statistics.py
+    **{f"{_S}{n}": "np.asarray or astype without float: every result is the same float for float or integer "
+       "input (divisions, comparisons and np.where with 0.0 promote), and the callers pass float scores"
+       for n in ("x_holm__mutmut_3", "x_holm__mutmut_5", "x_ratio__mutmut_7", "x_ratio__mutmut_9",
+                 "x_ratio__mutmut_11", "x_ratio__mutmut_13", "x_run_means__mutmut_3", "x_run_means__mutmut_5",
+                 "x_wins__mutmut_3", "x_wins__mutmut_5", "x_wins__mutmut_7", "x_wins__mutmut_9",
+                 "x_wins__mutmut_19", "xǁEstimateǁof__mutmut_3", "xǁEstimateǁof__mutmut_5",
+                 "xǁResamplerǁrun_means__mutmut_3", "xǁResamplerǁrun_means__mutmut_5",
+                 "xǁResamplerǁrun_means__mutmut_42")},
+    **{f"{_S}{n}": "None written into a float array is NaN" for n in ("x_run_means__mutmut_26",
+                                                                       "xǁResamplerǁrun_means__mutmut_48")},
+    **{f"{_S}xǁResamplerǁrun_means__mutmut_{i}": "einsum subscripts in capitals: the same labels" for i in (25, 41)},
+    **{f"{_S}x_fmt__mutmut_{i}": "the sign test of an infinite x: > 1 and ≥ 0 split ±inf as > 0 does"
+       for i in (9, 10)},
+    f"{_S}x_holm__mutmut_23": "statsmodels' multipletests lowercases the method name",
+    f"{_S}xǁResamplerǁseed_indices__mutmut_11": "Generator.integers(runs) is integers(0, runs): the same draws "
+                                                  "from the same stream",
     # sensing.py
     **{f"constrained_envs.sensing.x_normal_force_of__mutmut_{i}": "a plane's normal_at ignores the point (the "
        "normal is constant): any point gives the same normal" for i in (5, 6, 9, 10)},

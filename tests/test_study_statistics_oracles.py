@@ -5,6 +5,8 @@ the exact counts of the bootstrap p-values at their boundaries (ties)."""
 from __future__ import annotations
 
 import math
+import warnings
+import zlib
 
 import numpy as np
 import pytest
@@ -37,11 +39,14 @@ def test_an_estimate_is_its_value_with_the_inverted_cdf_quantiles_of_its_draws()
     with_inf = np.concatenate([np.arange(1.0, 100.0), [np.inf] * 3])
     assert st.Estimate.of(1.0, with_inf).high == math.inf    # a "never" draw stays infinite
     assert est.text() == "7 [5, 195]" and est.text(scale=1e3, digits=2) == "7e+03 [5e+03, 2e+05]"
+    np.testing.assert_array_equal(est.draws, draws)          # the draws kept beside the interval
+    fine = st.Estimate.of(1.23456, np.array([1.11111, 2.22222]))
+    assert fine.text() == "1.23 [1.11, 2.22]" and fine.text(digits=5) == "1.2346 [1.1111, 2.2222]"
 
 
 @pytest.mark.parametrize("value, draws", [(1.0, [1.0, np.nan]), (math.nan, [1.0, 2.0])])
 def test_an_estimate_of_nan_is_refused(value, draws):
-    with pytest.raises(ValueError, match="must not be NaN"):
+    with pytest.raises(ValueError, match=r"^a bootstrap statistic must not be NaN \(0/0 or a missing value\)$"):
         st.Estimate.of(value, np.array(draws))
 
 
@@ -55,6 +60,19 @@ def test_the_resampler_refuses_empty_designs_naming_both_sizes():
     for n, reps in ((0, 10), (5, 0)):
         with pytest.raises(ValueError, match=rf"needs >= 1 episode and >= 1 resample, got {n}, {reps}"):
             st.Resampler(n, reps, 0, "WallPolish")
+    one = st.Resampler(1, 1, 0, "WallPolish")              # the smallest design: one episode, one resample
+    np.testing.assert_array_equal(one.weights, [[1.0]])
+
+
+def test_draws_come_from_the_seed_and_the_crc32_of_the_names_as_documented():
+    # the documented derivation, so that the numbers are the same on every machine and in any row order
+    r = st.Resampler(6, 50, 11, "CircleConstraint")
+    crc = [zlib.crc32(n.encode()) for n in ("CircleConstraint", "episodes")]
+    counts = np.random.default_rng([11, *crc]).multinomial(6, np.full(6, 1 / 6), size=50)
+    np.testing.assert_array_equal(r.weights, counts / 6)
+    crc = [zlib.crc32(n.encode()) for n in ("CircleConstraint", "seeds", "residual_sac")]
+    picks = np.random.default_rng([11, *crc]).integers(0, 4, size=(50, 4))
+    np.testing.assert_array_equal(r.seed_indices("residual_sac", 4), picks)
 
 
 def test_episode_weights_are_multinomial_draws_that_sum_to_one():
@@ -79,6 +97,8 @@ def test_seed_indices_are_a_rows_own_uniform_draws_and_zero_for_one_run():
     assert np.bincount(a.ravel(), minlength=5) == pytest.approx(np.full(5, 2000), rel=0.1)
     np.testing.assert_array_equal(r.seed_indices("agent", 5), a)
     assert not np.array_equal(r.seed_indices("other", 5), a)
+    two = r.seed_indices("agent", 2)
+    assert two.shape == (2000, 2) and set(np.unique(two)) == {0, 1}
 
 
 def test_resampled_run_means_equal_a_hand_loop_over_resamples():
@@ -109,9 +129,9 @@ def test_run_means_refuse_values_of_the_wrong_shape_naming_the_row(shape):
 
 
 def test_plain_run_means_are_nan_means_with_nan_for_no_value():
-    values = np.array([[[1.0, 2.0, np.nan], [np.nan, np.nan, np.nan]], [[3.0, 5.0, 10.0], [0.0, 1.0, 2.0]]])
+    values = np.array([[[1.0, 2.0, np.nan], [np.nan, np.nan, np.nan]], [[3.0, 5.0, 10.0], [np.nan, 4.0, np.nan]]])
     got = st.run_means(values)
-    np.testing.assert_allclose(got, [[1.5, np.nan], [6.0, 1.0]], rtol=1e-15)
+    np.testing.assert_allclose(got, [[1.5, np.nan], [6.0, 4.0]], rtol=1e-15)   # one value: its own mean
 
 
 def test_wins_count_lower_errors_one_and_ties_half():
@@ -164,6 +184,8 @@ def test_holm_is_the_step_down_by_hand(alpha):
     want_reject, want_adjusted = _holm_by_hand(p, alpha)
     assert reject.tolist() == want_reject
     np.testing.assert_allclose(adjusted, want_adjusted, rtol=1e-12)
+    single_reject, single_adjusted = st.holm([0.01], alpha=alpha)   # a family of one: no correction
+    assert single_reject.tolist() == [True] and single_adjusted.tolist() == [0.01]
     empty_reject, empty_adjusted = st.holm([])
     assert empty_reject.shape == (0,) and empty_reject.dtype == bool and empty_adjusted.shape == (0,)
 
@@ -176,3 +198,15 @@ def test_holm_uses_the_default_familywise_level():
 
 def test_the_smallest_two_sided_p_value_of_b_resamples():
     assert st.smallest_p(9999) == 2 / 10000
+
+
+def test_the_edge_cases_are_computed_without_numpy_warnings():
+    # 0/0, a/0, log 0 and runs without a value are defined results here, not numerical accidents
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert st.ratio(np.array([0.0, 1.0]), np.array([0.0, 0.0])).tolist() == [1.0, np.inf]
+        assert st.geometric_mean(np.array([0.0, 2.0]), axis=0) == 0.0
+        assert st.geometric_mean(np.array([np.inf, 0.0]), axis=0) != 1.0       # inf·0: NaN, no warning
+        assert np.isnan(st.run_means(np.full((1, 1, 3), np.nan))).all()
+        r = st.Resampler(3, 5, 0, "T")
+        assert np.isnan(r.run_means("a", np.full((1, 1, 3), np.nan))).all()

@@ -118,7 +118,7 @@ class Resampler:
         present = ~np.isnan(values)
         num = np.einsum("ske,be->bsk", np.where(present, values, 0.0), self.weights)
         den = np.einsum("ske,be->bsk", present.astype(float), self.weights)
-        with np.errstate(invalid="ignore", divide="ignore"):
+        with np.errstate(invalid="ignore"):  # 0 / 0 where no drawn episode has a value (num is 0 where den is)
             means = num / den
         means[den == 0] = np.nan
         picks = self.seed_indices(row, values.shape[0])
@@ -131,7 +131,7 @@ def run_means(values: np.ndarray) -> np.ndarray:
     values = np.asarray(values, dtype=float)
     present = ~np.isnan(values)
     count = present.sum(axis=2)
-    with np.errstate(invalid="ignore", divide="ignore"):
+    with np.errstate(invalid="ignore"):  # 0 / 0 where no episode has a value
         out = np.where(present, values, 0.0).sum(axis=2) / count
     out[count == 0] = np.nan
     return out
