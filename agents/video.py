@@ -36,7 +36,7 @@ def _baseline_player(spec: PolicySpec, task: str, scenario: str) -> Player | Non
                        disable_env_checker=True)
     except ValueError:  # a controller that cannot serve the task (as the evaluation skips it)
         return None
-    zero = np.zeros(2)
+    zero = np.zeros(env.action_space.shape)
     return Player(env, lambda _obs: zero, spec.label)
 
 
@@ -99,16 +99,28 @@ def record_videos(specs: Sequence[PolicySpec], task: str, seed: int, episode: in
 
 #: The controller each task's picture shows: the paper's controller of the task.
 TASK_PRIORS = {"WallPolish": "parra_vega_force", "CircleConstraint": "su_stepanenko", "FineMotion": "parra_vega_fine",
-               "FreeMotion": "parra_vega_free", "PayloadTracking": "slotine_li"}
+               "FreeMotion": "parra_vega_free", "PayloadTracking": "slotine_li",
+               "PandaWallPolish": "parra_vega_force", "PandaFineMotion": "parra_vega_fine",
+               "PandaFreeMotion": "parra_vega_free"}
+
+
+def pictured_tasks() -> tuple[str, ...]:
+    """The tasks the site pictures: the planar ones, and the Panda's where the ``panda`` extra (pinocchio)
+    is installed."""
+    import importlib.util
+
+    from agents.specs import known_task_names, task_names
+
+    return known_task_names() if importlib.util.find_spec("pinocchio") is not None else task_names()
 
 
 def task_gifs(out_dir: str | Path, *, fps: float = 10.0, width: int = 320, height: int = 240) -> list[VideoReport]:
-    """One looping GIF per task (``<Task>.gif``): its prior on the nominal task, episode 0 of seed 0 (the
-    pictures of the documentation site and the README)."""
-    from agents.specs import parse_policy, task_names
+    """One looping GIF per task of :func:`pictured_tasks` (``<Task>.gif``): its prior on the nominal task,
+    episode 0 of seed 0 (the pictures of the documentation site and the README)."""
+    from agents.specs import parse_policy
 
     reports = []
-    for task in task_names():
+    for task in pictured_tasks():
         with ExitStack() as stack:
             (player,) = players_for([parse_policy(TASK_PRIORS[task])], task, "nominal", stack)
             reports.append(record_episodes([player], Path(out_dir) / f"{task}.gif", seed=episode_seed(0, 0),

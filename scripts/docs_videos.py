@@ -4,7 +4,8 @@ prior, its residual SAC and a pure SAC side by side on one episode.
     .venv/bin/python scripts/docs_videos.py [--agents main|study] [--runs DIR] [--out runs/docs_videos]
                                             [--update-committed]
 
-For every task one MP4 (real time, 640x480) of its paper controller (default gains) alone, and for each
+For every task (the Panda's too, with the ``panda`` extra) one MP4 (real time, 640x480) of its paper
+controller (default gains) alone, and for each
 trained task (WallPolish, CircleConstraint, FineMotion) one MP4 of three 320x240 panels: the prior, the
 residual SAC trained on it and the pure SAC, on the same episode (the `control` scenario, seed 0, episode 0;
 training seed 0 of each agent). ``--agents main`` takes the agents of the main job (``bash scripts/main.sh``:
@@ -56,12 +57,12 @@ def main(argv: list[str] | None = None) -> int:
     args = p.parse_args(argv)
     check_not_committed(args.out, "--out")
     from agents.atomic import atomic_write_bytes
-    from agents.specs import parse_policy, task_names
-    from agents.video import TASK_PRIORS, record_videos
+    from agents.specs import parse_policy
+    from agents.video import TASK_PRIORS, pictured_tasks, record_videos
 
     runs = args.runs if args.runs is not None else SOURCES[args.agents][0]
     reports = []
-    for task in task_names():
+    for task in pictured_tasks():
         prior = parse_policy(TASK_PRIORS[task])
         reports += record_videos([prior], task, 0, 0, args.out, scenario="control", width=640, height=480)
         if task in TRAINED_TASKS:

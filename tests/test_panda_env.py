@@ -128,3 +128,28 @@ def test_action_zero_applies_the_prior_bit_for_bit():
         expected = np.clip(pd.torque(m, env._loop.reference(k)), -limit, limit)
         np.testing.assert_array_equal(trace["tau"][k + 1], expected)
     env.close()
+
+
+def test_render_frame_is_the_scene_under_a_caption_and_needs_a_reset():
+    env = PandaEnv("PandaWallPolish", duration=0.2, prior="parra_vega_force")
+    with pytest.raises(RuntimeError, match="call reset"):
+        env.render_frame(160, 120)
+    env.reset(seed=0)
+    env.step(np.zeros(7))
+    framed = env.render_frame(320, 240, title="a title")
+    plain = env.sim.render(320, 240, target=env._loop.reference(env._loop.k).x)
+    env.close()
+    assert framed.shape == (240, 320, 3) and framed.dtype == np.uint8
+    changed = np.argwhere((framed != plain).any(axis=2))
+    assert len(changed) > 100                                   # four lines of text
+    assert changed[:, 0].max() < 240 * 0.3 and changed[:, 1].max() < 320 * 0.6   # all in the top-left caption
+
+
+def test_a_panda_episode_records_to_a_video(tmp_path):
+    from constrained_envs.sim.video import Player, record_episodes
+
+    env = PandaEnv("PandaFreeMotion", duration=0.2, prior="pd", residual_scale=0.0)
+    report = record_episodes([Player(env, lambda _obs: np.zeros(7), "pd")], tmp_path / "pd.gif", seed=0, fps=25,
+                             width=96, height=72)
+    env.close()
+    assert report.frames == 6 and report.endings == ("time_limit",) and report.path.stat().st_size > 0

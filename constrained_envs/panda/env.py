@@ -92,6 +92,7 @@ from constrained_envs.panda.loop import PandaLoop
 from constrained_envs.panda.scenario import PandaScenarioSession
 from constrained_envs.panda.tasks import PandaTask, make_panda_task
 from constrained_envs.scenarios import Scenario
+from constrained_envs.sim.drawing import draw_caption
 from constrained_envs.sim.panda_sim import PandaSimulation
 from constrained_envs.tasks.reward import RewardInputs
 
@@ -240,9 +241,30 @@ class PandaEnv(gym.Env):
         return obs, reward, terminated, truncated, info
 
     def render(self):
+        """``rgb_array``: the frame of :meth:`render_frame` at ``render_width × render_height``."""
         if self.render_mode == "rgb_array":
-            return self.sim.render(*self.render_size, target=self._loop.reference(self._loop.k).x)
+            return self.render_frame(*self.render_size)
         return None
+
+    def render_frame(self, width: int = DEFAULT_RENDER_WIDTH, height: int = DEFAULT_RENDER_HEIGHT,
+                     title: str | None = None) -> np.ndarray:
+        """RGB image (``height``, ``width``, 3) uint8 of the current state, in any render mode: the arm, the
+        wall, the tool and the desired tool point (an orange marker; PyBullet's TinyRenderer, headless) under
+        a caption: ``title``, the time (s), on the pressing task the sensed normal force beside the desired
+        one (N), and the distance of the true tool centre from the desired point (mm)."""
+        loop = self._loop
+        true = loop.true_measurement
+        if true is None:
+            raise RuntimeError("call reset() before rendering")
+        ref = loop.reference(loop.k)
+        frame = self.sim.render(width, height, target=ref.x)
+        error = float(np.linalg.norm(self.task.robot.tool_position(true.q) - ref.x))
+        lines = [title] if title else []
+        lines.append(f"t = {loop.k * self.dt:5.2f} s")
+        if self.task.contact_desired:
+            lines.append(f"force {loop.measurement.normal_force:6.1f} N (desired {ref.f_d:5.1f} N)")
+        lines.append(f"tool error {error * 1e3:6.1f} mm")
+        return draw_caption(frame, lines)
 
     def close(self) -> None:
         self.sim.close()

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import functools
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -249,14 +250,31 @@ def _font(size: int):
     return ImageFont.load_default(size=size)
 
 
-def _draw_caption(draw, canvas: _Canvas, lines: tuple[str, ...]) -> None:
-    """The caption lines at the top left and the colour legend at the bottom left."""
-    size = max(int(canvas.h / 26), 8)
+def _caption_lines(draw, height: int, lines: Sequence[str]) -> int:
+    """The caption ``lines`` at the top left of a picture ``height`` pixels high; returns the font size."""
+    size = max(int(height / 26), 8)
     font = _font(size)
     y = 0.5 * size
     for line in lines:
         draw.text((0.6 * size, y), line, fill=_TEXT, font=font)
         y += 1.25 * size
+    return size
+
+
+def draw_caption(image: np.ndarray, lines: Sequence[str]) -> np.ndarray:
+    """``image`` (RGB, uint8, ``(height, width, 3)``) with the caption ``lines`` written at its top left, in
+    the size and colour of the planar pictures' captions (a new array)."""
+    from PIL import Image, ImageDraw
+
+    picture = Image.fromarray(np.ascontiguousarray(image, dtype=np.uint8))
+    _caption_lines(ImageDraw.Draw(picture), picture.height, lines)
+    return np.asarray(picture)
+
+
+def _draw_caption(draw, canvas: _Canvas, lines: tuple[str, ...]) -> None:
+    """The caption lines at the top left and the colour legend at the bottom left."""
+    size = _caption_lines(draw, canvas.h, lines)
+    font = _font(size)
     x, y = 0.6 * size, canvas.h - 1.6 * size
     for label, colour in (("sensed force", _SENSED), ("desired force", _DESIRED), ("desired path", _PATH)):
         draw.line([(x, y + 0.55 * size), (x + 1.5 * size, y + 0.55 * size)], fill=colour, width=max(size // 6, 2))
@@ -265,4 +283,4 @@ def _draw_caption(draw, canvas: _Canvas, lines: tuple[str, ...]) -> None:
         x += draw.textlength(label, font=font) + 1.2 * size
 
 
-__all__ = ["ARROW_REACH_FRACTION", "VIEW_HALF_REACH", "Scene", "draw_scene", "grown_surface"]
+__all__ = ["ARROW_REACH_FRACTION", "VIEW_HALF_REACH", "Scene", "draw_caption", "draw_scene", "grown_surface"]
