@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import resource
 import sys
 import time
 from dataclasses import dataclass
@@ -47,6 +48,13 @@ def check_options(options: MainJobOptions) -> list[str]:
     return expand_scenarios(list(options.scenarios))
 
 
+def cpu_seconds() -> float:
+    """User + system CPU seconds of this process and of its finished (waited-for) children: the training
+    subprocesses and the evaluation workers."""
+    own, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
+
+
 def run_main_job(options: MainJobOptions) -> int:
     """Run the main job (see :mod:`agents.experiments.compare`); the exit status (1 when something failed)."""
     from agents.evaluation import run_jobs
@@ -54,7 +62,7 @@ def run_main_job(options: MainJobOptions) -> int:
     scenarios = check_options(options)
     budget, out = BUDGETS[options.budget], options.out
     jobs, not_run = baseline_jobs(budget, out, scenarios)
-    t0 = time.perf_counter()
+    t0, cpu0 = time.perf_counter(), cpu_seconds()
     print(f"evaluating {len({j.spec.label for j in jobs})} baseline policies on {len(task_names())} tasks "
           f"and {len(scenarios)} scenario(s)", flush=True)
     report = run_jobs(with_first_traces(jobs, budget), out, workers=options.workers, progress=options.progress,
@@ -70,7 +78,8 @@ def run_main_job(options: MainJobOptions) -> int:
         errors += run_jobs(with_first_traces(ajobs, budget), out, workers=options.workers,
                            progress=options.progress, not_run=anot_run).errors
     summary, pngs = _report(options, scenarios, errors, train_failures)
-    print(f"done in {time.perf_counter() - t0:.0f} s: {out / EPISODES_CSV}, {summary}, {len(pngs)} plots")
+    print(f"done in {time.perf_counter() - t0:.0f} s wall, {(cpu_seconds() - cpu0) / 60:.1f} CPU-minutes: "
+          f"{out / EPISODES_CSV}, {summary}, {len(pngs)} plots")
     _check_committed(options)
     for e in errors:
         print(f"FAILED {e['policy']} on {e['task']} ({e['scenario']}) seed {e['seed']} episode {e['episode']}: "
