@@ -194,3 +194,37 @@ def test_the_env_computes_the_configured_variant_from_the_true_state():
         if variant == "dense":
             e = float(np.linalg.norm(info["tool_position"] - info["x_d"]))
             assert info["reward_terms"]["position"] == pytest.approx(-log_kernel(e, 0.001), rel=1e-9)
+
+
+def test_clipped_terms_are_the_closed_forms():
+    # distinct weights, so that every weight and sign shows in the numbers
+    w = {"position": 1.5, "force": 2.5, "effort": 0.3, "collision": 4.0, "position_scale": 0.01, "force_scale": 2.0,
+         "clip": 10.0, "discount": 0.9}
+    task = make_task("WallPolish", reward="clipped", clipped_reward=w)
+    terms = task.reward_terms(RewardInputs(0.03, None, 14.0, 20.0, 0.4, 3, 10, False))
+    assert terms["position"] == pytest.approx(-1.5 * 3.0 / 10.0, rel=1e-12)   # 3 cm = 3 units of 10
+    assert terms["force"] == pytest.approx(-2.5 * 3.0 / 10.0, rel=1e-12)      # |14 − 20| / 2 N = 3 units
+    assert terms["effort"] == pytest.approx(-0.3 * 0.4, rel=1e-12)
+    assert terms["collision"] == pytest.approx(-4.0 * 3 / 10, rel=1e-12)      # 3 of 10 physics steps
+    assert terms["termination"] == 0.0
+    clipped = task.reward_terms(RewardInputs(5.0, None, 500.0, 20.0, 0.0, 0, 10, True))
+    assert clipped["position"] == pytest.approx(-1.5) and clipped["force"] == pytest.approx(-2.5)  # at the clip
+    assert clipped["termination"] == pytest.approx(-(1.5 + 2.5 + 0.3 + 4.0) / (1.0 - 0.9), rel=1e-12)
+
+
+def test_the_contact_bonus_at_its_edges():
+    task = make_task("WallPolish")
+    w = task.config.dense_reward.contact
+    light = task.reward_terms(RewardInputs(0.0, 0.0, 0.5, 2.0, 0.0, 0, 10, False))
+    assert light["contact"] == pytest.approx(w * 0.25, rel=1e-12)             # 0.5 of 2 N, below 1 N
+    pulling = task.reward_terms(RewardInputs(0.0, 0.0, -3.0, 2.0, 0.0, 0, 10, False))
+    assert pulling["contact"] == 0.0                                          # no bonus for a negative force
+    assert task.reward_terms(RewardInputs(0.0, 0.0, 1.0, 0.0, 0.0, 0, 10, False))["contact"] == 0.0  # f_d = 0
+    small = task.reward_terms(RewardInputs(0.0, 0.0, 0.25, 0.5, 0.0, 3, 10, False))     # f_d below 1 N
+    assert small["contact"] == pytest.approx(w * 0.5, rel=1e-12)
+    assert small["collision"] == pytest.approx(-task.config.dense_reward.collision * 0.3, rel=1e-12)  # 3 of 10
+
+
+def test_no_surface_value_means_no_surface_error():
+    for name in ("WallPolish", "CircleConstraint", "FineMotion"):
+        assert make_task(name).surface_error(None) is None
