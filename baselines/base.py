@@ -7,7 +7,10 @@ physics step. Its gains are a frozen pydantic schema (``Gains``, a
 accepted from ``configs/baselines/<name>.yaml`` or keyword overrides, and all
 of them are required: the YAML entry sets every gain (no gain has a default in
 code). An unknown, missing or out-of-range gain is a ``ValueError`` naming it
-(``pd.K_P must be ...``).
+(``pd.K_P must be ...``). The schemas live in :mod:`baselines.gains` and
+:mod:`baselines.ndof.gains`; a controller class names its own with
+:class:`lazy_schema`, which imports it (and pydantic) on first access, so that
+importing the controllers needs numpy alone.
 
 Gain files (``configs/baselines/<name>.yaml``, package data read with
 :mod:`constrained_envs.config_files`) map a task name, or ``default``, to
@@ -19,17 +22,19 @@ neither its own entry nor a ``default``, is a ``ValueError`` naming the file.
 
 from __future__ import annotations
 
+import importlib
 from abc import ABC, abstractmethod
-from typing import Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
-from constrained_envs import PANDA_TASK_NAMES
 from constrained_envs.config_files import packaged_path, read_mapping
 from constrained_envs.interfaces import ControllerContext, Measurement, Reference
 from constrained_envs.model.params import THETA_NAMES
-from constrained_envs.schema import StrictModel, validate
-from constrained_envs.tasks import TASK_NAMES
+from constrained_envs.registration import PANDA_TASK_NAMES, TASK_NAMES
+
+if TYPE_CHECKING:
+    from constrained_envs.schema import StrictModel
 
 #: Keys of the parameter estimates θ̂ in every controller's :meth:`~BaseController.signals`.
 THETA_HAT_KEYS = tuple(f"{name}_hat" for name in THETA_NAMES)
@@ -40,6 +45,25 @@ _REGISTRY: dict[str, type[BaseController]] = {}
 _NDOF_REGISTRY: dict[str, type[BaseController]] = {}
 #: Gain files of the Panda tasks: ``configs/panda_baselines/<name>.yaml`` (gains per robot).
 PANDA_GAINS = "panda_baselines"
+
+
+class lazy_schema:
+    """A class attribute naming a gain schema by module and class name, imported on first access.
+
+    ``Gains = lazy_schema("baselines.gains", "PDGains")`` makes ``PD.Gains`` (on the class or an
+    instance) the class ``baselines.gains.PDGains``, imported with :func:`importlib.import_module` the
+    first time it is read and kept; importing the controller's module imports neither the schema's
+    module nor pydantic.
+    """
+
+    def __init__(self, module: str, name: str) -> None:
+        self.module, self.name = module, name
+        self._schema: type[StrictModel] | None = None
+
+    def __get__(self, instance: object, owner: type | None = None) -> type[StrictModel]:
+        if self._schema is None:
+            self._schema = getattr(importlib.import_module(self.module), self.name)
+        return self._schema
 
 
 def register(cls: type[BaseController]) -> type[BaseController]:
@@ -135,7 +159,8 @@ class BaseController(ABC):
     """Common plumbing: gains from keyword arguments, context checks, signals.
 
     Subclasses set ``name``, a :class:`~constrained_envs.schema.StrictModel`
-    ``Gains`` (every field required), ``needs_constraint`` and implement
+    ``Gains`` (every field required; a :class:`lazy_schema` naming it in
+    :mod:`baselines.gains`), ``needs_constraint`` and implement
     ``_reset`` and ``torque``. The context is available as ``self.context``
     after reset. Build one with :func:`make_controller` (the YAML gains).
     """
@@ -145,6 +170,8 @@ class BaseController(ABC):
     needs_constraint: ClassVar[bool] = False
 
     def __init__(self, **gains: Any) -> None:
+        from constrained_envs.schema import validate  # pydantic: imported when a controller is built
+
         self.gains = validate(self.Gains, gains, self.name)
         self.context: ControllerContext | None = None
         self._signals: dict[str, float] = {}

@@ -18,11 +18,9 @@ import math
 
 import numpy as np
 
-from baselines.base import BaseController, register
-from baselines.common import gain_vector
+from baselines.base import BaseController, lazy_schema, register
 from constrained_envs.interfaces import ControllerContext, Measurement, Reference
 from constrained_envs.model.planar import regressor_entries, regressor_times
-from constrained_envs.schema import Bool, StrictModel
 
 
 class JointErrorController(BaseController):
@@ -51,24 +49,12 @@ class JointErrorController(BaseController):
         return {"delta_q1": e1, "delta_q2": e2, "delta_dq1": de1, "delta_dq2": de2}
 
 
-class PDGains(StrictModel):
-    """Gains of :class:`PD`.
-
-    ``K_P`` (N m/rad) and ``K_D`` (N m s/rad): diagonal, scalar or 2 entries.
-    ``gravity_compensation`` adds ``Ĝ(q)`` of the estimated model.
-    """
-
-    K_P: gain_vector(unit="N m/rad")
-    K_D: gain_vector(unit="N m s/rad")
-    gravity_compensation: Bool
-
-
 @register
 class PD(JointErrorController):
     """Joint PD, optionally with gravity compensation (SPEC §3.1, seed 004 Example 1)."""
 
     name = "pd"
-    Gains = PDGains
+    Gains = lazy_schema("baselines.gains", "PDGains")
 
     def _reset(self, context: ControllerContext) -> None:
         g = self.gains
@@ -96,13 +82,6 @@ class PD(JointErrorController):
         return np.array((u1, u2))
 
 
-class PDFFGains(StrictModel):
-    """Gains of :class:`PDFeedForward`: ``K_P`` (N m/rad), ``K_D`` (N m s/rad), diagonal."""
-
-    K_P: gain_vector(unit="N m/rad")
-    K_D: gain_vector(unit="N m s/rad")
-
-
 @register
 class PDFeedForward(JointErrorController):
     """PD + full-dynamics feed-forward with the fixed estimated model (seed 004 eq. (3)).
@@ -112,7 +91,7 @@ class PDFeedForward(JointErrorController):
     """
 
     name = "pd_ff"
-    Gains = PDFFGains
+    Gains = lazy_schema("baselines.gains", "PDFFGains")
 
     def _reset(self, context: ControllerContext) -> None:
         self._reset_gains(context, self.gains.K_P, self.gains.K_D)
@@ -133,18 +112,6 @@ class PDFeedForward(JointErrorController):
         )
 
 
-class ComputedTorqueGains(StrictModel):
-    """Gains of :class:`ComputedTorque`, diagonal, scalar or 2 entries.
-
-    ``K_P`` (1/s²) and ``K_V`` (1/s) shape the error dynamics
-    ``Δddq + K_V Δdq + K_P Δq = 0`` of the exact model, i.e. they are
-    accelerations per error, not torques.
-    """
-
-    K_P: gain_vector(unit="1/s^2")
-    K_V: gain_vector(unit="1/s")
-
-
 @register
 class ComputedTorque(JointErrorController):
     """Computed torque with the fixed estimated model (SPEC §3.1, seed 000 §6).
@@ -154,7 +121,7 @@ class ComputedTorque(JointErrorController):
     """
 
     name = "computed_torque"
-    Gains = ComputedTorqueGains
+    Gains = lazy_schema("baselines.gains", "ComputedTorqueGains")
 
     def _reset(self, context: ControllerContext) -> None:
         self._reset_gains(context, self.gains.K_P, self.gains.K_V)

@@ -35,8 +35,8 @@ import math
 
 import numpy as np
 
-from baselines.base import THETA_HAT_KEYS, register
-from baselines.common import ConstrainedAdaptiveController, InitialTheta, adaptation_gain, gain, gain_vector, sat
+from baselines.base import THETA_HAT_KEYS, lazy_schema, register
+from baselines.common import ConstrainedAdaptiveController, sat
 from constrained_envs.interfaces import ControllerContext, Measurement, Reference
 from constrained_envs.model.planar import (
     constraint_geometry,
@@ -45,37 +45,8 @@ from constrained_envs.model.planar import (
     regressor_transpose_times,
 )
 from constrained_envs.robots.planar import mass_matrix_entries
-from constrained_envs.schema import StrictModel, choice
 
 STABILIZERS = ("baumgarte", "sliding")
-
-
-class ParraVegaFineGains(StrictModel):
-    """Gains of :class:`ParraVegaFine` (seed 000 §6 values: ``configs/baselines/parra_vega_fine.yaml``).
-
-    * ``Gamma``: adaptation gain, scalar or 7 diagonal entries ≥ 0 (paper 5
-      on θ1..θ5; the known-zero joint friction b1, b2 is not adapted by default).
-    * ``K_s`` (N m s/rad): damping on S, diagonal (paper (50, 10)).
-    * ``alpha`` (1/s): slope of the position surface (paper 10).
-    * ``stabilizer``: ``"baumgarte"`` (eq. 27) or ``"sliding"`` (eq. 29).
-    * ``a``, ``b`` (1/s): Baumgarte poles (paper 10, 50).
-    * ``gamma`` (1/s): slope of the sliding constraint surface (paper 10).
-    * ``rho`` (m/s²): sliding-mode gain, not given by the paper; needs
-      ``rho · dt / boundary ≲ 2`` at 1 kHz (SPEC §3.5: 10–20 works).
-    * ``boundary`` (m/s): boundary layer of the sliding-mode sat (paper 0.01).
-    * ``initial_theta``: θ̂(t0), ``null`` for the estimated model.
-    """
-
-    Gamma: adaptation_gain()
-    K_s: gain_vector(unit="N m s/rad")
-    alpha: gain(unit="1/s")
-    stabilizer: choice(*STABILIZERS)
-    a: gain(unit="1/s")
-    b: gain(unit="1/s")
-    gamma: gain(unit="1/s")
-    rho: gain(unit="m/s^2")
-    boundary: gain(unit="m/s")
-    initial_theta: InitialTheta
 
 
 @register
@@ -88,7 +59,7 @@ class ParraVegaFine(ConstrainedAdaptiveController):
     """
 
     name = "parra_vega_fine"
-    Gains = ParraVegaFineGains
+    Gains = lazy_schema("baselines.gains", "ParraVegaFineGains")
 
     def _reset(self, context: ControllerContext) -> None:
         self._reset_common(context)

@@ -74,8 +74,8 @@ import math
 
 import numpy as np
 
-from baselines.base import THETA_HAT_KEYS, register
-from baselines.common import ConstrainedAdaptiveController, InitialTheta, adaptation_gain, gain, gain_vector, sat
+from baselines.base import THETA_HAT_KEYS, lazy_schema, register
+from baselines.common import ConstrainedAdaptiveController, sat
 from constrained_envs.interfaces import ControllerContext, Measurement, Reference
 from constrained_envs.model.planar import (
     constraint_geometry,
@@ -84,60 +84,8 @@ from constrained_envs.model.planar import (
     regressor_times,
     regressor_transpose_times,
 )
-from constrained_envs.schema import Bool, StrictModel, choice
 
 ESTIMATORS = ("gradient", "robust", "vss")
-
-
-class ParraVegaForceGains(StrictModel):
-    """Gains of :class:`ParraVegaForce` (the paper's values: ``configs/baselines/parra_vega_force.yaml``).
-
-    * ``gamma1`` (rad/s², per unit sat) / ``gamma2`` (N): sliding-mode gains of
-      the position and force surfaces (paper 10, 10).
-    * ``K_d`` (N m s/rad): damping on S, diagonal, scalar or 2 entries (paper 10).
-    * ``beta`` (1/kg): weight of the force surface in ``S`` (paper 5; see
-      module docstring for the sampled-force limit).
-    * ``Gamma``: adaptation gain, scalar or 7 diagonal entries ≥ 0 (paper 12
-      on the mass/inertia parameters θ1..θ5; the arm's joint friction b1, b2
-      is known to be 0 and not adapted by default).
-    * ``alpha``, ``kappa``, ``eta`` (1/s): position slope, decay of ``S_dp`` and
-      of ``S_dF``/force-integral gain (paper α = η = 2; κ not given, 2).
-    * ``delta``: boundary layer of ``sat`` for both surfaces (paper 0.01).
-    * ``estimator``: ``"gradient"`` (eq. 19), ``"robust"`` (eq. 37), ``"vss"`` (eq. 43).
-    * ``Gamma_w``: n×n diagonal weight of eqs. (37)/(43), not given by the
-      paper; unused by ``"gradient"``. 0.01–0.1 measured stable on
-      WallPolish, 1.0 diverges within 15 ms.
-    * ``delta_w`` (N m): boundary layer of the vss estimator's sat.
-    * ``force_feedthrough``: keep ``J_φ⁺ᵀ Δλ`` in ``ddq_r`` (seed 001 eq. 10
-      differentiated); ``False`` drops it (SPEC §3.4: then β ≤ 0.2 converges
-      with a sampled force).
-    * ``integrate_force_first``: ``ΔF(t_k)`` already includes ``Δλ_k dt``
-      for k ≥ 1 (right rectangle: the newest force sample is used at once;
-      ``ΔF(t0) = 0``). ``False``
-      integrates it after the torque (left rectangle, the continuous-time
-      structure: then ``u`` is affine in ``f_n``). With a force sampled one
-      step late, ``False`` adds a second step of lag to the force integral
-      and makes β = 0.2 without feed-through chatter at ~10 N, while β = 0.1
-      *with* it then converges (it chatters at ~9 N with ``True``); both
-      orderings agree in the ideal simulation (measured on WallPolish).
-    * ``initial_theta``: θ̂(t0), ``null`` for the estimated model.
-    """
-
-    gamma1: gain()
-    gamma2: gain(unit="N")
-    K_d: gain_vector(unit="N m s/rad")
-    beta: gain(unit="1/kg")
-    Gamma: adaptation_gain()
-    alpha: gain(unit="1/s")
-    kappa: gain(unit="1/s")
-    eta: gain(unit="1/s")
-    delta: gain()
-    estimator: choice(*ESTIMATORS)
-    Gamma_w: gain_vector()
-    delta_w: gain(unit="N m")
-    force_feedthrough: Bool
-    integrate_force_first: Bool
-    initial_theta: InitialTheta
 
 
 @register
@@ -150,7 +98,7 @@ class ParraVegaForce(ConstrainedAdaptiveController):
     """
 
     name = "parra_vega_force"
-    Gains = ParraVegaForceGains
+    Gains = lazy_schema("baselines.gains", "ParraVegaForceGains")
 
     def _reset(self, context: ControllerContext) -> None:
         g = self.gains

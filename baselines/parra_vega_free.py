@@ -54,18 +54,13 @@ With ``γ = 0`` and ``S(t0) = 0`` the law is Slotine-Li with ``Λ = α I``
 from __future__ import annotations
 
 import math
-from typing import Annotated, Any
 
 import numpy as np
-from pydantic import PlainValidator, model_validator
-from pydantic_core import PydanticCustomError
 
-from baselines.base import THETA_HAT_KEYS, BaseController, register
-from baselines.common import MAX_GAIN, gain, gain_vector
+from baselines.base import THETA_HAT_KEYS, BaseController, lazy_schema, register
 from constrained_envs.interfaces import ControllerContext, Measurement, Reference
-from constrained_envs.model.params import THETA_NAMES, ArmParams
+from constrained_envs.model.params import ArmParams
 from constrained_envs.model.planar import regressor_entries, regressor_times, regressor_transpose_times
-from constrained_envs.schema import Bool, StrictModel, choice, real_check
 
 ESTIMATORS = ("gradient", "enhanced")
 INITIAL_ESTIMATES = ("model", "zero")
@@ -92,82 +87,12 @@ def physical_map(model: ArmParams) -> np.ndarray:
     )
 
 
-_GAMMA_ENTRY, _ = real_check(0.0, MAX_GAIN)
-_GAMMA_ALLOWED = (f"a list of {len(PHYSICAL_NAMES)} (physical) or {len(THETA_NAMES)} (base) finite numbers "
-                  f"in [0, {MAX_GAIN:g}]")
-
-
-def _gamma_entries(value: Any) -> tuple[float, ...]:
-    """Γ's entries (one per adapted parameter; a scalar is broadcast before, by the parametrization)."""
-    if not isinstance(value, (list, tuple, np.ndarray)) or len(value) not in (len(PHYSICAL_NAMES), len(THETA_NAMES)):
-        raise PydanticCustomError("config", "must be {allowed}, got {got}", {"allowed": _GAMMA_ALLOWED,
-                                                                            "got": repr(value)})
-    try:
-        return tuple(_GAMMA_ENTRY(v) for v in value)
-    except PydanticCustomError:
-        raise PydanticCustomError("config", "must be {allowed}, got {got}",
-                                  {"allowed": _GAMMA_ALLOWED, "got": repr(value)}) from None
-
-
-class ParraVegaFreeGains(StrictModel):
-    """Gains of :class:`ParraVegaFree` (diagonal matrices as a scalar or a list).
-
-    * ``alpha`` (1/s, 2): slope of ``S = Δdq + α Δq``.
-    * ``kappa`` (1/s): decay rate of ``S_d`` (printed β in seed 002).
-    * ``gamma`` (rad/s², 2, ``>= 0``): sliding-mode gain on ``∫ sat(S_q)``.
-    * ``K_D`` (N m s/rad, 2): damping on ``S_r``.
-    * ``Gamma`` (``>= 0``; 7 entries for ``base``, 4 for ``physical``):
-      adaptation gain (the paper's Γ⁻¹).
-    * ``delta`` (rad/s): boundary layer of ``sat(s) = s / (|s| + δ)``.
-    * ``P`` (2, ``>= 0``): weight of the Theorem-2 term (``enhanced`` only).
-    * ``estimator``: ``"gradient"`` (Theorem 1) or ``"enhanced"`` (Theorem 2).
-    * ``initial_estimate``: ``"model"`` or ``"zero"``.
-    * ``parametrization``: ``"base"`` (θ) or ``"physical"`` (m1, m2, b1, b2).
-    * ``adapt``: integrate the estimates (``false`` keeps the initial ones).
-    """
-
-    alpha: gain_vector(unit="1/s")
-    kappa: gain(unit="1/s")
-    gamma: gain_vector(unit="rad/s^2", zero=True)
-    K_D: gain_vector(unit="N m s/rad")
-    Gamma: Annotated[tuple[float, ...], PlainValidator(_gamma_entries)]
-    delta: gain(unit="rad/s")
-    P: gain_vector(zero=True)
-    estimator: choice(*ESTIMATORS)
-    initial_estimate: choice(*INITIAL_ESTIMATES)
-    parametrization: choice(*PARAMETRIZATIONS)
-    adapt: Bool
-
-    @model_validator(mode="before")
-    @classmethod
-    def _broadcast_gamma(cls, data: Any) -> Any:
-        """A scalar Γ stands for every adapted parameter of the chosen parametrization."""
-        if isinstance(data, dict) and data.get("parametrization") in PARAMETRIZATIONS:
-            g = data.get("Gamma")
-            if isinstance(g, (int, float, np.integer, np.floating)) and not isinstance(g, bool):
-                data = {**data, "Gamma": [g] * _adapted(data["parametrization"])}
-        return data
-
-    @model_validator(mode="after")
-    def _gamma_length(self) -> ParraVegaFreeGains:
-        n = _adapted(self.parametrization)
-        if len(self.Gamma) != n:
-            raise ValueError(f"Gamma must have {n} entries with parametrization {self.parametrization!r}, "
-                             f"got {len(self.Gamma)}")
-        return self
-
-
-def _adapted(parametrization: str) -> int:
-    """Number of adapted parameters: 7 (θ) for ``base``, 4 (m1, m2, b1, b2) for ``physical``."""
-    return len(THETA_NAMES) if parametrization == "base" else len(PHYSICAL_NAMES)
-
-
 @register
 class ParraVegaFree(BaseController):
     """Adaptive sliding-mode free-motion controller of seed 002 §2 (SPEC §3.3)."""
 
     name = "parra_vega_free"
-    Gains = ParraVegaFreeGains
+    Gains = lazy_schema("baselines.gains", "ParraVegaFreeGains")
     _sig: tuple[float, ...] = ()
 
     def _reset(self, context: ControllerContext) -> None:

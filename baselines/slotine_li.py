@@ -38,44 +38,12 @@ import math
 
 import numpy as np
 
-from baselines.base import THETA_HAT_KEYS, BaseController, register
-from baselines.common import InitialTheta, gain_vector, initial_estimate
+from baselines.base import THETA_HAT_KEYS, BaseController, lazy_schema, register
+from baselines.common import initial_estimate
 from constrained_envs.interfaces import ControllerContext, Measurement, Reference
-from constrained_envs.model.params import THETA_NAMES
 from constrained_envs.model.planar import regressor_entries, regressor_times, tool_kinematics
-from constrained_envs.schema import Bool, StrictModel, choice
 
 SPACES = ("joint", "cartesian")
-
-
-class SlotineLiGains(StrictModel):
-    """Gains of :class:`SlotineLi` (diagonal matrices as a scalar or a list).
-
-    * ``Lambda`` (1/s, 2 entries): sliding-surface slope; joint space, or
-      task space (x, z) when ``space == "cartesian"``.
-    * ``K_D`` (N m s/rad, 2): joint-space damping on ``s``.
-    * ``K_P`` (N m/rad, 2): position gain, used only with ``sliding: false``.
-    * ``Gamma`` (7, order of ``THETA_NAMES``): adaptation gain, entries
-      ``>= 0`` (0 freezes that parameter). Units: the θ component's unit per
-      (N m rad/s) per s.
-    * ``k`` (N m, 2, ``>= 0``): robust-term amplitude, 0 (default) disables it.
-    * ``Phi`` (rad/s, 2): boundary-layer thickness of the robust term.
-    * ``adapt``: integrate θ̂ (``false``: fixed-model passivity controller).
-    * ``sliding``: use the sliding surface (seed 004 eq. (7)) or not (eq. (3)).
-    * ``space``: ``"joint"`` or ``"cartesian"`` reference.
-    * ``initial_theta``: θ̂(0), ``null`` for the estimated model.
-    """
-
-    Lambda: gain_vector(unit="1/s")
-    K_D: gain_vector(unit="N m s/rad")
-    K_P: gain_vector(unit="N m/rad")
-    Gamma: gain_vector(len(THETA_NAMES), zero=True)
-    k: gain_vector(unit="N m", zero=True)
-    Phi: gain_vector(unit="rad/s")
-    adapt: Bool
-    sliding: Bool
-    space: choice(*SPACES)
-    initial_theta: InitialTheta
 
 
 @register
@@ -83,7 +51,7 @@ class SlotineLi(BaseController):
     """Slotine-Li adaptive controller, joint or Cartesian form (SPEC §3.2)."""
 
     name = "slotine_li"
-    Gains = SlotineLiGains
+    Gains = lazy_schema("baselines.gains", "SlotineLiGains")
     _sig: tuple[float, ...] = ()
 
     def _reset(self, context: ControllerContext) -> None:

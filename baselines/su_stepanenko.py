@@ -29,31 +29,9 @@ from typing import ClassVar
 
 import numpy as np
 
-from baselines.base import BaseController, register
-from baselines.common import gain, gain_vector
+from baselines.base import BaseController, lazy_schema, register
 from constrained_envs.interfaces import ControllerContext, Measurement, Reference
 from constrained_envs.model.planar import constraint_geometry
-from constrained_envs.schema import StrictModel
-
-
-class SuStepanenkoGains(StrictModel):
-    """Gains of :class:`SuStepanenko` (seed 003 §V values: ``configs/baselines/su_stepanenko.yaml``).
-
-    * ``K_d`` (N m s/rad): PD gain on ``L s1``, diagonal n×n (paper 5).
-    * ``K_lambda`` (1): force feedback gain ≥ 0 (paper 0.8).
-    * ``eta``: adaptation rates η1..η3 (3 entries or a scalar; paper 4.5).
-    * ``rho0``: initial adaptive gains ρ̂(0) ≥ 0 (paper (2, 1, 1)); units
-      kg m² (ρ̂1), kg m² (ρ̂2), N m (ρ̂3).
-    * ``epsilon`` (rad/s): boundary layer (paper 0.05).
-    * ``Lambda`` (1/s): slope of ``s1`` (not given in the paper; SPEC §4.2 uses 10).
-    """
-
-    K_d: gain_vector(unit="N m s/rad")
-    K_lambda: gain(zero=True)
-    eta: gain_vector(3, zero=True)
-    rho0: gain_vector(3, zero=True)
-    epsilon: gain(unit="rad/s")
-    Lambda: gain(unit="1/s")
 
 
 @register
@@ -64,7 +42,7 @@ class SuStepanenko(BaseController):
     """
 
     name = "su_stepanenko"
-    Gains = SuStepanenkoGains
+    Gains = lazy_schema("baselines.gains", "SuStepanenkoGains")
     needs_constraint = True
     #: +1: force term ``+J_φᵀ λ_c`` (SPEC §3.6). −1 reproduces the seed's printed
     #: sign in this convention, which pulls the tool off the surface (for tests).

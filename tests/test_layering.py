@@ -82,6 +82,8 @@ NUMPY_ONLY = {"constrained_envs", "constrained_envs.registration", "constrained_
               "constrained_envs.sensing", "constrained_envs.observation", "constrained_envs.trace",
               "constrained_envs.config_files", "constrained_envs.controllers", "constrained_envs.sim",
               "constrained_envs.sim.contact", "constrained_envs.sim.urdf"}
+#: The controllers' gain schemas (pydantic), imported when a controller's ``Gains`` is first read.
+GAIN_SCHEMA_MODULES = {"baselines.gains", "baselines.ndof.gains"}
 
 
 def _module_names(package: str) -> list[str]:
@@ -117,5 +119,36 @@ def test_transitive_imports_load_a_simulator_or_gymnasium_only_where_one_is_made
     heavy_sim = {m for m, found in loaded.items() if {"pybullet", "gymnasium"} & set(found)}
     assert heavy_sim == SIMULATOR_MODULES
     assert {m for m, found in loaded.items() if not found} >= NUMPY_ONLY
-    # the controllers: no simulator, no gymnasium, no YAML at import (pydantic: their gain schemas, for now)
-    assert all(set(loaded[m]) <= {"pydantic"} for m in modules if m.startswith("baselines"))
+    # the controllers: numpy alone; pydantic only in their gain schemas' own modules
+    assert {m: found for m, found in loaded.items() if m.startswith("baselines") and m not in GAIN_SCHEMA_MODULES
+            and found} == {}
+    assert all(loaded[m] == ["pydantic"] for m in GAIN_SCHEMA_MODULES)
+
+
+def test_the_controllers_import_with_numpy_alone_and_load_their_schemas_when_built():
+    """``import baselines`` loads none of HEAVY; a controller's ``Gains`` is its schema class, imported
+    (with pydantic) on first access; building one validates its gains; its math runs with no simulator."""
+    import json
+    import subprocess
+    import sys
+
+    code = ("import json, sys\n"
+            f"heavy = {HEAVY!r}\n"
+            "import numpy as np\n"
+            "import baselines\n"
+            "from baselines.common import sat\n"
+            "at_import = [h for h in heavy if h in sys.modules]\n"
+            "smooth_sign = sat(0.3, 0.1)\n"
+            "after_math = [h for h in heavy if h in sys.modules]\n"
+            "schema = baselines.controller_class('pd').Gains\n"
+            "c = baselines.make_controller('pd', K_P=[3.0, 4.0])\n"
+            "print(json.dumps({'at_import': at_import, 'after_math': after_math, 'sat': smooth_sign,\n"
+            "                  'schema': f'{schema.__module__}.{schema.__qualname__}', 'K_P': list(c.gains.K_P),\n"
+            "                  'built': [h for h in heavy if h in sys.modules]}))\n")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=REPO)
+    out = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert out["at_import"] == [] and out["after_math"] == []
+    assert out["sat"] == pytest.approx(0.3 / 0.4, rel=1e-15)
+    assert out["schema"] == "baselines.gains.PDGains"
+    assert out["K_P"] == [3.0, 4.0]
+    assert set(out["built"]) == {"pydantic", "yaml"}  # validation and the gain file, never a simulator

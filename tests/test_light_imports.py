@@ -44,6 +44,21 @@ def test_the_model_needs_numpy_alone():
     assert proc.stdout.split() == ["ok", "True", "(2.0,", "0.0)"]
 
 
+def test_the_controllers_import_with_numpy_alone_and_need_pydantic_only_to_be_built():
+    proc = _run_without(("pybullet", "gymnasium", "pydantic", "yaml"), """
+        import baselines, baselines.ndof
+        from baselines.common import sat
+        names = baselines.controller_names()
+        try:
+            baselines.controller_class("pd").Gains
+        except ModuleNotFoundError as exc:
+            print("schema needs", exc.name)
+        print("ok", len(names), sat(0.3, 0.1) == 0.3 / 0.4)
+    """)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.split() == ["schema", "needs", "pydantic", "ok", "8", "True"]
+
+
 def test_controllers_run_in_the_ideal_simulation_without_pybullet_or_gymnasium():
     proc = _run_without(("pybullet", "gymnasium"), """
         import sys

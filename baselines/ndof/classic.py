@@ -14,9 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from baselines.base import BaseController, register_ndof
-from baselines.ndof.common import Diagonal, diagonal, robot_of
-from constrained_envs.schema import Bool, StrictModel
+from baselines.base import BaseController, lazy_schema, register_ndof
+from baselines.ndof.common import diagonal, robot_of
 
 
 class JointErrors(BaseController):
@@ -44,20 +43,12 @@ class JointErrors(BaseController):
         return out
 
 
-class PDGainsN(StrictModel):
-    """Gains of :class:`PD`: ``K_P`` (N m/rad), ``K_D`` (N m s/rad), diagonal; ``gravity_compensation``."""
-
-    K_P: Diagonal
-    K_D: Diagonal
-    gravity_compensation: Bool
-
-
 @register_ndof
 class PD(JointErrors):
     """Joint PD, optionally with the estimated gravity ĝ(q)."""
 
     name = "pd"
-    Gains = PDGainsN
+    Gains = lazy_schema("baselines.ndof.gains", "PDGainsN")
 
     def _reset(self, context) -> None:
         self._reset_model(context)
@@ -72,19 +63,12 @@ class PD(JointErrors):
         return u
 
 
-class PDFFGainsN(StrictModel):
-    """Gains of :class:`PDFeedForward`: ``K_P`` (N m/rad), ``K_D`` (N m s/rad), diagonal."""
-
-    K_P: Diagonal
-    K_D: Diagonal
-
-
 @register_ndof
 class PDFeedForward(JointErrors):
     """PD + full-dynamics feed-forward with the fixed estimated arm (seed 004 eq. 3)."""
 
     name = "pd_ff"
-    Gains = PDFFGainsN
+    Gains = lazy_schema("baselines.ndof.gains", "PDFFGainsN")
 
     def _reset(self, context) -> None:
         self._reset_model(context)
@@ -98,19 +82,12 @@ class PDFeedForward(JointErrors):
         return ff - self._kp * e - self._kd * de
 
 
-class ComputedTorqueGainsN(StrictModel):
-    """Gains of :class:`ComputedTorque`: ``K_P`` (1/s²) and ``K_V`` (1/s), diagonal."""
-
-    K_P: Diagonal
-    K_V: Diagonal
-
-
 @register_ndof
 class ComputedTorque(JointErrors):
     """Computed torque with the fixed estimated arm: ``Δddq + K_V Δdq + K_P Δq = 0`` for an exact model."""
 
     name = "computed_torque"
-    Gains = ComputedTorqueGainsN
+    Gains = lazy_schema("baselines.ndof.gains", "ComputedTorqueGainsN")
 
     def _reset(self, context) -> None:
         self._reset_model(context)

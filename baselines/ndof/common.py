@@ -13,63 +13,21 @@ Panda's :class:`~constrained_envs.panda.context.JointMeasurement` both serve.
 :class:`~constrained_envs.robots.PlanarRobot`); :func:`constraint_of` its
 constraint (a :class:`~constrained_envs.robots.constraint.TaskPlane` as it is,
 a planar :class:`~constrained_envs.model.constraints.Constraint` through
-:class:`PlanarConstraint`). Gains: a diagonal gain is one number (for every
-entry) or a list of n (or p for an adaptation gain); :func:`diagonal` expands
-it at reset and names the gain when its length does not fit.
+:class:`PlanarConstraint`). Gains (schemas in :mod:`baselines.ndof.gains`): a diagonal
+gain is one number (for every entry) or a list of n (or p for an adaptation gain);
+:func:`diagonal` expands it at reset and names the gain when its length does not fit.
 """
 
 from __future__ import annotations
 
-import math
-from typing import Annotated, Any
+from typing import Any
 
 import numpy as np
-from pydantic import PlainValidator
-from pydantic_core import PydanticCustomError
 
-from baselines.common import MAX_GAIN
 from constrained_envs.model.constraints import Constraint
 from constrained_envs.robots.base import RobotModel
 from constrained_envs.robots.constraint import TaskPlane
 from constrained_envs.robots.planar import PlanarRobot
-
-
-def _diag_check(low_open: bool):
-    allowed = f"a number or a list of numbers, each {'>' if low_open else '>='} 0 and <= {MAX_GAIN:g}"
-
-    def check(value: Any) -> tuple[float, ...]:
-        values = [value] if isinstance(value, (int, float)) and not isinstance(value, bool) else value
-        ok = isinstance(values, (list, tuple)) and len(values) > 0 and all(
-            isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
-            and (v > 0 if low_open else v >= 0) and v <= MAX_GAIN for v in values)
-        if not ok:
-            raise PydanticCustomError("config", "must be {allowed}, got {got}", {"allowed": allowed,
-                                                                                "got": repr(value)[:80]})
-        return tuple(float(v) for v in values)
-
-    return check
-
-
-#: A diagonal gain, every entry > 0 (one number stands for all).
-Diagonal = Annotated[tuple[float, ...], PlainValidator(_diag_check(True))]
-#: A diagonal gain, every entry >= 0 (0 switches an entry off).
-DiagonalOrZero = Annotated[tuple[float, ...], PlainValidator(_diag_check(False))]
-
-
-def _theta_check(value: Any) -> tuple[float, ...] | None:
-    if value is None:
-        return None
-    ok = isinstance(value, (list, tuple)) and len(value) > 0 and all(
-        isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and abs(v) <= 1e6
-        for v in value)
-    if not ok:
-        raise PydanticCustomError("config", "must be {allowed}, got {got}", {
-            "allowed": "null or a list of finite numbers in [-1e6, 1e6] (one per θ entry)", "got": repr(value)[:80]})
-    return tuple(float(v) for v in value)
-
-
-#: θ̂(t0): ``None`` (the estimated arm's θ) or p numbers (checked against the arm at reset).
-InitialThetaN = Annotated[tuple[float, ...] | None, PlainValidator(_theta_check)]
 
 
 def diagonal(values: tuple[float, ...], size: int, what: str) -> np.ndarray:
@@ -144,5 +102,4 @@ def constraint_of(context: Any) -> TaskPlane | PlanarConstraint | None:
     return PlanarConstraint(c)
 
 
-__all__ = ["Diagonal", "DiagonalOrZero", "InitialThetaN", "PlanarConstraint", "constraint_of", "diagonal",
-           "initial_theta", "robot_of"]
+__all__ = ["PlanarConstraint", "constraint_of", "diagonal", "initial_theta", "robot_of"]

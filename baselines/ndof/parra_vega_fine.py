@@ -17,37 +17,13 @@ import math
 
 import numpy as np
 
-from baselines.base import BaseController, register_ndof
+from baselines.base import BaseController, lazy_schema, register_ndof
 from baselines.ndof.common import (
-    Diagonal,
-    DiagonalOrZero,
-    InitialThetaN,
     constraint_of,
     diagonal,
     initial_theta,
     robot_of,
 )
-from baselines.parra_vega_fine import STABILIZERS
-from constrained_envs.schema import StrictModel, choice, real
-
-
-def _gain(unit: str = ""):
-    return real(0.0, 1e7, low_open=True, unit=unit)
-
-
-class ParraVegaFineGainsN(StrictModel):
-    """The planar schema's fields (:class:`baselines.parra_vega_fine.ParraVegaFineGains`), vectors of any length."""
-
-    Gamma: DiagonalOrZero
-    K_s: Diagonal
-    alpha: _gain("1/s")
-    stabilizer: choice(*STABILIZERS)
-    a: _gain("1/s")
-    b: _gain("1/s")
-    gamma: _gain("1/s")
-    rho: _gain("m/s^2")
-    boundary: _gain("m/s")
-    initial_theta: InitialThetaN
 
 
 @register_ndof
@@ -55,7 +31,7 @@ class ParraVegaFine(BaseController):
     """Fine-motion adaptive controller on a growth surface, n joints (needs a constraint)."""
 
     name = "parra_vega_fine"
-    Gains = ParraVegaFineGainsN
+    Gains = lazy_schema("baselines.ndof.gains", "ParraVegaFineGainsN")
     needs_constraint = True
 
     def _reset(self, context) -> None:

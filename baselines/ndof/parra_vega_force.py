@@ -20,43 +20,14 @@ import math
 
 import numpy as np
 
-from baselines.base import BaseController, register_ndof
+from baselines.base import BaseController, lazy_schema, register_ndof
 from baselines.ndof.common import (
-    Diagonal,
-    DiagonalOrZero,
-    InitialThetaN,
     constraint_of,
     diagonal,
     initial_theta,
     robot_of,
 )
-from baselines.parra_vega_force import ESTIMATORS
 from constrained_envs.robots.constraint import pinv_T, pinv_T_dot
-from constrained_envs.schema import Bool, StrictModel, choice, real
-
-
-def _gain(unit: str = ""):
-    return real(0.0, 1e7, low_open=True, unit=unit)
-
-
-class ParraVegaForceGainsN(StrictModel):
-    """The planar schema's fields (:class:`baselines.parra_vega_force.ParraVegaForceGains`), vectors of any length."""
-
-    gamma1: _gain()
-    gamma2: _gain("N")
-    K_d: Diagonal
-    beta: _gain("1/kg")
-    Gamma: DiagonalOrZero
-    alpha: _gain("1/s")
-    kappa: _gain("1/s")
-    eta: _gain("1/s")
-    delta: _gain()
-    estimator: choice(*ESTIMATORS)
-    Gamma_w: Diagonal
-    delta_w: _gain("N m")
-    force_feedthrough: Bool
-    integrate_force_first: Bool
-    initial_theta: InitialThetaN
 
 
 class _Surfaces:
@@ -75,7 +46,7 @@ class ParraVegaForce(BaseController):
     """Orthogonalised adaptive sliding-mode position-force controller, n joints (needs a constraint)."""
 
     name = "parra_vega_force"
-    Gains = ParraVegaForceGainsN
+    Gains = lazy_schema("baselines.ndof.gains", "ParraVegaForceGainsN")
     needs_constraint = True
 
     def _reset(self, context) -> None:

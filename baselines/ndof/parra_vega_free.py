@@ -19,28 +19,10 @@ import math
 
 import numpy as np
 
-from baselines.base import BaseController, register_ndof
-from baselines.ndof.common import Diagonal, DiagonalOrZero, diagonal, robot_of
-from baselines.parra_vega_free import ESTIMATORS, INITIAL_ESTIMATES, PARAMETRIZATIONS
+from baselines.base import BaseController, lazy_schema, register_ndof
+from baselines.ndof.common import diagonal, robot_of
 from baselines.parra_vega_free import physical_map as planar_map
 from constrained_envs.robots.base import RobotModel
-from constrained_envs.schema import Bool, StrictModel, choice, real
-
-
-class ParraVegaFreeGainsN(StrictModel):
-    """The planar schema's fields, vectors of any length (see :class:`baselines.parra_vega_free.ParraVegaFreeGains`)."""
-
-    alpha: Diagonal
-    kappa: real(0.0, 1e7, low_open=True, unit="1/s")
-    gamma: DiagonalOrZero
-    K_D: Diagonal
-    Gamma: DiagonalOrZero
-    delta: real(0.0, 1e7, low_open=True, unit="rad/s")
-    P: DiagonalOrZero
-    estimator: choice(*ESTIMATORS)
-    initial_estimate: choice(*INITIAL_ESTIMATES)
-    parametrization: choice(*PARAMETRIZATIONS)
-    adapt: Bool
 
 
 def physical_map(context, robot: RobotModel) -> tuple[np.ndarray, np.ndarray]:
@@ -67,7 +49,7 @@ class ParraVegaFree(BaseController):
     """Adaptive sliding-mode free-motion controller of seed 002, n joints."""
 
     name = "parra_vega_free"
-    Gains = ParraVegaFreeGainsN
+    Gains = lazy_schema("baselines.ndof.gains", "ParraVegaFreeGainsN")
 
     def _reset(self, context) -> None:
         g = self.gains

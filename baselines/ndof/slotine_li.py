@@ -20,27 +20,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from baselines.base import BaseController, register_ndof
-from baselines.ndof.common import Diagonal, DiagonalOrZero, InitialThetaN, diagonal, initial_theta, robot_of
-from baselines.slotine_li import SPACES
-from constrained_envs.schema import Bool, StrictModel, choice
-
-
-class SlotineLiGainsN(StrictModel):
-    """Gains of :class:`SlotineLi` (the planar schema's fields, any length): ``Lambda`` (1/s), ``K_D``
-    (N m s/rad), ``K_P`` (N m/rad, no sliding only), ``Gamma`` (p or 1, ≥ 0), ``k`` (N m, ≥ 0), ``Phi``
-    (rad/s), ``adapt``, ``sliding``, ``space``, ``initial_theta`` (p numbers or null)."""
-
-    Lambda: Diagonal
-    K_D: Diagonal
-    K_P: Diagonal
-    Gamma: DiagonalOrZero
-    k: DiagonalOrZero
-    Phi: Diagonal
-    adapt: Bool
-    sliding: Bool
-    space: choice(*SPACES)
-    initial_theta: InitialThetaN
+from baselines.base import BaseController, lazy_schema, register_ndof
+from baselines.ndof.common import diagonal, initial_theta, robot_of
 
 
 @register_ndof
@@ -48,7 +29,7 @@ class SlotineLi(BaseController):
     """Slotine–Li adaptive controller, joint or Cartesian form, n joints."""
 
     name = "slotine_li"
-    Gains = SlotineLiGainsN
+    Gains = lazy_schema("baselines.ndof.gains", "SlotineLiGainsN")
 
     def _reset(self, context) -> None:
         g = self.gains

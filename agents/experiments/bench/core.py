@@ -22,22 +22,34 @@ import gc
 import statistics
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pybullet
 
 from agents.experiments.bench.rows import Row, median_of
 from baselines import controller_names, make_controller
-from constrained_envs.env import ConstrainedArmEnv
-from constrained_envs.tasks import TASK_NAMES
+from constrained_envs.registration import TASK_NAMES
+
+if TYPE_CHECKING:
+    from constrained_envs.env import ConstrainedArmEnv
 
 ENV_OVERHEAD_TARGET = 2.0
 CONTROLLER_TARGET_US = 8.0
 _clock = time.process_time
 
+def _make_env(task: str, **kwargs: Any) -> ConstrainedArmEnv:
+    """``ConstrainedArmEnv(task, **kwargs)``, imported here: importing this module (e.g. for its targets,
+    by the report) loads neither PyBullet nor gymnasium."""
+    from constrained_envs.env import ConstrainedArmEnv
+
+    return ConstrainedArmEnv(task, **kwargs)
+
+
 def _raw_loop(sim, steps: int) -> float:
     """CPU seconds of ``steps`` raw physics steps at zero torque in ``sim``'s client: set torques,
     step, read joint states and contact points (the env's PyBullet calls, nothing else)."""
+    import pybullet
+
     cid, body, surf = sim.client_id, sim.body_id, sim.surface_id
     tau = [0.0, 0.0]
     set_motors, step, states, contacts = (pybullet.setJointMotorControlArray, pybullet.stepSimulation,
@@ -54,7 +66,7 @@ def _raw_loop(sim, steps: int) -> float:
 
 def raw_physics_rate(task: str, steps: int) -> float:
     """Physics steps/s of the raw loop running free from the task's start (its arm swings and falls)."""
-    env = ConstrainedArmEnv(task)
+    env = _make_env(task)
     env.reset(seed=0)
     rate = steps / _raw_loop(env.sim, steps)
     env.close()
@@ -80,7 +92,7 @@ def _timed_episodes(env: ConstrainedArmEnv, env_steps: int) -> tuple[float, list
 def env_and_raw_rates(task: str, control_hz: int, env_steps: int) -> tuple[float, float]:
     """Physics steps/s of the env (zero action, no prior) and of the raw loop replaying its
     trajectory: zero torque from the same start, reset at the same physics steps (not timed)."""
-    env = ConstrainedArmEnv(task, control_hz=control_hz)
+    env = _make_env(task, control_hz=control_hz)
     elapsed, lengths = _timed_episodes(env, env_steps)
     q0, dq0 = env.task.initial_state()
     raw = 0.0
@@ -94,7 +106,7 @@ def env_and_raw_rates(task: str, control_hz: int, env_steps: int) -> tuple[float
 def env_step_rate(task: str, control_hz: int, env_steps: int, prior: str | None = None) -> float:
     """Env steps/s with zero action (reset when an episode ends, reset time excluded)."""
     kwargs = {"prior": prior, "residual_scale": 0.0} if prior else {}
-    env = ConstrainedArmEnv(task, control_hz=control_hz, **kwargs)
+    env = _make_env(task, control_hz=control_hz, **kwargs)
     elapsed, _ = _timed_episodes(env, env_steps)
     env.close()
     return env_steps / elapsed
@@ -103,7 +115,7 @@ def env_step_rate(task: str, control_hz: int, env_steps: int, prior: str | None 
 def controller_samples(task: str) -> tuple[list, object]:
     """(measurement, reference) pairs of a short zero-action rollout of the task at 1 kHz (what a prior
     would be given, read through the env's public ``measurement`` and ``physics_step``) and its context."""
-    env = ConstrainedArmEnv(task, control_hz=1000)
+    env = _make_env(task, control_hz=1000)
     env.reset(seed=0)
     samples = []
     for _ in range(200):
@@ -137,11 +149,11 @@ def construction(task: str, count: int) -> tuple[float, float]:
 
     One env is built and closed first, so imports and allocator pools are not counted.
     """
-    ConstrainedArmEnv(task).close()
+    _make_env(task).close()
     gc.collect()
     rss0 = _rss_mb()
     t0 = _clock()
-    envs = [ConstrainedArmEnv(task) for _ in range(count)]
+    envs = [_make_env(task) for _ in range(count)]
     seconds = (_clock() - t0) / count
     per_env = (_rss_mb() - rss0) / count
     for env in envs:
