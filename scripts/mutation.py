@@ -47,10 +47,11 @@ MODULE_TESTS: dict[str, tuple[str, ...]] = {
                                "tests/test_terminations.py",
                                "tests/test_start_scenario.py", "tests/test_config_schema.py"),
     "agents/experiments/reproduction/rules.py": ("tests/test_reproduce.py", "tests/test_reproduction_rules.py"),
-    # for the lead, once the n-DoF controllers and the new statistics land:
+    # the planar and the n-joint controllers (baselines/ndof: the planar-equal and Panda tests), their gains
     "baselines": ("tests/test_baselines_free_interface.py", "tests/test_baselines_free_tracking.py",
                   "tests/test_baselines_constrained_contracts.py", "tests/test_baselines_constrained_ideal_sim.py",
-                  "tests/test_initial_theta.py"),
+                  "tests/test_initial_theta.py", "tests/test_baselines_ndof_equal.py",
+                  "tests/test_panda_controllers.py", "tests/test_controllers_registry.py"),
     "agents/experiments/study/statistics.py": ("tests/test_study.py",),
 }
 
