@@ -566,3 +566,200 @@ def test_controller_policy_builds_a_named_controller_for_the_task_and_refuses_a_
     assert policy.controller.gains == make_controller("pd", task="FreeMotion").gains
     with pytest.raises(ValueError, match="needs an env without a prior"):
         ControllerPolicy("pd", _FakeEnv(prior=object()))
+
+
+# --- constrained motion: shared finite-difference geometry --------------------------------------------------
+def _surface_fd(context, q, dq, h=1e-6):
+    """(φ', J_φ, dJ_φ dq, Q, dQ) of the context's surface at (q, dq), by central differences of φ'(q)."""
+    surface, arm = context.constraint, context.model
+
+    def phi(x):
+        return surface.surface_value(tool_position(arm, x)) + surface.offset
+
+    def grad(x):
+        return np.array([(phi(x + h * e) - phi(x - h * e)) / (2 * h) for e in np.eye(2)])
+
+    def Q_of(x):
+        J, i, d = grad(x), surface.independent_joint, surface.dependent_joint
+        out = np.zeros(2)
+        out[i], out[d] = 1.0, -J[i] / J[d]  # J_φ Q = 0 with the independent joint's rate 1
+        return out
+
+    J = grad(q)
+    dJ = (grad(q + 1e-4 * dq) - grad(q - 1e-4 * dq)) / 2e-4
+    dQ = (Q_of(q + 1e-4 * dq) - Q_of(q - 1e-4 * dq)) / 2e-4
+    return phi(q), J, float(dJ @ dq), Q_of(q), dQ
+
+
+PVFINE = {"Gamma": [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0], "K_s": [50.0, 10.0], "alpha": 8.0, "a": 10.0, "b": 40.0,
+          "gamma": 12.0, "rho": 20.0, "boundary": 0.5, "initial_theta": None}
+
+
+@pytest.mark.parametrize("task", ["FineMotion", "CircleConstraint"])
+@pytest.mark.parametrize("stabilizer", ["sliding", "baumgarte"])
+def test_parra_vega_fine_is_its_law(task, stabilizer):
+    """seed 000 eqs. (16)–(19), (27), (29) from finite-difference geometry; applied to the estimated model, u
+    gives the normal acceleration d²φ'/dt² = u_cs (seed 000 Remark 2)."""
+    from constrained_envs.model import forward_dynamics
+    from constrained_envs.tasks import make_task
+
+    t = make_task(task)
+    context = t.context(DT)
+    arm, i = context.model, context.constraint.independent_joint
+    gains = {**PVFINE, "stabilizer": stabilizer}
+    c = make_controller("parra_vega_fine", task=task, **gains)
+    c.reset(context)
+    assert c.signals() == {}
+    q0, dq0 = t.initial_state()
+    theta, G, ks = arm.theta(), np.array(gains["Gamma"]), np.array(gains["K_s"])
+    for k in range(2):
+        time = 0.01 + k * DT
+        q, dq = q0 + [0.004 * (k + 1), -0.003], dq0 + [0.05, -0.02 * (k + 1)]
+        r = t.reference(time)
+        u = c.torque(Measurement.from_arrays(time, q, dq, (0.0, 0.0), 0.0), r)
+        phi, J, dJdq, Qv, dQ = _surface_fd(context, q, dq)
+        e, de = q[i] - r.q[i], dq[i] - r.dq[i]
+        v, acc = r.dq[i] - gains["alpha"] * e, r.ddq[i] - gains["alpha"] * de
+        vr, ar = Qv * v, dQ * v + Qv * acc
+        S = dq - vr
+        Yr = regressor(q, dq, vr, ar, arm.g)
+        u0 = Yr @ theta - ks * S
+        dphi = float(J @ dq)
+        if stabilizer == "sliding":
+            Scs = dphi + gains["gamma"] * phi
+            ucs = -gains["gamma"] * dphi - gains["rho"] * Scs / (abs(Scs) + gains["boundary"])
+        else:
+            Scs, ucs = math.nan, -(gains["a"] + gains["b"]) * dphi - gains["a"] * gains["b"] * phi
+        lam = float((u - u0) @ J / (J @ J))
+        np.testing.assert_allclose(u, u0 + lam * J, rtol=1e-6, atol=1e-6)
+        if k == 0:  # θ̂ is the model's: its normal acceleration follows the stabiliser
+            ddq = forward_dynamics(arm, q, dq, u)
+            assert float(J @ ddq) + dJdq == pytest.approx(ucs, rel=1e-5, abs=1e-5)
+        sig = c.signals()
+        want = {"delta_q_ind": e, "S1": S[0], "S2": S[1], "phi_growth": phi, "dphi_growth": dphi, "S_cs": Scs,
+                "u_cs": ucs, "lambda_c": lam, **dict(zip(THETA_KEYS, theta, strict=True))}
+        assert set(sig) == set(want)
+        for key, value in want.items():
+            assert sig[key] == pytest.approx(value, rel=1e-5, abs=1e-6, nan_ok=True), key
+        theta = theta - DT * G * (Yr.T @ S)  # eq. (19), explicit Euler after the torque
+
+
+@pytest.mark.parametrize("task", ["CircleConstraint", "WallPolish"])
+def test_su_stepanenko_is_its_law(task):
+    """seed 003 eqs. (15)–(21), (29) with L = Q and J_φ from finite differences; ρ̂ after two calls."""
+    from constrained_envs.tasks import make_task
+
+    t = make_task(task)
+    context = t.context(DT)
+    i = context.constraint.independent_joint
+    gains = {"K_d": [5.0, 3.0], "K_lambda": 0.8, "eta": [4.5, 2.0, 3.0], "rho0": [2.0, 1.0, 0.5], "epsilon": 0.05,
+             "Lambda": 10.0}
+    c = make_controller("su_stepanenko", task=task, **gains)
+    c.reset(context)
+    assert c.signals() == {}
+    q0, dq0 = t.initial_state()
+    rho, kd, eta = np.array(gains["rho0"]), np.array(gains["K_d"]), np.array(gains["eta"])
+    for k in range(2):
+        time, f_n = 0.01 + k * DT, 7.0 + 3.0 * k
+        q, dq = q0 + [0.004 * (k + 1), -0.003], dq0 + [0.3, -0.2 * (k + 1)]
+        r = t.reference(time)
+        u = c.torque(Measurement.from_arrays(time, q, dq, (0.0, 0.0), f_n), r)
+        _, J, _, L, _ = _surface_fd(context, q, dq)
+        e, de = q[i] - r.q[i], dq[i] - r.dq[i]
+        s1, vr, ar = de + 10.0 * e, r.dq[i] - 10.0 * e, r.ddq[i] - 10.0 * de
+        lam_c = r.f_d - 0.8 * (f_n - r.f_d)
+        bounds = rho @ [abs(ar), abs(dq[i]) * abs(vr), 1.0]
+        want = -kd * L * s1 - L * s1 / (abs(s1) + 0.05) * bounds + J * lam_c
+        np.testing.assert_allclose(u, want, rtol=1e-7, atol=1e-7)
+        assert c.signals() == pytest.approx({"e_m": e, "de_m": de, "s1": s1, "force_error": f_n - r.f_d,
+                                             "lambda_c": lam_c, "rho1_hat": rho[0], "rho2_hat": rho[1],
+                                             "rho3_hat": rho[2]}, rel=1e-12)
+        rho = rho + DT * eta * abs(s1) * np.array([abs(ar), abs(dq[i]) * abs(vr), 1.0])
+
+
+PVFORCE = {"gamma1": 10.0, "gamma2": 7.0, "K_d": [10.0, 6.0], "beta": 0.3, "Gamma": [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0],
+           "alpha": 2.0, "kappa": 3.0, "eta": 1.5, "delta": 0.5, "estimator": "gradient", "Gamma_w": [0.05, 0.02],
+           "delta_w": 1.0, "force_feedthrough": True, "integrate_force_first": True, "initial_theta": None}
+
+
+def _parra_vega_force_oracle(gains: dict, context, calls):
+    """Per call: (u, signals) of seed 001 eqs. (10)–(19), (36), (37), (43) as the module docstring states them,
+    from finite-difference geometry (J_φ⁺ᵀ = J_φ/‖J_φ‖², its rate by differences along dq)."""
+    g = gains
+    arm, i = context.model, context.constraint.independent_joint
+    kd, Gam, Gw = np.array(g["K_d"]), np.array(g["Gamma"]), np.array(g["Gamma_w"])
+    theta = arm.theta()
+    int_p = int_F = dF = 0.0
+    Sp0 = t0 = None
+    out = []
+    for time, q, dq, f_n, r in calls:
+        _, J, _, Qv, dQ = _surface_fd(context, q, dq)
+        h = 1e-4
+        Jp = J / (J @ J)
+        Jn, Jm = _surface_fd(context, q + h * dq, dq)[1], _surface_fd(context, q - h * dq, dq)[1]
+        dJp = (Jn / (Jn @ Jn) - Jm / (Jm @ Jm)) / (2 * h)
+        e, de = q[i] - r.q[i], dq[i] - r.dq[i]
+        Sp = de + g["alpha"] * e
+        if t0 is None:
+            Sp0, t0 = Sp, time
+        Sdp = Sp0 * math.exp(-g["kappa"] * (time - t0))
+        Sqp = Sp - Sdp
+        sat_p = Sqp / (abs(Sqp) + g["delta"])
+        dlam = f_n - r.f_d
+        if g["integrate_force_first"] and time != t0:
+            dF += DT * dlam
+        SqF = dF  # S_dF ≡ 0: ΔF(t0) = 0
+        sat_F = SqF / (abs(SqF) + g["delta"])
+        vp = r.dq[i] - g["alpha"] * e + Sdp - g["gamma1"] * int_p
+        vF = dF + g["gamma2"] * int_F
+        ap = r.ddq[i] - g["alpha"] * de - g["kappa"] * Sdp - g["gamma1"] * sat_p
+        aF = (dlam if g["force_feedthrough"] else 0.0) + g["gamma2"] * sat_F
+        vr = Qv * vp - g["beta"] * Jp * vF
+        ar = dQ * vp + Qv * ap - g["beta"] * (dJp * vF + Jp * aF)
+        S = dq - vr
+        Yr = regressor(q, dq, vr, ar, arm.g)
+        w_force = g["eta"] * dF + g["gamma2"] * sat_F + g["eta"] * g["gamma2"] * int_F
+        lam_c = r.f_d - w_force
+        u = Yr @ theta - kd * S + J * lam_c
+        Svp, SvF = Sqp + g["gamma1"] * int_p, SqF + g["gamma2"] * int_F
+        rate = -Gam * (Yr.T @ S)
+        E = np.full(2, math.nan)
+        if g["estimator"] != "gradient":
+            dS = dQ * Svp + g["gamma1"] * Qv * sat_p + g["beta"] * (dJp * SvF + g["gamma2"] * Jp * sat_F)
+            Yc = regressor(q, dq, S, dS, 0.0)
+            E = -kd * S - J * (dlam + w_force) - Yc @ theta
+            w = Gw * (E / (np.abs(E) + g["delta_w"]) if g["estimator"] == "vss" else E)
+            rate = rate + Gam * ((Yr + Yc).T @ w)
+        out.append((u, {"S_p": Sp, "S_dp": Sdp, "S_qp": Sqp, "S_qF": SqF, "S_vp": Svp, "S_vF": SvF, "S1": S[0],
+                        "S2": S[1], "force_error": dlam, "lambda_c": lam_c, "E1": E[0], "E2": E[1],
+                        "delta_q_ind": e, **dict(zip(THETA_KEYS, theta, strict=True))}))
+        theta = theta + DT * rate
+        int_p, int_F = int_p + DT * sat_p, int_F + DT * sat_F
+        if not g["integrate_force_first"]:
+            dF += DT * dlam
+    return out
+
+
+@pytest.mark.parametrize("task", ["WallPolish", "CircleConstraint"])
+@pytest.mark.parametrize("variant", [{}, {"estimator": "robust"}, {"estimator": "vss"},
+                                     {"integrate_force_first": False, "force_feedthrough": False}])
+def test_parra_vega_force_is_its_law(task, variant):
+    from constrained_envs.tasks import make_task
+
+    t = make_task(task)
+    context = t.context(DT)
+    gains = {**PVFORCE, **variant}
+    c = make_controller("parra_vega_force", task=task, **gains)
+    c.reset(context)
+    assert c.signals() == {}
+    q0, dq0 = t.initial_state()
+    calls = [(0.01 + k * DT, q0 + [0.004 * (k + 1), -0.003 * k], dq0 + [0.3, -0.2 * (k + 1)], 9.0 + 4.0 * k,
+              t.reference(0.01 + k * DT)) for k in range(3)]
+    for (time, q, dq, f_n, r), (u, signals) in zip(calls, _parra_vega_force_oracle(gains, context, calls),
+                                                   strict=True):
+        got = c.torque(Measurement.from_arrays(time, q, dq, (0.0, 0.0), f_n), r)
+        np.testing.assert_allclose(got, u, rtol=1e-6, atol=1e-6)
+        sig = c.signals()
+        assert set(sig) == set(signals)
+        for key, value in signals.items():
+            assert sig[key] == pytest.approx(value, rel=1e-6, abs=1e-7, nan_ok=True), key
