@@ -422,33 +422,38 @@ def test_an_n_joint_gain_of_the_wrong_length_is_named(name, task):
             c.reset(context)
 
 
-def _twin_calls(name: str, task: str, calls: int):
-    """The planar form and the n-joint form of ``name`` fed the same ``calls`` inputs; their signals per call."""
+def _twin_calls(name: str, task: str, calls: int, gains: dict | None = None, context=None):
+    """The planar form and the n-joint form of ``name`` (the task's gains updated by ``gains``, reset with
+    ``context``, by default the task's) fed the same ``calls`` inputs: their signals per call."""
     from baselines.base import _NDOF_REGISTRY, load_gains
     from constrained_envs.tasks import make_task
 
     t = make_task(task)
-    planar, ndof = make_controller(name, task=task), _NDOF_REGISTRY[name](**load_gains(name, task))
-    planar.reset(t.context(DT))
-    ndof.reset(t.context(DT))
+    context = t.context(DT) if context is None else context
+    gains = {**load_gains(name, task), **(gains or {})}
+    planar, ndof = make_controller(name, task=task, **gains), _NDOF_REGISTRY[name](**gains)
+    planar.reset(context)
+    ndof.reset(context)
     assert planar.signals() == {} and ndof.signals() == {}
     q0, dq0 = t.initial_state()
     out = []
     for k in range(calls):
         time = 0.005 + k * DT
-        m = Measurement.from_arrays(time, q0 + [0.01 * k, -0.02 * k], dq0 + [0.1, -0.05 * k], (0.3, -2.0), 4.0 + k)
+        q = q0 + [0.01 * k, 0.1 - 0.02 * k]  # 0.1 rad off the start: PayloadTracking starts at q2 = 0
+        m = Measurement.from_arrays(time, q, dq0 + [0.1, -0.05 * k], (0.3, -2.0), 4.0 + k)
         np.testing.assert_allclose(ndof.torque(m, t.reference(time)), planar.torque(m, t.reference(time)),
                                    rtol=1e-12, atol=1e-12)
         out.append((planar.signals(), ndof.signals()))
     return out
 
 
-@pytest.mark.parametrize(("name", "task"), list(_ndof_cases()) + [("parra_vega_fine", "CircleConstraint"),
-                                                                   ("parra_vega_force", "CircleConstraint")])
-def test_the_n_joint_signals_are_the_planar_ones(name, task):
-    """Same values under the n-joint names (a planar scalar ``k`` is ``k1``). The planar fine-motion and force
-    forms report the θ̂ their torque used, the n-joint forms θ̂ after the step's update: the next call's."""
-    calls = _twin_calls(name, task, 3)
+#: Planar signal names that the n-joint forms spell otherwise (else a planar scalar ``k`` is ``k1``).
+RENAMED = {"delta_x": "delta_x1", "delta_z": "delta_x2"}
+
+
+def _assert_same_signals(name: str, calls) -> None:
+    """Same values under the n-joint names. The planar fine-motion and force forms report the θ̂ their
+    torque used, the n-joint forms θ̂ after the step's update: the next call's."""
     theta_before = name in ("parra_vega_fine", "parra_vega_force")
     planar_only = {"int_sat1", "int_sat2", "p_m1", "p_m2", "p_b1", "p_b2"}
     for k, (planar, ndof) in enumerate(calls):
@@ -456,13 +461,19 @@ def test_the_n_joint_signals_are_the_planar_ones(name, task):
         for key, value in planar.items():
             if key in planar_only or (theta_before and key in THETA_KEYS):
                 continue
-            renamed[key if key in ndof else key + "1"] = value
+            renamed[RENAMED.get(key, key if key in ndof else key + "1")] = value
         theta = {key: v for key, v in ndof.items() if key in THETA_KEYS}
         assert set(ndof) == set(renamed) | (set(theta) if theta_before else set()), k
         for key, value in renamed.items():
             assert ndof[key] == pytest.approx(value, rel=1e-12, abs=1e-12, nan_ok=True), key
         if theta_before and k + 1 < len(calls):
             assert theta == pytest.approx({key: calls[k + 1][0][key] for key in THETA_KEYS}, rel=1e-12)
+
+
+@pytest.mark.parametrize(("name", "task"), list(_ndof_cases()) + [("parra_vega_fine", "CircleConstraint"),
+                                                                   ("parra_vega_force", "CircleConstraint")])
+def test_the_n_joint_signals_are_the_planar_ones(name, task):
+    _assert_same_signals(name, _twin_calls(name, task, 3))
 
 
 # --- the planar constraint behind the joint-space interface (baselines.ndof.common) -------------------------
@@ -763,3 +774,34 @@ def test_parra_vega_force_is_its_law(task, variant):
         assert set(sig) == set(signals)
         for key, value in signals.items():
             assert sig[key] == pytest.approx(value, rel=1e-6, abs=1e-7, nan_ok=True), key
+
+
+# --- the n-joint forms on the variants checked above ---------------------------------------------------------
+VARIANTS = [("slotine_li", "FreeMotion", {**SL, **v}) for v in ({}, {"sliding": False},
+                                                               {"k": [2.0, 3.0], "Phi": [0.5, 50.0]})] + [
+    ("slotine_li", "PayloadTracking", {**SL, "space": "cartesian", **v}) for v in ({}, {"sliding": False})] + [
+    ("parra_vega_free", "FreeMotion", {**PVF, **v}) for v in (
+        {}, {"estimator": "enhanced", "delta": 20.0}, {"parametrization": "physical", "Gamma": [1.0, 2.0, 3.0, 4.0]},
+        {"parametrization": "physical", "Gamma": [1.0, 2.0, 3.0, 4.0], "estimator": "enhanced", "delta": 20.0,
+         "initial_estimate": "zero"}, {"adapt": False})] + [
+    ("parra_vega_fine", task, {**PVFINE, "stabilizer": s}) for task in ("FineMotion", "CircleConstraint")
+    for s in ("sliding", "baumgarte")] + [
+    ("parra_vega_force", task, {**PVFORCE, **v}) for task in ("WallPolish", "CircleConstraint")
+    for v in ({}, {"estimator": "robust"}, {"estimator": "vss"},
+              {"integrate_force_first": False, "force_feedthrough": False})] + [
+    ("pd", "FreeMotion", {"K_P": [30.0, 50.0], "K_D": [7.0, 3.0], "gravity_compensation": gc}) for gc in (True, False)]
+
+
+@pytest.mark.parametrize(("name", "task", "gains"), VARIANTS)
+def test_the_n_joint_forms_equal_the_oracle_checked_planar_forms_for_every_variant(name, task, gains):
+    """Per-joint gains and the branches the tests above check on the planar forms, on the n-joint code."""
+    _assert_same_signals(name, _twin_calls(name, task, 3, gains))
+
+
+def test_n_joint_slotine_li_cartesian_refuses_a_singular_arm():
+    from baselines.base import _NDOF_REGISTRY
+
+    c = _NDOF_REGISTRY["slotine_li"](**{**SL, "space": "cartesian"})
+    c.reset(CTX)
+    with pytest.raises(ValueError, match=r"^slotine_li \(cartesian\) at a kinematic singularity: q = \[0\.3, 0\.0\]$"):
+        c.torque(_m(q=np.array([0.3, 0.0])), _r())
