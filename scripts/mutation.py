@@ -14,7 +14,9 @@ and every mutant judged equivalent (:data:`EQUIVALENT`) with why. Mutants of
     nice -n 10 .venv/bin/python scripts/mutation.py constrained_envs/sensing.py --max-children 2
 
 It is CPU-heavy (each mutant re-runs its tests): run it niced. The wall time
-of each module is in its report.
+of each module is in its report. ``--rejudge`` rewrites the reports from the
+last run's verdicts without running a mutant again (after judging a survivor
+equivalent in :data:`EQUIVALENT`).
 """
 
 from __future__ import annotations
@@ -51,7 +53,8 @@ MODULE_TESTS: dict[str, tuple[str, ...]] = {
     "baselines": ("tests/test_baselines_free_interface.py", "tests/test_baselines_free_tracking.py",
                   "tests/test_baselines_constrained_contracts.py", "tests/test_baselines_constrained_ideal_sim.py",
                   "tests/test_initial_theta.py", "tests/test_baselines_ndof_equal.py",
-                  "tests/test_panda_controllers.py", "tests/test_controllers_registry.py"),
+                  "tests/test_panda_controllers.py", "tests/test_controllers_registry.py",
+                  "tests/test_baselines_mutation_oracles.py"),
     "agents/experiments/study/statistics.py": ("tests/test_study.py",),
 }
 
@@ -251,18 +254,36 @@ def run_module(key: str, max_children: int) -> dict:
     chosen = sorted(n for n in names if excluded(key, n) is None)
     proc = mutmut(work, "run", "--max-children", str(max_children), *chosen)
     (work / "mutmut.log").write_text(proc.stdout + proc.stderr)
+    return judged(key, work, time.perf_counter() - t0, proc.stdout)
+
+
+def judged(key: str, work: Path, seconds: float, log: str) -> dict:
+    """The verdicts of the mutants in ``work`` (a finished run) with :data:`EQUIVALENT` and :data:`EXCLUDED`
+    as they are now: the counts and the surviving mutants' diffs."""
     results = mutant_results(work)
-    seconds = time.perf_counter() - t0
+    chosen = [n for n in results if excluded(key, n) is None]
     unchecked = [n for n in chosen if results.get(n) is None]
     if unchecked:  # mutmut stopped (a failing clean run, a broken stats run): no verdict to report
         raise SystemExit(f"error: mutmut left {len(unchecked)} of {len(chosen)} mutants of {key} unchecked; "
-                         f"see {work / 'mutmut.log'}:\n{proc.stdout[-1500:]}")
+                         f"see {work / 'mutmut.log'}:\n{log[-1500:]}")
     status = {n: ("excluded" if excluded(key, n) else STATUS.get(results[n], "suspicious")) for n in results}
     unknown = [n for n in EQUIVALENT if n.startswith(slug(key) + ".") and n not in status]
     if unknown:
         raise SystemExit(f"error: EQUIVALENT names mutants that no longer exist: {unknown}")
     diffs = {n: mutmut(work, "show", n).stdout for n, s in status.items() if s not in ("killed", "excluded")}
-    return {"key": key, "status": status, "diffs": diffs, "seconds": seconds, "log_tail": proc.stdout[-2000:]}
+    return {"key": key, "status": status, "diffs": diffs, "seconds": seconds, "log_tail": log[-2000:]}
+
+
+def rejudge(key: str) -> dict:
+    """:func:`judged` on the last run's work folder, without running a mutant again (``--rejudge``: after
+    an entry of :data:`EQUIVALENT` was written); its wall time is that of the run, from its files' times."""
+    work = ROOT / "runs" / "mutation" / slug(key)
+    metas = list((work / "mutants").rglob("*.meta"))
+    if not metas:
+        raise SystemExit(f"error: no finished run of {key} in {work}; run it first (without --rejudge)")
+    seconds = max(m.stat().st_mtime for m in metas) - (work / "pyproject.toml").stat().st_mtime
+    log = (work / "mutmut.log").read_text() if (work / "mutmut.log").is_file() else ""
+    return judged(key, work, seconds, log)
 
 
 def report(res: dict) -> tuple[str, str]:
@@ -305,6 +326,9 @@ def main(argv: list[str]) -> int:
     ap.add_argument("modules", nargs="+", help=f"modules to mutate: {', '.join(MODULE_TESTS)}")
     ap.add_argument("--max-children", type=int, default=2, help="parallel mutant runs (default 2)")
     ap.add_argument("--out", type=Path, default=ROOT / "results" / "mutation", help="report folder")
+    ap.add_argument("--rejudge", action="store_true",
+                    help="rewrite the reports from the last run's verdicts (no mutant is run again), e.g. after "
+                         "judging a survivor equivalent in EQUIVALENT")
     args = ap.parse_args(argv)
     keys = [module_key(m) for m in args.modules]
     args.out.mkdir(parents=True, exist_ok=True)
@@ -317,7 +341,7 @@ def main(argv: list[str]) -> int:
               "| --- | --- | --- | --- | --- | --- | --- | --- |"]
     rows = {ln.split("|")[1].strip(): ln for ln in lines if ln.startswith("| `")}
     for key in keys:
-        res = run_module(key, args.max_children)
+        res = rejudge(key) if args.rejudge else run_module(key, args.max_children)
         text, line = report(res)
         (args.out / f"{slug(key)}.md").write_text(text + "\n")
         rows[f"`{key}`"] = line
