@@ -186,8 +186,8 @@ def test_slotine_li_without_adaptation_keeps_the_model():
 
 def test_slotine_li_cartesian_refuses_a_singular_arm():
     c = _built("slotine_li", **{**SL, "space": "cartesian"})
-    with pytest.raises(ValueError, match="kinematic singularity"):
-        c.torque(_m(q=np.array([0.3, 0.0])), _r())
+    with pytest.raises(ValueError, match=r"^slotine_li \(cartesian\) at a kinematic singularity: q2 = 1e-12 rad$"):
+        c.torque(_m(q=np.array([0.3, 1e-12])), _r())
 
 
 # --- Parra-Vega free motion (seed 002, SPEC §3.3) ----------------------------------------------------------
@@ -803,5 +803,6 @@ def test_n_joint_slotine_li_cartesian_refuses_a_singular_arm():
 
     c = _NDOF_REGISTRY["slotine_li"](**{**SL, "space": "cartesian"})
     c.reset(CTX)
-    with pytest.raises(ValueError, match=r"^slotine_li \(cartesian\) at a kinematic singularity: q = \[0\.3, 0\.0\]$"):
-        c.torque(_m(q=np.array([0.3, 0.0])), _r())
+    with pytest.raises(ValueError, match=r"^slotine_li \(cartesian\) at a kinematic singularity: "
+                                         r"q = \[0\.1235, 0\.0\]$"):  # rounded to 4 digits
+        c.torque(_m(q=np.array([0.123456, 0.0])), _r())
