@@ -16,7 +16,8 @@ and every mutant judged equivalent (:data:`EQUIVALENT`) with why. Mutants of
 It is CPU-heavy (each mutant re-runs its tests): run it niced. The wall time
 of each module is in its report. ``--rejudge`` rewrites the reports from the
 last run's verdicts without running a mutant again (after judging a survivor
-equivalent in :data:`EQUIVALENT`).
+equivalent in :data:`EQUIVALENT`); ``--recheck`` first runs the last run's
+survivors again (after adding the tests that kill them).
 """
 
 from __future__ import annotations
@@ -274,15 +275,27 @@ def judged(key: str, work: Path, seconds: float, log: str) -> dict:
     return {"key": key, "status": status, "diffs": diffs, "seconds": seconds, "log_tail": log[-2000:]}
 
 
-def rejudge(key: str) -> dict:
-    """:func:`judged` on the last run's work folder, without running a mutant again (``--rejudge``: after
-    an entry of :data:`EQUIVALENT` was written); its wall time is that of the run, from its files' times."""
+def rejudge(key: str, recheck: bool, max_children: int) -> dict:
+    """:func:`judged` on the last run's work folder: ``--rejudge`` runs no mutant again (after an entry of
+    :data:`EQUIVALENT` was written), ``--recheck`` runs the survivors again first (after tests were added
+    to kill them; mutmut traces the new tests). The wall time is the run's (from its files' times) plus
+    the re-check's."""
     work = ROOT / "runs" / "mutation" / slug(key)
     metas = list((work / "mutants").rglob("*.meta"))
     if not metas:
-        raise SystemExit(f"error: no finished run of {key} in {work}; run it first (without --rejudge)")
+        raise SystemExit(f"error: no finished run of {key} in {work}; run it first (without --rejudge/--recheck)")
     seconds = max(m.stat().st_mtime for m in metas) - (work / "pyproject.toml").stat().st_mtime
     log = (work / "mutmut.log").read_text() if (work / "mutmut.log").is_file() else ""
+    if recheck:
+        t0 = time.perf_counter()
+        again = sorted(n for n, s in judged(key, work, seconds, log)["status"].items()
+                       if s not in ("killed", "excluded", "timeout", "caught by type check") and n not in EQUIVALENT)
+        # mutmut copied the tests when it generated the mutants: give it the current ones (it traces the new)
+        shutil.copytree(ROOT / "tests", work / "mutants" / "tests", dirs_exist_ok=True)
+        proc = mutmut(work, "run", "--max-children", str(max_children), *again)
+        log = proc.stdout + proc.stderr
+        (work / "mutmut-recheck.log").write_text(log)
+        seconds += time.perf_counter() - t0
     return judged(key, work, seconds, log)
 
 
@@ -326,9 +339,12 @@ def main(argv: list[str]) -> int:
     ap.add_argument("modules", nargs="+", help=f"modules to mutate: {', '.join(MODULE_TESTS)}")
     ap.add_argument("--max-children", type=int, default=2, help="parallel mutant runs (default 2)")
     ap.add_argument("--out", type=Path, default=ROOT / "results" / "mutation", help="report folder")
-    ap.add_argument("--rejudge", action="store_true",
-                    help="rewrite the reports from the last run's verdicts (no mutant is run again), e.g. after "
-                         "judging a survivor equivalent in EQUIVALENT")
+    again = ap.add_mutually_exclusive_group()
+    again.add_argument("--rejudge", action="store_true",
+                       help="rewrite the reports from the last run's verdicts (no mutant is run again), e.g. "
+                            "after judging a survivor equivalent in EQUIVALENT")
+    again.add_argument("--recheck", action="store_true",
+                       help="run the last run's survivors again (after adding tests to kill them), then report")
     args = ap.parse_args(argv)
     keys = [module_key(m) for m in args.modules]
     args.out.mkdir(parents=True, exist_ok=True)
@@ -341,7 +357,10 @@ def main(argv: list[str]) -> int:
               "| --- | --- | --- | --- | --- | --- | --- | --- |"]
     rows = {ln.split("|")[1].strip(): ln for ln in lines if ln.startswith("| `")}
     for key in keys:
-        res = rejudge(key) if args.rejudge else run_module(key, args.max_children)
+        if args.rejudge or args.recheck:
+            res = rejudge(key, args.recheck, args.max_children)
+        else:
+            res = run_module(key, args.max_children)
         text, line = report(res)
         (args.out / f"{slug(key)}.md").write_text(text + "\n")
         rows[f"`{key}`"] = line
