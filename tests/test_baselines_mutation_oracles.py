@@ -308,6 +308,8 @@ def test_the_planar_gain_types_bound_and_describe_every_gain():
         (G.SuStepanenkoGains, su, "eta", [1, 2], "a finite number or a list of 3 finite numbers in [0, 1e+07]"),
         (G.SuStepanenkoGains, su, "eta", [0, 0, 0], None),
         (G.ParraVegaForceGains, force, "gamma2", 0, "a finite number in (0, 1e+07] N"),
+        (G.ParraVegaForceGains, force, "gamma1", 0, "a finite number in (0, 1e+07]"),
+        (G.ParraVegaForceGains, force, "Gamma_w", 0, "a finite number or a list of 2 finite numbers in (0, 1e+07]"),
         (G.ParraVegaForceGains, force, "Gamma", [1] * 6, "a finite number or a list of 7 finite numbers in "
                                                           "[0, 1e+07]"),
         (G.ParraVegaForceGains, force, "Gamma", [0] * 7, None),
@@ -359,6 +361,7 @@ def test_the_n_joint_gain_types_bound_and_describe_every_gain():
         (N.SlotineLiGainsN, sl, "initial_theta", [True], theta), (N.SlotineLiGainsN, sl, "initial_theta", [], theta),
         (N.SlotineLiGainsN, sl, "initial_theta", 1.0, theta),
         (N.ParraVegaForceGainsN, force, "gamma2", 0, "a finite number in (0, 1e+07] N"),
+        (N.ParraVegaForceGainsN, force, "gamma1", 0, "a finite number in (0, 1e+07]"),
         (N.ParraVegaForceGainsN, force, "delta_w", 0, "a finite number in (0, 1e+07] N m"),
     ]
     for schema, gains, field, value, allowed in cases:
@@ -806,3 +809,54 @@ def test_n_joint_slotine_li_cartesian_refuses_a_singular_arm():
     with pytest.raises(ValueError, match=r"^slotine_li \(cartesian\) at a kinematic singularity: "
                                          r"q = \[0\.1235, 0\.0\]$"):  # rounded to 4 digits
         c.torque(_m(q=np.array([0.123456, 0.0])), _r())
+
+
+# --- the policy adapter's edge cases and the base class's default signals ------------------------------------
+class _BareEnv(_FakeEnv):
+    """An env with no ``prior`` attribute at all (a plain env of another package)."""
+
+    def __getattribute__(self, name):
+        if name == "prior":
+            raise AttributeError(name)
+        return super().__getattribute__(name)
+
+
+def test_controller_policy_resets_exactly_at_a_new_episode_and_clips_both_ways():
+    from baselines.policy import ControllerPolicy
+
+    env = _BareEnv()
+    env.task.name = "PayloadTracking"  # its pd gains are not the default entry's
+    named = ControllerPolicy("pd", env)
+    assert named.controller.gains == make_controller("pd", task="PayloadTracking").gains
+    assert not named.controller.gains.gravity_compensation
+    rec = _Recorder([80.0, 5])
+    policy = ControllerPolicy(rec, env)
+    env.physics_step = 3  # the first call resets whatever the step
+    action, _ = policy.predict(np.zeros(5))
+    np.testing.assert_array_equal(action, [1.0, 0.25])  # clip(80/50), 5/20
+    assert len(rec.resets) == 1
+    for k, resets in ((3, 1), (0, 2), (0, 3), (1, 3), (4, 3)):  # a repeated step is the same episode; k = 0 a new one
+        env.physics_step = k
+        policy.predict(np.zeros(5))
+        assert len(rec.resets) == resets, k
+    policy.reset()
+    env.physics_step = 6
+    policy.predict(np.zeros(5))  # after reset() the next call resets again
+    assert len(rec.resets) == 5
+    with pytest.raises(ValueError, match=r"^ControllerPolicy needs an env without a prior \(its action is the "
+                                         r"whole torque\)$"):
+        ControllerPolicy("pd", _FakeEnv(prior=object()))
+
+
+def test_a_controller_without_its_own_signals_reports_none():
+    from baselines.base import BaseController
+
+    bare = type("Bare", (BaseController,), {"name": "bare", "Gains": make_controller("pd").Gains,
+                                             "_reset": lambda self, context: None,
+                                             "torque": lambda self, m, r: np.zeros(2)})
+    c = bare(**make_controller("pd").gains.model_dump())
+    c.reset(CTX)
+    assert c.signals() == {} and c.context is CTX
+    c._signals["x"] = 1.0
+    out = c.signals()
+    assert out == {"x": 1.0} and out is not c._signals  # a copy
