@@ -367,6 +367,10 @@ def test_the_n_joint_gain_types_bound_and_describe_every_gain():
     for schema, gains, field, value, allowed in cases:
         got = _error(schema, {**gains, field: value}, "c")
         assert got == f"c.{field} must be {allowed}, got {value!r}", (field, value)
+    long = [0.0] + [1.0] * 40  # the message shows the value's first 80 characters
+    assert _error(N.PDGainsN, {**pd, "K_P": long}, "c") == f"c.K_P must be {positive}, got {repr(long)[:80]}"
+    assert _error(N.SlotineLiGainsN, {**sl, "initial_theta": long[::-1] + [math.inf]}, "c") == (
+        f"c.initial_theta must be {theta}, got {repr(long[::-1] + [math.inf])[:80]}")
     g = validate(N.SlotineLiGainsN, {**sl, "Gamma": 0, "K_D": [1, 2.5, 1e7], "initial_theta": [-1e6, 2, 1e6]}, "c")
     assert (g.Gamma, g.K_D, g.initial_theta) == ((0.0,), (1.0, 2.5, 1e7), (-1e6, 2.0, 1e6))
     assert all(type(v) is float for v in g.K_D + g.initial_theta)
