@@ -157,6 +157,7 @@ def _slotine_li_oracle(gains: dict, m: Measurement, r: Reference):
 
 
 @pytest.mark.parametrize("variant", [{}, {"sliding": False}, {"k": [2.0, 3.0], "Phi": [0.5, 50.0]},
+                                     {"k": [0.5, 0.0], "Phi": [0.5, 0.05]}, {"Gamma": 0.5},
                                      {"space": "cartesian"}, {"space": "cartesian", "sliding": False}])
 def test_slotine_li_is_its_law(variant):
     gains = {**SL, **variant}
@@ -246,7 +247,7 @@ def _parra_vega_free_oracle(gains: dict):
                                      {"parametrization": "physical", "Gamma": [1.0, 2.0, 3.0, 4.0],
                                       "estimator": "enhanced", "delta": 20.0, "initial_estimate": "zero"},
                                      {"initial_estimate": "zero", "Gamma": [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]},
-                                     {"adapt": False}])
+                                     {"adapt": False}, {"Gamma": 0.5}])
 def test_parra_vega_free_is_its_law(variant):
     gains = {**PVF, **variant}
     c = _built("parra_vega_free", **gains)
@@ -864,3 +865,19 @@ def test_a_controller_without_its_own_signals_reports_none():
     c._signals["x"] = 1.0
     out = c.signals()
     assert out == {"x": 1.0} and out is not c._signals  # a copy
+
+
+def test_initial_estimates_of_gains_without_initial_theta_are_the_model():
+    from baselines.base import _NDOF_REGISTRY
+    from baselines.ndof.common import initial_theta
+    from constrained_envs.robots.planar import PlanarRobot
+
+    pd = make_controller("pd", task="FreeMotion").gains  # no initial_theta field
+    assert initial_estimate(pd, CTX) == pytest.approx(list(ARM.theta()), rel=1e-15)
+    robot = PlanarRobot.from_params(ARM)
+    np.testing.assert_allclose(initial_theta(pd, robot), ARM.theta(), rtol=1e-15)
+    given = _NDOF_REGISTRY["slotine_li"](**{**SL, "initial_theta": [1, 2, 3, 4, 5, 6, 7]})
+    np.testing.assert_array_equal(initial_theta(given.gains, robot), [1, 2, 3, 4, 5, 6, 7])
+    short = _NDOF_REGISTRY["slotine_li"](**{**SL, "initial_theta": [1.0, 2.0, 3.0]})
+    with pytest.raises(ValueError, match=r"^initial_theta needs 7 entries for this arm, got 3$"):
+        short.reset(CTX)
