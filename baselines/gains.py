@@ -3,7 +3,7 @@
 Each controller's ``Gains`` (e.g. :class:`PDGains` of :class:`~baselines.classic.PD`) is a
 :class:`~constrained_envs.schema.StrictModel` defined here, away from the controller's module, so that
 ``import baselines`` needs numpy alone: the controller names its schema with
-:func:`~baselines.base.lazy_schema`, and this module (with pydantic) is imported the first time a
+:class:`~baselines.base.lazy_schema`, and this module (with pydantic) is imported the first time a
 controller class's ``Gains`` is read, i.e. when a controller is built and its gains validated.
 Every field is required; an unknown, missing or out-of-range gain is a ``ValueError`` naming it
 (``pd.K_P must be ...``, :func:`constrained_envs.schema.validate`).

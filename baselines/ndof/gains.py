@@ -1,7 +1,7 @@
 """The gain schemas of the n-joint controllers (:mod:`baselines.ndof`) and their field types (pydantic v2).
 
 As :mod:`baselines.gains` for the planar forms: each n-joint controller names its schema here with
-:func:`~baselines.base.lazy_schema`, so importing the controllers needs numpy alone. A diagonal gain is
+:class:`~baselines.base.lazy_schema`, so importing the controllers needs numpy alone. A diagonal gain is
 one number (for every entry) or a list of n (or p for an adaptation gain): its length is checked
 against the arm at reset (:func:`baselines.ndof.common.diagonal`), not here.
 """

@@ -1,6 +1,6 @@
 # parra_vega_fine: adaptive fine-motion controller with constraint
 # stabilisation on a growth surface (seed 000; SPEC §3.5). Gain fields:
-# baselines/parra_vega_fine.py::ParraVegaFineGains. One set: the paper's
+# baselines/gains.py::ParraVegaFineGains. One set: the paper's
 # values are stable in both the ideal simulation and PyBullet (SPEC §3.5).
 FineMotion: &finemotion
   # seed 000 §6: Gamma = 5 I on the uncertain masses/inertias (theta1..theta5);

@@ -1,6 +1,6 @@
 # parra_vega_force: Parra-Vega & Arimoto orthogonalised adaptive sliding-mode
 # position-force controller (seed 001 eqs. 10-19; SPEC §3.4). Gain fields:
-# baselines/parra_vega_force.py::ParraVegaForceGains. `stable` is used unless
+# baselines/gains.py::ParraVegaForceGains. `stable` is used unless
 # gain_set="paper" is asked for.
 #
 # Why the paper's set is unstable outside the ideal simulation (SPEC §3.4,

@@ -4,7 +4,7 @@
 # Gamma: the gain itself (the paper's Γ⁻¹), scalar or 7 entries in THETA_NAMES order.
 # θ̂ starts at the task's estimated model. Explicit Euler at 1 ms goes unstable
 # for Γ ≳ 1000 I on PayloadTracking (SPEC §3.2).
-# Every entry sets every gain (baselines/slotine_li.py::SlotineLiGains); the task
+# Every entry sets every gain (baselines/gains.py::SlotineLiGains); the task
 # entries take the default block through the YAML merge key `<<: *default` and
 # override some of it.
 

@@ -1,6 +1,6 @@
 # su_stepanenko: Su & Stepanenko adaptive variable structure control on the
 # reduced dynamics (seed 003; SPEC §3.6). Gain fields:
-# baselines/su_stepanenko.py::SuStepanenkoGains. One set: stable with an
+# baselines/gains.py::SuStepanenkoGains. One set: stable with an
 # algebraic and with a one-step-old force (f_k ~ -K_lambda f_{k-1}: K_lambda
 # must stay well below 1, SPEC §3.6).
 CircleConstraint: &circle
