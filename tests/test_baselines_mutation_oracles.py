@@ -881,3 +881,85 @@ def test_initial_estimates_of_gains_without_initial_theta_are_the_model():
     short = _NDOF_REGISTRY["slotine_li"](**{**SL, "initial_theta": [1.0, 2.0, 3.0]})
     with pytest.raises(ValueError, match=r"^initial_theta needs 7 entries for this arm, got 3$"):
         short.reset(CTX)
+
+
+MORE_VARIANTS = [("slotine_li", "FreeMotion", {**SL, **v}) for v in (
+    {"k": [0.5, 0.0], "Phi": [0.5, 0.05]}, {"Gamma": 0.5}, {"adapt": False},
+    {"initial_theta": [8.0, 2.0, 3.0, 9.0, 3.5, 0.5, 0.25]})] + [
+    ("parra_vega_free", "FreeMotion", {**PVF, **v}) for v in (
+        {"Gamma": 0.5}, {"initial_estimate": "zero", "Gamma": [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]})] + [
+    ("parra_vega_fine", "FineMotion", {**PVFINE, "stabilizer": "sliding",
+                                       "initial_theta": [8.0, 2.0, 3.0, 9.0, 3.5, 0.5, 0.25]}),
+    ("parra_vega_force", "WallPolish", {**PVFORCE, "initial_theta": [8.0, 2.0, 3.0, 9.0, 3.5, 0.5, 0.25]})]
+
+
+@pytest.mark.parametrize(("name", "task", "gains"), MORE_VARIANTS)
+def test_the_n_joint_forms_equal_the_planar_forms_at_small_gains_and_a_given_initial_theta(name, task, gains):
+    """Γ and k at most 1 (an adaptation or robust switch must compare with 0), no adaptation, θ̂(t0) given."""
+    _assert_same_signals(name, _twin_calls(name, task, 3, gains))
+
+
+def test_the_panda_physical_map_holds_each_bodys_parameters_per_unit_mass():
+    """θ = D p with p = (the bodies' masses, the frictions): D p is the arm's θ, block by block."""
+    pytest.importorskip("pinocchio")
+    from baselines.ndof.parra_vega_free import physical_map as ndof_physical_map
+    from constrained_envs.panda.tasks import make_panda_task
+
+    task = make_panda_task("PandaFreeMotion")
+    robot = task.estimated_robot
+    D, p = ndof_physical_map(task.context(DT), robot)
+    theta, n = robot.theta(), robot.n
+    assert D.shape == (10 * n + n, 2 * n) == (len(theta), len(p))
+    masses = [robot.model.inertias[j].mass for j in range(1, n + 1)]
+    np.testing.assert_allclose(p, [*masses, *np.diag(robot.friction_matrix())], rtol=1e-15)
+    np.testing.assert_allclose(D @ p, theta, rtol=1e-13, atol=1e-15)
+    for i in range(n):  # body i's ten parameters depend on its mass alone, its own in proportion
+        block = np.zeros_like(D[:, i])
+        block[10 * i:10 * i + 10] = theta[10 * i:10 * i + 10] / masses[i]
+        np.testing.assert_allclose(D[:, i], block, rtol=1e-13, atol=1e-15)
+    np.testing.assert_array_equal(D[10 * n:, n:], np.eye(n))
+    planar_D, planar_p = ndof_physical_map(CTX, None)  # a planar context: the planar map
+    np.testing.assert_array_equal(planar_D, physical_map(ARM))
+    np.testing.assert_array_equal(planar_p, [ARM.m1, ARM.m2, ARM.b1, ARM.b2])
+
+
+@pytest.mark.parametrize("parametrization", ["physical", "base"])
+def test_parra_vega_free_on_the_panda_first_call_is_inverse_dynamics(parametrization):
+    """At t0 S_q = 0, so dq_r = dq and u = RNEA(q, dq, ddq_d − α Δdq − κ S) + B dq (pinocchio)."""
+    pin = pytest.importorskip("pinocchio")
+    from baselines.base import _NDOF_REGISTRY
+    from constrained_envs.panda.context import JointMeasurement, JointReference
+    from constrained_envs.panda.tasks import make_panda_task
+
+    task = make_panda_task("PandaFreeMotion")
+    est = task.estimated_robot
+    alpha, kappa = np.linspace(3.0, 5.0, 7), 2.0
+    n_adapted = 14 if parametrization == "physical" else len(est.theta())
+    c = _NDOF_REGISTRY["parra_vega_free"](**{**PVF, "alpha": list(alpha), "K_D": list(np.linspace(5, 11, 7)),
+                                             "gamma": 3.0, "P": 0.01, "Gamma": [0.5] * n_adapted,
+                                             "parametrization": parametrization})
+    c.reset(task.context(DT))
+    rng = np.random.default_rng(3)
+    q = task.initial_state()[0] + rng.uniform(-0.2, 0.2, 7)
+    dq, qd, dqd, ddqd = (rng.uniform(-0.5, 0.5, 7), q + rng.uniform(-0.05, 0.05, 7), rng.uniform(-0.5, 0.5, 7),
+                         rng.uniform(-2, 2, 7))
+    p, J, jdq = est.tool_kinematics(qd, dqd)
+    u = c.torque(JointMeasurement(0.1, q, dq, np.zeros(3), 0.0),
+                 JointReference(0.1, qd, dqd, ddqd, p, J @ dqd, J @ ddqd + jdq, 0.0))
+    S = dq - dqd + alpha * (q - qd)
+    a = ddqd - alpha * (dq - dqd) - kappa * S
+    want = pin.rnea(est.model, est.data, q, dq, a) + est.friction_matrix() @ dq
+    np.testing.assert_allclose(u, want, rtol=1e-10, atol=1e-9)
+    np.testing.assert_allclose(c.theta_hat, est.theta(), rtol=1e-12, atol=1e-14)  # S_r = 0: no update
+
+
+def test_n_joint_slotine_li_cartesian_refuses_a_redundant_arm():
+    pytest.importorskip("pinocchio")
+    from baselines.base import _NDOF_REGISTRY
+    from constrained_envs.panda.tasks import make_panda_task
+
+    scalars = {"Lambda": 4.0, "K_D": 11.0, "K_P": 80.0, "Gamma": 1.0, "Phi": 0.05}  # one entry for any arm
+    c = _NDOF_REGISTRY["slotine_li"](**{**SL, **scalars, "space": "cartesian"})
+    with pytest.raises(ValueError, match=r"^slotine_li space 'cartesian' needs a non-redundant arm \(as many "
+                                         r"joints as task coordinates\); this arm has 7 joints$"):
+        c.reset(make_panda_task("PandaFreeMotion").context(DT))
