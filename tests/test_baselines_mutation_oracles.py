@@ -157,7 +157,8 @@ def _slotine_li_oracle(gains: dict, m: Measurement, r: Reference):
 
 
 @pytest.mark.parametrize("variant", [{}, {"sliding": False}, {"k": [2.0, 3.0], "Phi": [0.5, 50.0]},
-                                     {"k": [0.5, 0.0], "Phi": [0.5, 0.05]}, {"Gamma": 0.5},
+                                     {"k": [0.5, 0.0], "Phi": [0.5, 0.05]}, {"k": [0.0, 0.5], "Phi": [0.05, 0.5]},
+                                     {"Gamma": 0.5},
                                      {"space": "cartesian"}, {"space": "cartesian", "sliding": False}])
 def test_slotine_li_is_its_law(variant):
     gains = {**SL, **variant}
@@ -376,6 +377,7 @@ def test_the_n_joint_gain_types_bound_and_describe_every_gain():
     assert (g.Gamma, g.K_D, g.initial_theta) == ((0.0,), (1.0, 2.5, 1e7), (-1e6, 2.0, 1e6))
     assert all(type(v) is float for v in g.K_D + g.initial_theta)
     assert validate(N.SlotineLiGainsN, {**sl, "initial_theta": None}, "c").initial_theta is None
+    assert validate(N.SlotineLiGainsN, {**sl, "initial_theta": [2]}, "c").initial_theta == (2.0,)  # checked at reset
     assert validate(N.ParraVegaForceGainsN, {**force, "gamma2": 1e7}, "c").gamma2 == 1e7
 
 
@@ -610,20 +612,30 @@ def _surface_fd(context, q, dq, h=1e-6):
     return phi(q), J, float(dJ @ dq), Q_of(q), dQ
 
 
+def _constrained_context(t, dependent: int):
+    """The task's context, its constraint with ``dependent`` as the dependent joint (the tasks' is 1)."""
+    context = t.context(DT)
+    return replace(context, constraint=replace(context.constraint, dependent_joint=dependent))
+
+
 PVFINE = {"Gamma": [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0], "K_s": [50.0, 10.0], "alpha": 8.0, "a": 10.0, "b": 40.0,
           "gamma": 12.0, "rho": 20.0, "boundary": 0.5, "initial_theta": None}
 
 
-@pytest.mark.parametrize("task", ["FineMotion", "CircleConstraint"])
+#: (task, dependent joint): the circle's q1 leaves |p| unchanged, so there q2 must be the dependent joint.
+DEPENDENT = [("FineMotion", 1), ("FineMotion", 0), ("CircleConstraint", 1)]
+
+
+@pytest.mark.parametrize(("task", "dependent"), DEPENDENT)
 @pytest.mark.parametrize("stabilizer", ["sliding", "baumgarte"])
-def test_parra_vega_fine_is_its_law(task, stabilizer):
+def test_parra_vega_fine_is_its_law(task, stabilizer, dependent):
     """seed 000 eqs. (16)–(19), (27), (29) from finite-difference geometry; applied to the estimated model, u
     gives the normal acceleration d²φ'/dt² = u_cs (seed 000 Remark 2)."""
     from constrained_envs.model import forward_dynamics
     from constrained_envs.tasks import make_task
 
     t = make_task(task)
-    context = t.context(DT)
+    context = _constrained_context(t, dependent)
     arm, i = context.model, context.constraint.independent_joint
     gains = {**PVFINE, "stabilizer": stabilizer}
     c = make_controller("parra_vega_fine", task=task, **gains)
@@ -663,13 +675,13 @@ def test_parra_vega_fine_is_its_law(task, stabilizer):
         theta = theta - DT * G * (Yr.T @ S)  # eq. (19), explicit Euler after the torque
 
 
-@pytest.mark.parametrize("task", ["CircleConstraint", "WallPolish"])
-def test_su_stepanenko_is_its_law(task):
+@pytest.mark.parametrize(("task", "dependent"), [("CircleConstraint", 1), ("WallPolish", 1), ("WallPolish", 0)])
+def test_su_stepanenko_is_its_law(task, dependent):
     """seed 003 eqs. (15)–(21), (29) with L = Q and J_φ from finite differences; ρ̂ after two calls."""
     from constrained_envs.tasks import make_task
 
     t = make_task(task)
-    context = t.context(DT)
+    context = _constrained_context(t, dependent)
     i = context.constraint.independent_joint
     gains = {"K_d": [5.0, 3.0], "K_lambda": 0.8, "eta": [4.5, 2.0, 3.0], "rho0": [2.0, 1.0, 0.5], "epsilon": 0.05,
              "Lambda": 10.0}
@@ -759,14 +771,14 @@ def _parra_vega_force_oracle(gains: dict, context, calls):
     return out
 
 
-@pytest.mark.parametrize("task", ["WallPolish", "CircleConstraint"])
+@pytest.mark.parametrize(("task", "dependent"), [("CircleConstraint", 1), ("WallPolish", 1), ("WallPolish", 0)])
 @pytest.mark.parametrize("variant", [{}, {"estimator": "robust"}, {"estimator": "vss"},
                                      {"integrate_force_first": False, "force_feedthrough": False}])
-def test_parra_vega_force_is_its_law(task, variant):
+def test_parra_vega_force_is_its_law(task, variant, dependent):
     from constrained_envs.tasks import make_task
 
     t = make_task(task)
-    context = t.context(DT)
+    context = _constrained_context(t, dependent)
     gains = {**PVFORCE, **variant}
     c = make_controller("parra_vega_force", task=task, **gains)
     c.reset(context)
