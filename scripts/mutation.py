@@ -178,6 +178,47 @@ EQUIVALENT: dict[str, str] = {
     **{f"constrained_envs.physics_loop.xǁPhysicsLoopǁtorque_of_prior__mutmut_{i}": "np.asarray without dtype float: "
        "the result feeds float sums at once (p + u, τ/limit), so an integer torque gives the same floats"
        for i in (3, 5)},
+    # baselines/: initial values that the first torque call overwrites before any read
+    **{f"baselines.classic.xǁ{f}__mutmut_{i}": "the errors' and the called flag's initial values: signals() "
+       "reports nothing until a torque call has set both (None is falsy like False)"
+       for f, ids in (("PDǁ_reset", range(16, 22)), ("JointErrorControllerǁ_reset_gains", range(8, 14)))
+       for i in ids},
+    **{f"baselines.slotine_li.xǁSlotineLiǁtorque__mutmut_{i}": "Δx, Δz of the joint-space form: signals() "
+       "reports them only in Cartesian space, where they are computed" for i in (27, 28)},
+    **{f"baselines.ndof.{m}__mutmut_{i}": "an empty record None instead of () or {}: signals() tests it for truth "
+       "only, and the first torque call replaces it" for m, i in (("parra_vega_fine.xǁParraVegaFineǁ_reset", 36),
+                                                                 ("slotine_li.xǁSlotineLiǁ_reset", 95))},
+    "baselines.ndof.parra_vega_force.xǁ_Surfacesǁ__init____mutmut_8": "S_p(t0)'s initial value: the first call "
+        "(t = t0) sets it before it is read",
+    **{f"baselines.ndof.parra_vega_free.xǁParraVegaFreeǁ_reset__mutmut_{i}": "t0's initial value: the first call "
+       "sets it (with S(t0)) before it is read" for i in (93, 94)},
+    "baselines.ndof.parra_vega_free.xǁParraVegaFreeǁtorque__mutmut_56": "the enhanced flag None for False: it is "
+        "only tested for truth",
+    # baselines/: comparisons at a tie, zip's strictness, dtypes
+    **{n: "< for ≤ (or the reverse) at a threshold: differs only for a value equal to it to the last bit "
+       "(|det J_x| = 1e-9, |S_q,i| = δ)"
+       for n in ("baselines.slotine_li.xǁSlotineLiǁtorque__mutmut_46",
+                 "baselines.ndof.slotine_li.xǁSlotineLiǁ_references__mutmut_17",
+                 "baselines.ndof.parra_vega_free.xǁParraVegaFreeǁtorque__mutmut_63")},
+    **{f"baselines.{m}__mutmut_{i}": "zip without strict=True: the seven θ̂ and their seven keys always have the "
+       "same length" for m, ids in (("slotine_li.xǁSlotineLiǁsignals", (25, 28, 29)),
+                                     ("parra_vega_fine.xǁParraVegaFineǁsignals", (24, 27, 28))) for i in ids},
+    **{f"baselines.{m}__mutmut_{i}": "adaptation switched on by Γ ≥ 0 instead of > 0: with every Γ entry 0 the "
+       "update adds dt·0·(Yᵀs) = 0, so θ̂ stays as it was"
+       for m, i in (("slotine_li.xǁSlotineLiǁ_reset", 29), ("ndof.slotine_li.xǁSlotineLiǁ_reset", 84),
+                    ("ndof.parra_vega_free.xǁParraVegaFreeǁ_reset", 82))},
+    **{f"baselines.classic.xǁPDǁtorque__mutmut_{i}": "the test that skips adding Ĝ(q): it is skipped only when "
+       "the gravity terms g θ4, g θ5 are both 0 (compensation off, or g = 0), and adding them then adds 0; when "
+       "one is nonzero both are (θ4 = m1 lc1 + m2 l1 > 0 and θ5 = m2 lc2 > 0 for every arm)" for i in range(19, 24)},
+    **{f"baselines.ndof.parra_vega_force.xǁParraVegaForceǁtorque__mutmut_{i}": "± S_dF: S_dF = ΔF(t0) e^{−η(t−t0)} "
+       "≡ 0 since ΔF(t0) = 0" for i in (53, 66, 77)},
+    **{f"baselines.ndof.{m}__mutmut_{i}": "np.array without dtype float: its entries are floats already (the "
+       "validated gains, ArmParams' masses and frictions)" for m, i in (("parra_vega_free.x_physical_map", 12),
+                                                                         ("parra_vega_free.x_physical_map", 14))},
+    "baselines.policy.xǁControllerPolicyǁpredict__mutmut_1": "deterministic's default: the argument is ignored "
+        "(controllers are deterministic; SB3's signature)",
+    **{f"baselines.policy.xǁControllerPolicyǁpredict__mutmut_{i}": "np.asarray without dtype float: the torque is "
+       "divided by the float torque limit at once, so an integer torque gives the same action" for i in (16, 18)},
 }
 
 STATUS = {1: "killed", 3: "killed", 0: "survived", 5: "no tests", 33: "no tests", 34: "skipped", 36: "timeout",
