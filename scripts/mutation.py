@@ -194,18 +194,32 @@ EQUIVALENT: dict[str, str] = {
        "sets it (with S(t0)) before it is read" for i in (93, 94)},
     "baselines.ndof.parra_vega_free.xǁParraVegaFreeǁtorque__mutmut_56": "the enhanced flag None for False: it is "
         "only tested for truth",
+    **{f"baselines.parra_vega_free.xǁParraVegaFreeǁ{m}__mutmut_{i}": "the enhanced flag None for False: it is "
+       "only tested for truth" for m, i in (("torque", 118),)},
+    **{f"baselines.parra_vega_free.xǁParraVegaFreeǁ_reset__mutmut_{i}": "S(t0), t0 and the started flag's initial "
+       "values: the first call sets them before any read (None is falsy like False)" for i in (81, 82, 83, 84, 85)},
+    "baselines.parra_vega_free.xǁParraVegaFreeǁ_reset__mutmut_87": "an empty record None instead of (): signals() "
+        "tests it for truth only, and the first torque call replaces it",
+    "baselines.parra_vega_free.xǁParraVegaFreeǁ_reset__mutmut_69": "θ̂'s placeholder before θ̂ = D p̂: "
+        "_theta_from_p overwrites all seven entries at once",
+    "baselines.parra_vega_free.xǁParraVegaFreeǁ_reset__mutmut_71": "p̂ of the base parametrisation: read only "
+        "with the physical one",
     # baselines/: comparisons at a tie, zip's strictness, dtypes
     **{n: "< for ≤ (or the reverse) at a threshold: differs only for a value equal to it to the last bit "
        "(|det J_x| = 1e-9, |S_q,i| = δ)"
        for n in ("baselines.slotine_li.xǁSlotineLiǁtorque__mutmut_46",
                  "baselines.ndof.slotine_li.xǁSlotineLiǁ_references__mutmut_17",
                  "baselines.ndof.parra_vega_free.xǁParraVegaFreeǁtorque__mutmut_63")},
-    **{f"baselines.{m}__mutmut_{i}": "zip without strict=True: the seven θ̂ and their seven keys always have the "
-       "same length" for m, ids in (("slotine_li.xǁSlotineLiǁsignals", (25, 28, 29)),
-                                     ("parra_vega_fine.xǁParraVegaFineǁsignals", (24, 27, 28))) for i in ids},
+    **{f"baselines.{m}__mutmut_{i}": "zip without strict=True: the names and the values zipped always have the "
+       "same length (7 θ̂, 4 p̂, the 15 recorded signals)"
+       for m, ids in (("slotine_li.xǁSlotineLiǁsignals", (25, 28, 29)),
+                      ("parra_vega_fine.xǁParraVegaFineǁsignals", (24, 27, 28)),
+                      ("parra_vega_free.xǁParraVegaFreeǁsignals", (43, 46, 47, 51, 54, 55, 59, 62, 66)))
+       for i in ids},
     **{f"baselines.{m}__mutmut_{i}": "adaptation switched on by Γ ≥ 0 instead of > 0: with every Γ entry 0 the "
        "update adds dt·0·(Yᵀs) = 0, so θ̂ stays as it was"
        for m, i in (("slotine_li.xǁSlotineLiǁ_reset", 29), ("ndof.slotine_li.xǁSlotineLiǁ_reset", 84),
+                    ("parra_vega_free.xǁParraVegaFreeǁ_reset", 17),
                     ("ndof.parra_vega_free.xǁParraVegaFreeǁ_reset", 82))},
     **{f"baselines.classic.xǁPDǁtorque__mutmut_{i}": "the test that skips adding Ĝ(q): it is skipped only when "
        "the gravity terms g θ4, g θ5 are both 0 (compensation off, or g = 0), and adding them then adds 0; when "

@@ -80,14 +80,15 @@ def test_initial_estimate_is_the_given_theta_else_the_model():
 
 def test_physical_map_is_the_derivative_of_theta_in_the_masses_and_frictions():
     """θ = D (m1, m2, b1, b2) with I_i = k_i m_i: D's columns are finite differences of ArmParams.theta."""
-    D = physical_map(ARM)
-    k1, k2 = ARM.I1 / ARM.m1, ARM.I2 / ARM.m2
-    base = ARM.theta()
-    steps = ({"m1": ARM.m1 + 1.0, "I1": k1 * (ARM.m1 + 1.0)}, {"m2": ARM.m2 + 1.0, "I2": k2 * (ARM.m2 + 1.0)},
-             {"b1": ARM.b1 + 1.0}, {"b2": ARM.b2 + 1.0})
+    arm = replace(ARM, l1=1.3, lc1=0.6)  # no length of 1 m, which would hide l1·l1 against l1/l1
+    D = physical_map(arm)
+    k1, k2 = arm.I1 / arm.m1, arm.I2 / arm.m2
+    base = arm.theta()
+    steps = ({"m1": arm.m1 + 1.0, "I1": k1 * (arm.m1 + 1.0)}, {"m2": arm.m2 + 1.0, "I2": k2 * (arm.m2 + 1.0)},
+             {"b1": arm.b1 + 1.0}, {"b2": arm.b2 + 1.0})
     for j, change in enumerate(steps):
-        np.testing.assert_allclose(D[:, j], replace(ARM, **change).theta() - base, rtol=1e-12, atol=1e-12)
-    np.testing.assert_allclose(D @ [ARM.m1, ARM.m2, ARM.b1, ARM.b2], base, rtol=1e-12)
+        np.testing.assert_allclose(D[:, j], replace(arm, **change).theta() - base, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(D @ [arm.m1, arm.m2, arm.b1, arm.b2], base, rtol=1e-12)
 
 
 # --- PD, PD + feed-forward, computed torque (SPEC §3.1) --------------------------------------------------
