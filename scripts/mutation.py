@@ -209,7 +209,9 @@ EQUIVALENT: dict[str, str] = {
        "(|det J_x| = 1e-9, |S_q,i| = δ)"
        for n in ("baselines.slotine_li.xǁSlotineLiǁtorque__mutmut_46",
                  "baselines.ndof.slotine_li.xǁSlotineLiǁ_references__mutmut_17",
-                 "baselines.ndof.parra_vega_free.xǁParraVegaFreeǁtorque__mutmut_63")},
+                 "baselines.ndof.parra_vega_free.xǁParraVegaFreeǁtorque__mutmut_63",
+                 "baselines.parra_vega_free.xǁParraVegaFreeǁtorque__mutmut_140",
+                 "baselines.parra_vega_free.xǁParraVegaFreeǁtorque__mutmut_142")},
     **{f"baselines.{m}__mutmut_{i}": "zip without strict=True: the names and the values zipped always have the "
        "same length (7 θ̂, 4 p̂, the 15 recorded signals)"
        for m, ids in (("slotine_li.xǁSlotineLiǁsignals", (25, 28, 29)),
