@@ -216,7 +216,8 @@ EQUIVALENT: dict[str, str] = {
        "same length (7 θ̂, 4 p̂, the 15 recorded signals)"
        for m, ids in (("slotine_li.xǁSlotineLiǁsignals", (25, 28, 29)),
                       ("parra_vega_fine.xǁParraVegaFineǁsignals", (24, 27, 28)),
-                      ("parra_vega_free.xǁParraVegaFreeǁsignals", (43, 46, 47, 51, 54, 55, 59, 62, 66)))
+                      ("parra_vega_free.xǁParraVegaFreeǁsignals", (43, 46, 47, 51, 54, 55, 59, 62, 66)),
+                      ("parra_vega_force.xǁParraVegaForceǁsignals", (39, 42, 43)))
        for i in ids},
     **{f"baselines.{m}__mutmut_{i}": "adaptation switched on by Γ ≥ 0 instead of > 0: with every Γ entry 0 the "
        "update adds dt·0·(Yᵀs) = 0, so θ̂ stays as it was"
@@ -226,8 +227,13 @@ EQUIVALENT: dict[str, str] = {
     **{f"baselines.classic.xǁPDǁtorque__mutmut_{i}": "the test that skips adding Ĝ(q): it is skipped only when "
        "the gravity terms g θ4, g θ5 are both 0 (compensation off, or g = 0), and adding them then adds 0; when "
        "one is nonzero both are (θ4 = m1 lc1 + m2 l1 > 0 and θ5 = m2 lc2 > 0 for every arm)" for i in range(19, 24)},
-    **{f"baselines.ndof.parra_vega_force.xǁParraVegaForceǁtorque__mutmut_{i}": "± S_dF: S_dF = ΔF(t0) e^{−η(t−t0)} "
-       "≡ 0 since ΔF(t0) = 0" for i in (53, 66, 77)},
+    **{f"baselines.{m}__mutmut_{i}": "± S_dF, or S_dF's exponential changed: S_dF = ΔF(t0) e^{−η(t−t0)} ≡ 0 since "
+       "ΔF(t0) = 0 (the exponential stays finite over any episode: η t < 709)"
+       for m, ids in (("ndof.parra_vega_force.xǁParraVegaForceǁtorque", (53, 66, 77)),
+                      ("parra_vega_force.xǁParraVegaForceǁtorque", (61, 72)),
+                      ("parra_vega_force.xǁParraVegaForceǁ_force_surface", (8, 11, 12, 14))) for i in ids},
+    **{f"baselines.parra_vega_force.xǁParraVegaForceǁ_reset__mutmut_{i}": "S_p(t0)'s initial value: the first "
+       "call (t = t0) sets it before it is read" for i in (12, 13)},
     **{f"baselines.ndof.{m}__mutmut_{i}": "np.array without dtype float: its entries are floats already (the "
        "validated gains, ArmParams' masses and frictions)" for m, i in (("parra_vega_free.x_physical_map", 12),
                                                                          ("parra_vega_free.x_physical_map", 14))},
