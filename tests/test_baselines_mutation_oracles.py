@@ -976,3 +976,15 @@ def test_n_joint_slotine_li_cartesian_refuses_a_redundant_arm():
     with pytest.raises(ValueError, match=r"^slotine_li space 'cartesian' needs a non-redundant arm \(as many "
                                          r"joints as task coordinates\); this arm has 7 joints$"):
         c.reset(make_panda_task("PandaFreeMotion").context(DT))
+
+
+def test_make_controller_takes_the_gain_set_asked_for_and_names_the_known_tasks():
+    from constrained_envs.registration import PANDA_TASK_NAMES, TASK_NAMES
+
+    paper = make_controller("parra_vega_force", task="WallPolish", gain_set="paper")
+    stable = make_controller("parra_vega_force", task="WallPolish")
+    assert (paper.gains.beta, stable.gains.beta) == (5.0, 0.05)  # configs/baselines/parra_vega_force.yaml
+    known = [*TASK_NAMES, *PANDA_TASK_NAMES]
+    with pytest.raises(ValueError) as err:
+        make_controller("pd", task="NoSuchTask")
+    assert str(err.value) == f"unknown task 'NoSuchTask'; known: {known}"
