@@ -988,3 +988,21 @@ def test_make_controller_takes_the_gain_set_asked_for_and_names_the_known_tasks(
     with pytest.raises(ValueError) as err:
         make_controller("pd", task="NoSuchTask")
     assert str(err.value) == f"unknown task 'NoSuchTask'; known: {known}"
+
+
+def test_a_new_controller_has_no_context_nor_signals_and_its_gain_file_is_named(monkeypatch):
+    from baselines import base
+    from constrained_envs.config_files import packaged_path
+
+    bare = type("Bare2", (base.BaseController,), {"name": "bare2", "Gains": make_controller("pd").Gains,
+                                                   "_reset": lambda self, context: None,
+                                                   "torque": lambda self, m, r: np.zeros(2)})
+    c = bare(**make_controller("pd").gains.model_dump())
+    assert c.context is None and c.signals() == {}
+    calls = []
+    real = base.read_mapping
+    monkeypatch.setattr(base, "read_mapping", lambda path, label: calls.append((path, label)) or real(path, label))
+    base.load_gains("slotine_li", "PandaFreeMotion")
+    base.load_gains("pd", "FreeMotion")
+    assert calls == [(packaged_path("panda_baselines", "slotine_li"), "configs/panda_baselines/slotine_li.yaml"),
+                     (packaged_path("baselines", "pd"), "configs/baselines/pd.yaml")]
