@@ -1006,3 +1006,38 @@ def test_a_new_controller_has_no_context_nor_signals_and_its_gain_file_is_named(
     base.load_gains("pd", "FreeMotion")
     assert calls == [(packaged_path("panda_baselines", "slotine_li"), "configs/panda_baselines/slotine_li.yaml"),
                      (packaged_path("baselines", "pd"), "configs/baselines/pd.yaml")]
+
+
+@pytest.mark.parametrize(("table", "task", "gain_set", "message"), [
+    ({"WallPolish": {"K_P": 1.0}}, "FreeMotion", None,
+     "configs/baselines/pd.yaml has no entry for task 'FreeMotion' and no 'default' entry"),
+    ({"default": []}, "FreeMotion", None,
+     "configs/baselines/pd.yaml: entry 'default' must be a mapping of gains (or of gain sets), got []"),
+    ({"default": {}}, "FreeMotion", None,
+     "configs/baselines/pd.yaml: entry 'default' must be a mapping of gains (or of gain sets), got {}"),
+    ({"default": {"paper": {}, "K_P": 1.0}}, None, None,
+     "configs/baselines/pd.yaml: entry 'default' mixes gain sets ['paper', 'stable'] with gains ['K_P']"),
+    ({"default": {"paper": {"K_P": 1.0}}}, None, None,
+     "gain_set 'stable' not in configs/baselines/pd.yaml for task None; have ['paper']"),
+    ({"default": {"stable": 3}}, None, None,
+     "configs/baselines/pd.yaml: gain set default/stable must be a mapping of gains, got 3"),
+    ({"default": {"K_P": 1.0}}, None, "stable",
+     "configs/baselines/pd.yaml has a single gain set for task None; gain_set must be None or 'paper'"),
+])
+def test_load_gains_names_the_file_and_what_is_wrong(monkeypatch, table, task, gain_set, message):
+    from baselines import base
+
+    monkeypatch.setattr(base, "read_mapping", lambda path, label: table)
+    with pytest.raises(ValueError) as err:
+        base.load_gains("pd", task, gain_set)
+    assert str(err.value) == message
+
+
+def test_load_gains_single_sets_and_unknown_controllers(monkeypatch):
+    from baselines import base
+
+    monkeypatch.setattr(base, "read_mapping", lambda path, label: {"default": {"K_P": 1.0}})
+    assert base.load_gains("pd", None, "paper") == base.load_gains("pd", None) == {"K_P": 1.0}
+    with pytest.raises(ValueError) as err:
+        base.controller_class("nope")
+    assert str(err.value) == f"unknown controller 'nope'; known: {base.controller_names()}"
