@@ -60,7 +60,6 @@ class ParraVegaForce(BaseController):
         self._th = initial_theta(g, robot)
         self._gam = diagonal(g.Gamma, len(self._th), "parra_vega_force.Gamma")
         self._dt = float(context.dt)
-        self._z = np.zeros(n)
         self._s = _Surfaces(n - 1)
         self._sig: tuple = ()
 
