@@ -14,7 +14,10 @@ and every mutant judged equivalent (:data:`EQUIVALENT`) with why. Mutants of
     nice -n 10 .venv/bin/python scripts/mutation.py constrained_envs/sensing.py --max-children 2
 
 It is CPU-heavy (each mutant re-runs its tests): run it niced. The wall time
-of each module is in its report.
+of each module is in its report. ``--rejudge`` rewrites the reports from the
+last run's verdicts without running a mutant again (after judging a survivor
+equivalent in :data:`EQUIVALENT`); ``--recheck`` first runs the last run's
+survivors again (after adding the tests that kill them).
 """
 
 from __future__ import annotations
@@ -48,9 +51,12 @@ MODULE_TESTS: dict[str, tuple[str, ...]] = {
                                "tests/test_start_scenario.py", "tests/test_config_schema.py", "tests/test_reward.py",
                                "tests/test_tasks_checks.py"),
     "agents/experiments/reproduction/rules.py": ("tests/test_reproduce.py", "tests/test_reproduction_rules.py"),
+    # the planar and the n-joint controllers (baselines/ndof: the planar-equal and Panda tests), their gains
     "baselines": ("tests/test_baselines_free_interface.py", "tests/test_baselines_free_tracking.py",
                   "tests/test_baselines_constrained_contracts.py", "tests/test_baselines_constrained_ideal_sim.py",
-                  "tests/test_initial_theta.py"),
+                  "tests/test_initial_theta.py", "tests/test_baselines_ndof_equal.py",
+                  "tests/test_panda_controllers.py", "tests/test_controllers_registry.py",
+                  "tests/test_baselines_mutation_oracles.py"),
     # (not tests/test_study.py: it runs whole tiny studies, 4.5 min per mutant)
     "agents/experiments/study/statistics.py": ("tests/test_study_statistics.py",
                                                "tests/test_study_statistics_oracles.py",
@@ -194,6 +200,69 @@ EQUIVALENT: dict[str, str] = {
     **{f"constrained_envs.physics_loop.xǁPhysicsLoopǁtorque_of_prior__mutmut_{i}": "np.asarray without dtype float: "
        "the result feeds float sums at once (p + u, τ/limit), so an integer torque gives the same floats"
        for i in (3, 5)},
+    # baselines/: initial values that the first torque call overwrites before any read
+    **{f"baselines.classic.xǁ{f}__mutmut_{i}": "the errors' and the called flag's initial values: signals() "
+       "reports nothing until a torque call has set both (None is falsy like False)"
+       for f, ids in (("PDǁ_reset", range(16, 22)), ("JointErrorControllerǁ_reset_gains", range(8, 14)))
+       for i in ids},
+    **{f"baselines.slotine_li.xǁSlotineLiǁtorque__mutmut_{i}": "Δx, Δz of the joint-space form: signals() "
+       "reports them only in Cartesian space, where they are computed" for i in (27, 28)},
+    **{f"baselines.ndof.{m}__mutmut_{i}": "an empty record None instead of () or {}: signals() tests it for truth "
+       "only, and the first torque call replaces it" for m, i in (("parra_vega_fine.xǁParraVegaFineǁ_reset", 36),
+                                                                 ("slotine_li.xǁSlotineLiǁ_reset", 95))},
+    "baselines.ndof.parra_vega_force.xǁ_Surfacesǁ__init____mutmut_8": "S_p(t0)'s initial value: the first call "
+        "(t = t0) sets it before it is read",
+    **{f"baselines.ndof.parra_vega_free.xǁParraVegaFreeǁ_reset__mutmut_{i}": "t0's initial value: the first call "
+       "sets it (with S(t0)) before it is read" for i in (93, 94)},
+    "baselines.ndof.parra_vega_free.xǁParraVegaFreeǁtorque__mutmut_56": "the enhanced flag None for False: it is "
+        "only tested for truth",
+    **{f"baselines.parra_vega_free.xǁParraVegaFreeǁ{m}__mutmut_{i}": "the enhanced flag None for False: it is "
+       "only tested for truth" for m, i in (("torque", 118),)},
+    **{f"baselines.parra_vega_free.xǁParraVegaFreeǁ_reset__mutmut_{i}": "S(t0), t0 and the started flag's initial "
+       "values: the first call sets them before any read (None is falsy like False)" for i in (81, 82, 83, 84, 85)},
+    "baselines.parra_vega_free.xǁParraVegaFreeǁ_reset__mutmut_87": "an empty record None instead of (): signals() "
+        "tests it for truth only, and the first torque call replaces it",
+    "baselines.parra_vega_free.xǁParraVegaFreeǁ_reset__mutmut_69": "θ̂'s placeholder before θ̂ = D p̂: "
+        "_theta_from_p overwrites all seven entries at once",
+    "baselines.parra_vega_free.xǁParraVegaFreeǁ_reset__mutmut_71": "p̂ of the base parametrisation: read only "
+        "with the physical one",
+    # baselines/: comparisons at a tie, zip's strictness, dtypes
+    **{n: "< for ≤ (or the reverse) at a threshold: differs only for a value equal to it to the last bit "
+       "(|det J_x| = 1e-9, |S_q,i| = δ)"
+       for n in ("baselines.slotine_li.xǁSlotineLiǁtorque__mutmut_46",
+                 "baselines.ndof.slotine_li.xǁSlotineLiǁ_references__mutmut_17",
+                 "baselines.ndof.parra_vega_free.xǁParraVegaFreeǁtorque__mutmut_63",
+                 "baselines.parra_vega_free.xǁParraVegaFreeǁtorque__mutmut_140",
+                 "baselines.parra_vega_free.xǁParraVegaFreeǁtorque__mutmut_142")},
+    **{f"baselines.{m}__mutmut_{i}": "zip without strict=True: the names and the values zipped always have the "
+       "same length (7 θ̂, 4 p̂, the 15 recorded signals)"
+       for m, ids in (("slotine_li.xǁSlotineLiǁsignals", (25, 28, 29)),
+                      ("parra_vega_fine.xǁParraVegaFineǁsignals", (24, 27, 28)),
+                      ("parra_vega_free.xǁParraVegaFreeǁsignals", (43, 46, 47, 51, 54, 55, 59, 62, 66)),
+                      ("parra_vega_force.xǁParraVegaForceǁsignals", (39, 42, 43)))
+       for i in ids},
+    **{f"baselines.{m}__mutmut_{i}": "adaptation switched on by Γ ≥ 0 instead of > 0: with every Γ entry 0 the "
+       "update adds dt·0·(Yᵀs) = 0, so θ̂ stays as it was"
+       for m, i in (("slotine_li.xǁSlotineLiǁ_reset", 29), ("ndof.slotine_li.xǁSlotineLiǁ_reset", 84),
+                    ("parra_vega_free.xǁParraVegaFreeǁ_reset", 17),
+                    ("ndof.parra_vega_free.xǁParraVegaFreeǁ_reset", 82))},
+    **{f"baselines.classic.xǁPDǁtorque__mutmut_{i}": "the test that skips adding Ĝ(q): it is skipped only when "
+       "the gravity terms g θ4, g θ5 are both 0 (compensation off, or g = 0), and adding them then adds 0; when "
+       "one is nonzero both are (θ4 = m1 lc1 + m2 l1 > 0 and θ5 = m2 lc2 > 0 for every arm)" for i in range(19, 24)},
+    **{f"baselines.{m}__mutmut_{i}": "± S_dF, or S_dF's exponential changed: S_dF = ΔF(t0) e^{−η(t−t0)} ≡ 0 since "
+       "ΔF(t0) = 0 (the exponential stays finite over any episode: η t < 709)"
+       for m, ids in (("ndof.parra_vega_force.xǁParraVegaForceǁtorque", (53, 66, 77)),
+                      ("parra_vega_force.xǁParraVegaForceǁtorque", (61, 72)),
+                      ("parra_vega_force.xǁParraVegaForceǁ_force_surface", (8, 11, 12, 14))) for i in ids},
+    **{f"baselines.parra_vega_force.xǁParraVegaForceǁ_reset__mutmut_{i}": "S_p(t0)'s initial value: the first "
+       "call (t = t0) sets it before it is read" for i in (12, 13)},
+    **{f"baselines.ndof.{m}__mutmut_{i}": "np.array without dtype float: its entries are floats already (the "
+       "validated gains, ArmParams' masses and frictions)" for m, i in (("parra_vega_free.x_physical_map", 12),
+                                                                         ("parra_vega_free.x_physical_map", 14))},
+    "baselines.policy.xǁControllerPolicyǁpredict__mutmut_1": "deterministic's default: the argument is ignored "
+        "(controllers are deterministic; SB3's signature)",
+    **{f"baselines.policy.xǁControllerPolicyǁpredict__mutmut_{i}": "np.asarray without dtype float: the torque is "
+       "divided by the float torque limit at once, so an integer torque gives the same action" for i in (16, 18)},
 }
 
 STATUS = {1: "killed", 3: "killed", 0: "survived", 5: "no tests", 33: "no tests", 34: "skipped", 36: "timeout",
@@ -271,18 +340,48 @@ def run_module(key: str, max_children: int) -> dict:
     chosen = sorted(n for n in names if excluded(key, n) is None)
     proc = mutmut(work, "run", "--max-children", str(max_children), *chosen)
     (work / "mutmut.log").write_text(proc.stdout + proc.stderr)
+    return judged(key, work, time.perf_counter() - t0, proc.stdout)
+
+
+def judged(key: str, work: Path, seconds: float, log: str) -> dict:
+    """The verdicts of the mutants in ``work`` (a finished run) with :data:`EQUIVALENT` and :data:`EXCLUDED`
+    as they are now: the counts and the surviving mutants' diffs."""
     results = mutant_results(work)
-    seconds = time.perf_counter() - t0
+    chosen = [n for n in results if excluded(key, n) is None]
     unchecked = [n for n in chosen if results.get(n) is None]
     if unchecked:  # mutmut stopped (a failing clean run, a broken stats run): no verdict to report
         raise SystemExit(f"error: mutmut left {len(unchecked)} of {len(chosen)} mutants of {key} unchecked; "
-                         f"see {work / 'mutmut.log'}:\n{proc.stdout[-1500:]}")
+                         f"see {work / 'mutmut.log'}:\n{log[-1500:]}")
     status = {n: ("excluded" if excluded(key, n) else STATUS.get(results[n], "suspicious")) for n in results}
     unknown = [n for n in EQUIVALENT if n.startswith(slug(key) + ".") and n not in status]
     if unknown:
         raise SystemExit(f"error: EQUIVALENT names mutants that no longer exist: {unknown}")
     diffs = {n: mutmut(work, "show", n).stdout for n, s in status.items() if s not in ("killed", "excluded")}
-    return {"key": key, "status": status, "diffs": diffs, "seconds": seconds, "log_tail": proc.stdout[-2000:]}
+    return {"key": key, "status": status, "diffs": diffs, "seconds": seconds, "log_tail": log[-2000:]}
+
+
+def rejudge(key: str, recheck: bool, max_children: int) -> dict:
+    """:func:`judged` on the last run's work folder: ``--rejudge`` runs no mutant again (after an entry of
+    :data:`EQUIVALENT` was written), ``--recheck`` runs the survivors again first (after tests were added
+    to kill them; mutmut traces the new tests). The wall time is the run's (from its files' times) plus
+    the re-check's."""
+    work = ROOT / "runs" / "mutation" / slug(key)
+    metas = list((work / "mutants").rglob("*.meta"))
+    if not metas:
+        raise SystemExit(f"error: no finished run of {key} in {work}; run it first (without --rejudge/--recheck)")
+    seconds = max(m.stat().st_mtime for m in metas) - (work / "pyproject.toml").stat().st_mtime
+    log = (work / "mutmut.log").read_text() if (work / "mutmut.log").is_file() else ""
+    if recheck:
+        t0 = time.perf_counter()
+        again = sorted(n for n, s in judged(key, work, seconds, log)["status"].items()
+                       if s not in ("killed", "excluded", "timeout", "caught by type check") and n not in EQUIVALENT)
+        # mutmut copied the tests when it generated the mutants: give it the current ones (it traces the new)
+        shutil.copytree(ROOT / "tests", work / "mutants" / "tests", dirs_exist_ok=True)
+        proc = mutmut(work, "run", "--max-children", str(max_children), *again)
+        log = proc.stdout + proc.stderr
+        (work / "mutmut-recheck.log").write_text(log)
+        seconds += time.perf_counter() - t0
+    return judged(key, work, seconds, log)
 
 
 def report(res: dict) -> tuple[str, str]:
@@ -325,6 +424,12 @@ def main(argv: list[str]) -> int:
     ap.add_argument("modules", nargs="+", help=f"modules to mutate: {', '.join(MODULE_TESTS)}")
     ap.add_argument("--max-children", type=int, default=2, help="parallel mutant runs (default 2)")
     ap.add_argument("--out", type=Path, default=ROOT / "results" / "mutation", help="report folder")
+    again = ap.add_mutually_exclusive_group()
+    again.add_argument("--rejudge", action="store_true",
+                       help="rewrite the reports from the last run's verdicts (no mutant is run again), e.g. "
+                            "after judging a survivor equivalent in EQUIVALENT")
+    again.add_argument("--recheck", action="store_true",
+                       help="run the last run's survivors again (after adding tests to kill them), then report")
     args = ap.parse_args(argv)
     keys = [module_key(m) for m in args.modules]
     args.out.mkdir(parents=True, exist_ok=True)
@@ -337,7 +442,10 @@ def main(argv: list[str]) -> int:
               "| --- | --- | --- | --- | --- | --- | --- | --- |"]
     rows = {ln.split("|")[1].strip(): ln for ln in lines if ln.startswith("| `")}
     for key in keys:
-        res = run_module(key, args.max_children)
+        if args.rejudge or args.recheck:
+            res = rejudge(key, args.recheck, args.max_children)
+        else:
+            res = run_module(key, args.max_children)
         text, line = report(res)
         (args.out / f"{slug(key)}.md").write_text(text + "\n")
         rows[f"`{key}`"] = line
