@@ -46,7 +46,7 @@ from constrained_envs.physics_loop import PhysicsLoop, StepStats
 from constrained_envs.picture import desired_path, scene_of
 from constrained_envs.reference_window import ReferenceWindow
 from constrained_envs.scenarios import Scenario
-from constrained_envs.scenarios.session import ScenarioSession
+from constrained_envs.scenarios.session import ScenarioSession, ScenarioViews
 from constrained_envs.sim import ArmSimulation
 from constrained_envs.sim.drawing import Scene, draw_scene
 from constrained_envs.sim.render import gui_unavailable_reason
@@ -57,7 +57,7 @@ from constrained_envs.trace import SENSED_COLUMNS, TRACE_COLUMNS, TRACE_VIEWS, T
 _TAU = column_slice(TRACE_COLUMNS, TRACE_VIEWS["tau"])  # the applied torque of a trace row
 
 
-class ConstrainedArmEnv(gym.Env, EzPickle):
+class ConstrainedArmEnv(ScenarioViews, gym.Env, EzPickle):
     """Planar two-link arm under joint-torque control in constrained motion (PyBullet).
 
     ## Description
@@ -323,16 +323,6 @@ class ConstrainedArmEnv(gym.Env, EzPickle):
 
     # --- what wrappers and controllers may read ---------------------------------------------
     @property
-    def scenarios(self) -> tuple[Scenario, ...]:
-        """Every scenario of this env (one, or the members drawn from at each reset)."""
-        return self._scenarios.scenarios
-
-    @property
-    def scenario(self) -> Scenario:
-        """The scenario of the current episode (the first member until the first reset)."""
-        return self._scenarios.current
-
-    @property
     def measurement(self) -> Measurement | None:
         """What the sensors read after the last physics step (what a prior is given); ``None`` before
         the first reset."""
@@ -348,10 +338,6 @@ class ConstrainedArmEnv(gym.Env, EzPickle):
         """The :class:`ControllerContext` of this episode (estimated model, nominal
         constraint) at period ``dt`` (default: the physics step)."""
         return self.task.context(self.dt if dt is None else dt, model=self._scenarios.episode.estimated_arm)
-
-    def scenario_info(self) -> dict[str, Any]:
-        """``{"name": scenario name, "values": {flat drawn values}}`` of the current episode (a copy)."""
-        return self._scenarios.episode.info()
 
     # --- gymnasium API ------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):

@@ -92,6 +92,7 @@ from constrained_envs.panda.loop import PandaLoop
 from constrained_envs.panda.scenario import PandaScenarioSession
 from constrained_envs.panda.tasks import PandaTask, make_panda_task
 from constrained_envs.scenarios import Scenario
+from constrained_envs.scenarios.session import ScenarioViews
 from constrained_envs.sim.drawing import draw_caption
 from constrained_envs.sim.panda_sim import PandaSimulation
 from constrained_envs.tasks.reward import RewardInputs
@@ -99,7 +100,7 @@ from constrained_envs.tasks.reward import RewardInputs
 OBS_BASE = 37
 
 
-class PandaEnv(gym.Env):
+class PandaEnv(ScenarioViews, gym.Env):
     """The 7-joint Franka Panda in constrained motion: the sections of this module's docstring (Description,
     Action Space, Observation Space, Rewards, Starting State, Episode End, Arguments, Version History)."""
     #: ``render_fps`` is the instance's ``control_hz``: one frame per env step, so that Gymnasium's
@@ -156,20 +157,6 @@ class PandaEnv(gym.Env):
         self._steps, self._return, self._force_error_integral = 0, 0.0, 0.0
 
     # --- what wrappers and controllers may read ------------------------------------------
-    @property
-    def scenarios(self) -> tuple[Scenario, ...]:
-        """Every scenario of this env (one, or the members drawn from at each reset)."""
-        return self._scenarios.scenarios
-
-    @property
-    def scenario(self) -> Scenario:
-        """The scenario of the current episode (the first member until the first reset)."""
-        return self._scenarios.current
-
-    def scenario_info(self) -> dict[str, Any]:
-        """``{"name": scenario name, "values": {flat drawn values}}`` of the current episode (a copy)."""
-        return self._scenarios.episode.info()
-
     @property
     def measurement(self) -> JointMeasurement | None:
         """What the sensors read after the last physics step (what a prior is given)."""

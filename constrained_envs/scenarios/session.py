@@ -175,4 +175,26 @@ class ScenarioSession:
                                (float(lim[0]), float(lim[1])), not scn.is_nominal and needs_loop(scn), plan)
 
 
-__all__ = ["EpisodeScenario", "ScenarioSession", "check_for_task", "check_sensor_and_joints", "model_error_values"]
+class ScenarioViews:
+    """What an env shows of its scenarios, for an env holding a session (:class:`ScenarioSession` or the
+    Panda's) in ``self._scenarios``: the planar and the Panda env share these."""
+
+    _scenarios: Any
+
+    @property
+    def scenarios(self) -> tuple[Scenario, ...]:
+        """Every scenario of this env (one, or the members drawn from at each reset)."""
+        return self._scenarios.scenarios
+
+    @property
+    def scenario(self) -> Scenario:
+        """The scenario of the current episode (the first member until the first reset)."""
+        return self._scenarios.current
+
+    def scenario_info(self) -> dict[str, Any]:
+        """``{"name": scenario name, "values": {flat drawn values}}`` of the current episode (a copy)."""
+        return self._scenarios.episode.info()
+
+
+__all__ = ["EpisodeScenario", "ScenarioSession", "ScenarioViews", "check_for_task", "check_sensor_and_joints",
+           "model_error_values"]

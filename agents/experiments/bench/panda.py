@@ -25,6 +25,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from agents.experiments.bench.core import controller_call_us
 from agents.experiments.bench.rows import Row, median_of
 from constrained_envs.registration import PANDA_TASK_NAMES
 
@@ -98,20 +99,6 @@ def controller_samples(name: str, task: str) -> tuple[list, object]:
     return samples, context
 
 
-def controller_us(name: str, task: str, samples: list, context: object, calls: int) -> float:
-    """CPU µs per ``torque`` call on ``samples`` (a fresh controller at the task's gains)."""
-    from baselines import make_controller
-
-    controller = make_controller(name, task=task)
-    controller.reset(context)
-    n = len(samples)
-    start = _clock()
-    for i in range(calls):
-        m, r = samples[i % n]
-        controller.torque(m, r)
-    return (_clock() - start) / calls * 1e6
-
-
 def _us_per_call(fn: Callable[[], object], calls: int) -> float:
     start = _clock()
     for _ in range(calls):
@@ -155,7 +142,7 @@ def bench_panda(quick: bool, tasks: tuple[str, ...] = TASKS, controllers: tuple[
             continue
         samples, context = controller_samples(name, task)
         rows.append(Row("controller", name, task, "us_per_call",
-                        median_of(reps, controller_us, name, task, samples, context, calls), "us", reps))
+                        median_of(reps, controller_call_us, name, task, samples, context, calls), "us", reps))
         rows.append(Row("controller", name, task, "hook_env_steps_per_s",
                         median_of(reps, env_rate, task, env_steps // 2, prior=name), "1/s", reps))
     return rows + regressor_rows(reps, calls)
