@@ -434,13 +434,11 @@ def main(argv: list[str]) -> int:
     keys = [module_key(m) for m in args.modules]
     args.out.mkdir(parents=True, exist_ok=True)
     summary = args.out / "summary.md"
-    lines = summary.read_text().splitlines() if summary.is_file() else []
     header = ["# Mutation testing: summary", "",
               "`python scripts/mutation.py MODULE ...` writes one report per module here; score = killed / "
               "(mutants - equivalent - excluded).", "",
               "| module | mutants | killed | survived | equivalent | excluded | score | minutes |",
               "| --- | --- | --- | --- | --- | --- | --- | --- |"]
-    rows = {ln.split("|")[1].strip(): ln for ln in lines if ln.startswith("| `")}
     for key in keys:
         if args.rejudge or args.recheck:
             res = rejudge(key, args.recheck, args.max_children)
@@ -448,6 +446,9 @@ def main(argv: list[str]) -> int:
             res = run_module(key, args.max_children)
         text, line = report(res)
         (args.out / f"{slug(key)}.md").write_text(text + "\n")
+        # the summary as it is now (another module's run may have written it since this one started)
+        lines = summary.read_text().splitlines() if summary.is_file() else []
+        rows = {ln.split("|")[1].strip(): ln for ln in lines if ln.startswith("| `")}
         rows[f"`{key}`"] = line
         print(line, flush=True)
         summary.write_text("\n".join(header + [rows[k] for k in sorted(rows)]) + "\n")
