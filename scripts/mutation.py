@@ -373,14 +373,17 @@ def rejudge(key: str, recheck: bool, max_children: int) -> dict:
     log = (work / "mutmut.log").read_text() if (work / "mutmut.log").is_file() else ""
     if recheck:
         t0 = time.perf_counter()
-        again = sorted(n for n, s in judged(key, work, seconds, log)["status"].items()
-                       if s not in ("killed", "excluded", "timeout", "caught by type check") and n not in EQUIVALENT)
-        # mutmut copied the tests when it generated the mutants: give it the current ones (it traces the new)
-        shutil.copytree(ROOT / "tests", work / "mutants" / "tests", dirs_exist_ok=True)
-        proc = mutmut(work, "run", "--max-children", str(max_children), *again)
-        log = proc.stdout + proc.stderr
-        (work / "mutmut-recheck.log").write_text(log)
-        seconds += time.perf_counter() - t0
+        # every mutant not yet killed, those mutmut reset to unchecked (their function's source changed) too
+        again = sorted(n for n, code in mutant_results(work).items()
+                       if excluded(key, n) is None and n not in EQUIVALENT
+                       and STATUS.get(code, "suspicious") not in ("killed", "timeout", "caught by type check"))
+        if again:  # (mutmut run without names would run every mutant)
+            # mutmut copied the tests when it generated the mutants: give it the current ones (it traces the new)
+            shutil.copytree(ROOT / "tests", work / "mutants" / "tests", dirs_exist_ok=True)
+            proc = mutmut(work, "run", "--max-children", str(max_children), *again)
+            log = proc.stdout + proc.stderr
+            (work / "mutmut-recheck.log").write_text(log)
+            seconds += time.perf_counter() - t0
     return judged(key, work, seconds, log)
 
 
